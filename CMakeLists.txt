@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.22)
+project(gads VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Hierarchical 6-DoF grasping with approaching direction selection")
+
+# Project-wide options. Only target-based settings below: no global include
+# directories and no edits of CMAKE_CXX_FLAGS.
+option(GADS_BUILD_TESTS "Build the unit tests and benchmarks" ON)
+option(GADS_BUILD_DAEMON "Build the LCM daemon and clients" ON)
+option(GADS_BUILD_SIM "Build the MuJoCo simulator" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GadsCompileOptions)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(PCL 1.12 REQUIRED COMPONENTS common features sample_consensus segmentation)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+if(GADS_BUILD_DAEMON)
+  add_subdirectory(proto_lcm)
+  add_subdirectory(daemon)
+endif()
+add_subdirectory(client)
+if(GADS_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
+  add_subdirectory(sim)
+endif()
+
+if(GADS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

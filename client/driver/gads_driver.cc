@@ -1,0 +1,328 @@
+// gads-driver: a robot-side process speaking to gadsd, and the template a
+// user adapts to a robot. It publishes depth frames (from a folder of
+// recorded images, or replayed from an LCM log) at a given rate, consumes
+// the plans, and hands every grasp to a pluggable executor (executor.h):
+// `log` prints it, `lcm` publishes a gads.grasp_command_t for a controller.
+// Two-phase: after an OVERVIEW plan the CameraMover may capture the second
+// sight at X_WV; recorded data cannot, so the provisional grasp is executed.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include "executor.h"
+#include "gads/core/check.h"
+#include "gads/core/depth_io.h"
+#include "gads/daemon/lcm_convert.h"
+#include "gads/depth_frame_t.hpp"
+#include "gads/plan_t.hpp"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace gads::driver {
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+void OnInterrupt(int) { g_interrupted = true; }
+
+/// A source of frames to publish.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// Next frame, or std::nullopt at the end.
+  virtual std::optional<depth_frame_t> Next() = 0;
+  /// Starts over (for --loop).
+  virtual void Rewind() = 0;
+};
+
+// depth_N.{npy,png,tif,tiff,exr} of a folder, in order of N, with one
+// intrinsics file and an optional camera pose (per frame pose_N.json wins).
+class FolderSource : public FrameSource {
+ public:
+  FolderSource(const std::string& dir, std::string intrinsics, std::string pose,
+               FrameEncoding encoding)
+      : encoding_(encoding) {
+    GADS_THROW_UNLESS(fs::is_directory(dir), "--folder " << dir << ": not a directory");
+    const std::regex depth_re(R"(depth_(\d+)\.(npy|png|tif|tiff|exr))");
+    std::vector<std::pair<long, fs::path>> found;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      std::smatch m;
+      const std::string name = entry.path().filename().string();
+      if (std::regex_match(name, m, depth_re)) found.emplace_back(std::stol(m[1]), entry.path());
+    }
+    std::sort(found.begin(), found.end());
+    for (auto& f : found) frames_.push_back(f.second);
+    GADS_THROW_UNLESS(!frames_.empty(), "--folder " << dir << ": no depth_N.npy/.png/.tif/.exr files");
+    if (intrinsics.empty()) intrinsics = FindOne(dir, "intrinsics.json", ".intr");
+    GADS_THROW_UNLESS(!intrinsics.empty(), "--folder " << dir
+                                              << ": no intrinsics.json or *.intr (use --intrinsics)");
+    intrinsics_ = intrinsics;
+    if (pose.empty()) pose = FindOne(dir, "camera_pose.json", ".tf");
+    if (!pose.empty()) X_WC_ = ReadPose(pose);
+  }
+
+  std::optional<depth_frame_t> Next() override {
+    if (next_ >= frames_.size()) return std::nullopt;
+    const fs::path path = frames_[next_++];
+    const DepthImage image = ReadDepthImage(path.string(), intrinsics_, DepthReadOptions{});
+    std::optional<Pose> X_WC = X_WC_;
+    const std::string stem = path.stem().string();  // depth_N
+    const fs::path pose_file = path.parent_path() / ("pose_" + stem.substr(6) + ".json");
+    if (fs::exists(pose_file)) X_WC = ReadPose(pose_file.string());
+    depth_frame_t f = MakeDepthFrame(image, X_WC ? &*X_WC : nullptr, encoding_, 0, "");
+    f.camera = path.filename().string();
+    return f;
+  }
+  void Rewind() override { next_ = 0; }
+
+ private:
+  static std::string FindOne(const std::string& dir, const std::string& name,
+                             const std::string& ext) {
+    if (fs::exists(fs::path(dir) / name)) return (fs::path(dir) / name).string();
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      if (entry.path().extension() == ext) return entry.path().string();
+    }
+    return "";
+  }
+
+  FrameEncoding encoding_;
+  std::vector<fs::path> frames_;
+  std::string intrinsics_;
+  std::optional<Pose> X_WC_;
+  size_t next_ = 0;
+};
+
+// depth_frame_t events of an LCM log (channels ending in GADS_DEPTH),
+// read one at a time.
+class LogSource : public FrameSource {
+ public:
+  explicit LogSource(std::string path) : path_(std::move(path)) { Rewind(); }
+  std::optional<depth_frame_t> Next() override {
+    while (const ::lcm::LogEvent* event = log_->readNextEvent()) {
+      if (!ChannelPrefix(event->channel, kDepthChannel)) continue;
+      depth_frame_t f;
+      const DecodeResult r = DecodeDepthFrame(event->data, event->datalen, FrameLimits{}, &f);
+      if (r.kind != DecodeResult::Kind::kOk) {
+        std::cerr << "gads-driver: skipping an undecodable frame in " << path_ << ": "
+                  << r.message << "\n";
+        continue;
+      }
+      if (f.stage != depth_frame_t::STAGE_OVERVIEW) continue;  // re-planned from scratch
+      return f;
+    }
+    return std::nullopt;
+  }
+  void Rewind() override {
+    log_ = std::make_unique<::lcm::LogFile>(path_, "r");
+    GADS_THROW_UNLESS(log_->good(), "--log " << path_ << ": cannot open the LCM log");
+  }
+
+ private:
+  std::string path_;
+  std::unique_ptr<::lcm::LogFile> log_;
+};
+
+struct Options {
+  std::string folder, log, intrinsics, camera_pose;
+  std::string lcm_url, prefix, robot = "driver";
+  std::string executor = "log";
+  std::string command_channel = kGraspCommandChannel;
+  std::string encoding = "uint16";
+  bool zlib = false;
+  bool loop = false;
+  double rate = 1.0;
+  int count = 0;
+  double timeout = 10.0;
+  double pregrasp_offset = 0.10;
+  std::int64_t first_id = 1;
+};
+
+struct Outstanding {
+  Clock::time_point sent;
+};
+
+int Run(const Options& o) {
+  GADS_THROW_UNLESS(o.folder.empty() != o.log.empty(), "give exactly one of --folder and --log");
+  GADS_THROW_UNLESS(o.rate > 0 && o.rate <= 1000, "--rate = " << o.rate << ": must be in (0, 1000] Hz");
+  GADS_THROW_UNLESS(o.count >= 0, "--count = " << o.count << ": must be >= 0");
+  GADS_THROW_UNLESS(o.timeout > 0, "--timeout = " << o.timeout << ": must be > 0");
+  GADS_THROW_UNLESS(o.executor == "log" || o.executor == "lcm",
+                    "--executor '" << o.executor << "': expected log or lcm");
+  GADS_THROW_UNLESS(o.encoding == "uint16" || o.encoding == "float32",
+                    "--encoding '" << o.encoding << "': expected uint16 or float32");
+  FrameEncoding encoding;
+  encoding.encoding = o.encoding == "uint16" ? depth_frame_t::ENCODING_UINT16
+                                             : depth_frame_t::ENCODING_FLOAT32;
+  encoding.zlib = o.zlib;
+
+  std::unique_ptr<FrameSource> source;
+  if (!o.folder.empty()) {
+    source = std::make_unique<FolderSource>(o.folder, o.intrinsics, o.camera_pose, encoding);
+  } else {
+    source = std::make_unique<LogSource>(o.log);
+  }
+
+  ::lcm::LCM bus(o.lcm_url);
+  GADS_THROW_UNLESS(bus.good(), "--lcm-url '" << o.lcm_url << "': cannot open the LCM bus");
+  std::unique_ptr<GraspExecutor> executor;
+  if (o.executor == "lcm") {
+    executor = std::make_unique<LcmCommandExecutor>(&bus, o.prefix + o.command_channel,
+                                                    o.pregrasp_offset);
+  } else {
+    executor = std::make_unique<LogExecutor>();
+  }
+  NoCameraMover mover;  // replace with your robot's CameraMover
+
+  const std::string depth_channel = o.prefix + kDepthChannel;
+  std::map<std::int64_t, Outstanding> outstanding;
+  std::map<std::int64_t, depth_frame_t> second_sent;
+  int sent = 0, ok = 0, dropped = 0, other = 0, executed = 0;
+
+  struct Handler {
+    std::vector<plan_t> plans;
+    void On(const ::lcm::ReceiveBuffer* rbuf, const std::string&) {
+      plan_t p;
+      try {
+        if (p.decode(rbuf->data, 0, rbuf->data_size) == static_cast<int>(rbuf->data_size)) {
+          plans.push_back(std::move(p));
+        }
+      } catch (const std::exception&) {
+      }
+    }
+  } handler;
+  auto* sub = bus.subscribe(o.prefix + kPlanChannel, &Handler::On, &handler);
+
+  auto consume = [&]() {
+    for (plan_t& plan : handler.plans) {
+      if (plan.robot != o.robot) continue;
+      auto it = outstanding.find(plan.request_id);
+      if (it == outstanding.end()) continue;
+      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - it->second.sent).count();
+      std::cout << "plan robot=" << plan.robot << " id=" << plan.request_id
+                << " stage=" << StageName(plan.stage) << " status=" << LcmStatusName(plan.status)
+                << " round_trip_ms=" << ms
+                << (plan.message.empty() ? "" : " message=\"" + plan.message + "\"") << std::endl;
+      if (plan.status == plan_t::STATUS_OK && plan.has_grasp) {
+        if (plan.stage == depth_frame_t::STAGE_OVERVIEW) {
+          if (auto frame = mover.MoveAndCapture(LcmToPose(plan.X_WV, "plan.X_WV"))) {
+            depth_frame_t f = MakeDepthFrame(frame->image, frame->X_WC ? &*frame->X_WC : nullptr,
+                                             encoding, plan.request_id, o.robot,
+                                             depth_frame_t::STAGE_SECOND_SIGHT);
+            bus.publish(depth_channel, &f);
+            it->second.sent = Clock::now();
+            continue;  // still outstanding: wait for the final grasp
+          }
+          executor->Execute(plan, /*provisional=*/true);
+        } else {
+          executor->Execute(plan, /*provisional=*/false);
+        }
+        ++ok;
+        ++executed;
+      } else if (plan.status == plan_t::STATUS_DROPPED) {
+        ++dropped;
+      } else {
+        ++other;
+      }
+      outstanding.erase(it);
+    }
+    handler.plans.clear();
+  };
+
+  std::signal(SIGINT, OnInterrupt);
+  std::signal(SIGTERM, OnInterrupt);
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate));
+  auto next_send = Clock::now();
+  std::int64_t next_id = o.first_id;
+  bool exhausted = false;
+  while (!g_interrupted && !exhausted && (o.count == 0 || sent < o.count)) {
+    std::optional<depth_frame_t> frame = source->Next();
+    if (!frame && o.loop) {
+      source->Rewind();
+      frame = source->Next();
+    }
+    if (!frame) {
+      exhausted = true;
+      break;
+    }
+    // Wait for the send time, serving the bus meanwhile.
+    while (Clock::now() < next_send && !g_interrupted) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next_send - Clock::now());
+      bus.handleTimeout(std::max<int>(1, static_cast<int>(left.count())));
+      consume();
+    }
+    frame->robot = o.robot;
+    frame->request_id = next_id++;
+    frame->stage = depth_frame_t::STAGE_OVERVIEW;
+    frame->utime = NowUtime();
+    outstanding[frame->request_id] = Outstanding{Clock::now()};
+    bus.publish(depth_channel, &*frame);
+    ++sent;
+    next_send += period;
+  }
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(o.timeout));
+  while (!outstanding.empty() && Clock::now() < deadline && !g_interrupted) {
+    bus.handleTimeout(50);
+    consume();
+  }
+  bus.unsubscribe(sub);
+  std::cout << "driver: sent " << sent << ", executed " << executed << " (" << executor->name()
+            << " executor), ok " << ok << ", dropped " << dropped << ", other " << other
+            << ", unanswered " << outstanding.size() << std::endl;
+  return outstanding.empty() ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace gads::driver
+
+int main(int argc, char** argv) {
+  gads::driver::Options o;
+  CLI::App app{"gads-driver: publish depth frames to gadsd and execute the grasps it plans"};
+  app.add_option("--folder", o.folder, "folder of depth_N.npy/.png/.tif/.exr (+ intrinsics, pose)");
+  app.add_option("--log", o.log, "LCM log with depth_frame_t events (e.g. from lcm-logger)");
+  app.add_option("--intrinsics", o.intrinsics, "intrinsics file (default: DIR/intrinsics.json or DIR/*.intr)");
+  app.add_option("--camera-pose", o.camera_pose, "camera pose X_WC (default: DIR/camera_pose.json or DIR/*.tf)");
+  app.add_option("--lcm-url", o.lcm_url, "LCM URL (default: $LCM_DEFAULT_URL or udpm)");
+  app.add_option("--prefix", o.prefix, "channel prefix of this robot (e.g. ARM1_)");
+  app.add_option("--robot", o.robot, "robot name in the frames")->capture_default_str();
+  app.add_option("--rate", o.rate, "frames per second")->capture_default_str();
+  app.add_option("--count", o.count, "frames to send (0: each frame once, or forever with --loop)");
+  app.add_flag("--loop", o.loop, "start over at the end of the source");
+  app.add_option("--executor", o.executor, "log or lcm")->capture_default_str();
+  app.add_option("--command-channel", o.command_channel, "lcm executor: channel after the prefix")
+      ->capture_default_str();
+  app.add_option("--pregrasp-offset", o.pregrasp_offset, "lcm executor: pre-grasp back-off [m]")
+      ->capture_default_str();
+  app.add_option("--encoding", o.encoding, "uint16 or float32")->capture_default_str();
+  app.add_flag("--zlib", o.zlib, "compress the pixels with zlib");
+  app.add_option("--timeout", o.timeout, "seconds to wait for the last answers")->capture_default_str();
+  app.add_option("--first-id", o.first_id, "request id of the first frame")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    return gads::driver::Run(o);
+  } catch (const gads::InputError& e) {
+    std::cerr << "gads-driver: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "gads-driver: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,475 @@
+// The LCM clients of the `gads` program: send (a frame to gadsd, print the
+// plan), watch (plans and heartbeats as they arrive) and status (the latest
+// heartbeat). Protocol: docs/protocol.md.
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <iomanip>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "gads/core/check.h"
+#include "gads/core/depth_io.h"
+#include "gads/daemon/lcm_convert.h"
+#include "gads/grasp_command_t.hpp"
+#include "gads/plan_t.hpp"
+#include "gads/status_t.hpp"
+#include "plan_json.h"
+
+namespace gads::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_interrupted{false};
+void OnInterrupt(int) { g_interrupted = true; }
+
+// Opens the bus or throws InputError naming the URL.
+std::unique_ptr<::lcm::LCM> OpenLcm(const std::string& url) {
+  auto bus = std::make_unique<::lcm::LCM>(url);
+  GADS_THROW_UNLESS(bus->good(), "--lcm-url '" << url
+                                               << "': cannot open the LCM bus (udpm:// needs a "
+                                                  "multicast route)");
+  return bus;
+}
+
+// Handles the bus until `done()` or `timeout_s` (<= 0: forever) or Ctrl-C.
+// Returns true when done() became true.
+template <typename Done>
+bool HandleUntil(::lcm::LCM* bus, double timeout_s, Done done) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(timeout_s));
+  while (!done()) {
+    if (g_interrupted) return false;
+    int wait_ms = 100;
+    if (timeout_s > 0) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+      if (left.count() <= 0) return done();
+      wait_ms = static_cast<int>(std::min<long long>(left.count(), 100));
+    }
+    if (bus->handleTimeout(std::max(wait_ms, 1)) < 0) {
+      if (g_interrupted || errno == EINTR) continue;  // Ctrl-C / SIGTERM, or a stray signal
+      throw std::runtime_error("LCM handle failed");
+    }
+  }
+  return true;
+}
+
+bool HasFingerprint(const ::lcm::ReceiveBuffer* rbuf, std::int64_t hash) {
+  if (rbuf->data_size < 8) return false;
+  const auto* p = static_cast<const std::uint8_t*>(rbuf->data);
+  std::uint64_t x = 0;
+  for (int i = 0; i < 8; ++i) x = (x << 8) | p[i];
+  return static_cast<std::int64_t>(x) == hash;
+}
+
+template <typename T>
+bool DecodeAs(const ::lcm::ReceiveBuffer* rbuf, T* msg) {
+  if (!HasFingerprint(rbuf, T::getHash())) return false;
+  try {
+    return msg->decode(rbuf->data, 0, rbuf->data_size) == static_cast<int>(rbuf->data_size);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::string Stamp() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%H:%M:%S", &tm);
+  std::ostringstream s;
+  s << buf << '.' << std::setw(3) << std::setfill('0') << ms;
+  return s.str();
+}
+
+// ------------------------------------------------------------------- send
+
+struct SendOptions {
+  std::string depth, intrinsics, camera_pose;
+  std::string second_sight, second_sight_intrinsics, second_sight_pose;
+  std::string lcm_url;
+  std::string prefix;
+  std::string robot = "gads-send";
+  std::string json = "-";
+  std::string method;
+  std::string encoding = "float32";  // lossless: the daemon plans what `gads plan` would
+  double depth_scale = 0.001;
+  bool zlib = false;
+  int k = 0;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::int64_t> request_id;
+  double timeout = 10.0;
+};
+
+// Sends one frame and waits for its answer. Returns the plan or nullopt
+// on timeout; `round_trip_ms` is the measured send -> answer time.
+std::optional<plan_t> SendAndWait(::lcm::LCM* bus, const std::string& depth_channel,
+                                  const std::string& plan_channel, const depth_frame_t& frame,
+                                  double timeout_s, double* round_trip_ms) {
+  std::optional<plan_t> answer;
+  struct Handler {
+    const depth_frame_t* frame;
+    std::optional<plan_t>* answer;
+    void On(const ::lcm::ReceiveBuffer* rbuf, const std::string&) {
+      plan_t plan;
+      if (!DecodeAs(rbuf, &plan)) return;
+      if (plan.request_id == frame->request_id && plan.robot == frame->robot &&
+          plan.stage == frame->stage && !*answer) {
+        *answer = std::move(plan);
+      }
+    }
+  } handler{&frame, &answer};
+  ::lcm::Subscription* sub = bus->subscribe(plan_channel, &Handler::On, &handler);
+  const auto t0 = Clock::now();
+  if (bus->publish(depth_channel, &frame) != 0) {
+    bus->unsubscribe(sub);
+    throw std::runtime_error("publishing on " + depth_channel + " failed");
+  }
+  HandleUntil(bus, timeout_s, [&] { return answer.has_value(); });
+  *round_trip_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  bus->unsubscribe(sub);
+  return answer;
+}
+
+// Exit code and stderr line of a non-planner status.
+int ReportFailure(const plan_t& plan) {
+  std::cerr << "gads send: daemon answered " << LcmStatusName(plan.status) << " for request "
+            << plan.request_id << " (" << StageName(plan.stage) << "): " << plan.message << "\n";
+  return plan.status == plan_t::STATUS_INVALID_FRAME ? kExitBadInput : kExitFailure;
+}
+
+nlohmann::json PlanJson(const plan_t& plan, double round_trip_ms) {
+  nlohmann::json j = PlanResultToJson(LcmToPlanResult(plan), StageName(plan.stage));
+  j["daemon"] = {
+      {"request_id", plan.request_id},
+      {"robot", plan.robot},
+      {"version", plan.daemon_version},
+      {"round_trip_ms", round_trip_ms},
+      {"timing_ms",
+       {{"queue", plan.timing.queue_ms},
+        {"decode", plan.timing.decode_ms},
+        {"daemon", plan.timing.daemon_ms}}},
+  };
+  return j;
+}
+
+int RunSend(const SendOptions& o) {
+  FrameEncoding encoding;
+  GADS_THROW_UNLESS(o.encoding == "uint16" || o.encoding == "float32",
+                    "--encoding '" << o.encoding << "': expected uint16 or float32");
+  encoding.encoding = o.encoding == "uint16" ? depth_frame_t::ENCODING_UINT16
+                                             : depth_frame_t::ENCODING_FLOAT32;
+  encoding.depth_scale = o.depth_scale;
+  encoding.zlib = o.zlib;
+  GADS_THROW_UNLESS(o.k >= 0, "--k = " << o.k << ": must be >= 1 (0: the daemon's k)");
+  GADS_THROW_UNLESS(o.timeout > 0, "--timeout = " << o.timeout << ": must be > 0 s");
+  if (!o.method.empty()) ParseMethod(o.method);  // bad names are bad input here already
+
+  const DepthReadOptions read_options;
+  const DepthImage image = ReadDepthImage(o.depth, o.intrinsics, read_options);
+  std::optional<Pose> X_WC;
+  if (!o.camera_pose.empty()) X_WC = ReadPose(o.camera_pose);
+  std::optional<DepthImage> second;
+  std::optional<Pose> X_WV_real;
+  if (!o.second_sight.empty()) {
+    second = ReadDepthImage(o.second_sight,
+                            o.second_sight_intrinsics.empty() ? o.intrinsics
+                                                              : o.second_sight_intrinsics,
+                            read_options);
+    if (!o.second_sight_pose.empty()) X_WV_real = ReadPose(o.second_sight_pose);
+  } else {
+    GADS_THROW_UNLESS(o.second_sight_pose.empty() && o.second_sight_intrinsics.empty(),
+                      "--second-sight-pose / --second-sight-intrinsics need --second-sight");
+  }
+
+  const std::int64_t request_id = o.request_id ? *o.request_id : NowUtime();
+  auto apply_overrides = [&](depth_frame_t* f) {
+    f->method = o.method;
+    f->k = o.k;
+    f->seed_set = o.seed.has_value();
+    f->seed = o.seed ? SeedToLcm(*o.seed) : 0;
+    f->camera = "gads-send";
+  };
+  depth_frame_t overview = MakeDepthFrame(image, X_WC ? &*X_WC : nullptr, encoding, request_id,
+                                          o.robot, depth_frame_t::STAGE_OVERVIEW);
+  apply_overrides(&overview);
+
+  auto bus = OpenLcm(o.lcm_url);
+  const std::string depth_channel = o.prefix + kDepthChannel;
+  const std::string plan_channel = o.prefix + kPlanChannel;
+  double rtt = 0;
+  std::optional<plan_t> first =
+      SendAndWait(bus.get(), depth_channel, plan_channel, overview, o.timeout, &rtt);
+  if (!first) {
+    std::cerr << "gads send: no answer on " << plan_channel << " within " << o.timeout
+              << " s (is gadsd running on this LCM URL?)\n";
+    return kExitFailure;
+  }
+  if (!IsPlannerStatus(first->status)) return ReportFailure(*first);
+  nlohmann::json out = PlanJson(*first, rtt);
+
+  if (second) {
+    if (first->status != plan_t::STATUS_OK && first->status != plan_t::STATUS_NO_GRASP) {
+      std::cerr << "gads send: overview answered " << LcmStatusName(first->status)
+                << ": no second sight sent\n";
+      WriteJson(nlohmann::json{{"overview", out}, {"second_sight", nullptr}}, o.json);
+      return kExitOk;
+    }
+    depth_frame_t follow = MakeDepthFrame(*second, X_WV_real ? &*X_WV_real : nullptr, encoding,
+                                          request_id, o.robot, depth_frame_t::STAGE_SECOND_SIGHT);
+    apply_overrides(&follow);
+    double rtt2 = 0;
+    std::optional<plan_t> final_plan =
+        SendAndWait(bus.get(), depth_channel, plan_channel, follow, o.timeout, &rtt2);
+    if (!final_plan) {
+      std::cerr << "gads send: no answer to the second sight within " << o.timeout << " s\n";
+      return kExitFailure;
+    }
+    if (!IsPlannerStatus(final_plan->status)) return ReportFailure(*final_plan);
+    out = nlohmann::json{{"overview", out}, {"second_sight", PlanJson(*final_plan, rtt2)}};
+  }
+  WriteJson(out, o.json);
+  return kExitOk;
+}
+
+// ------------------------------------------------------------------ watch
+
+std::string PlanLine(const std::string& channel, const plan_t& p) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(3);
+  s << Stamp() << ' ' << channel << " robot=" << (p.robot.empty() ? "-" : p.robot)
+    << " id=" << p.request_id << " stage=" << StageName(p.stage)
+    << " status=" << LcmStatusName(p.status);
+  if (IsPlannerStatus(p.status)) {
+    s << " method=" << p.method << " theta=" << p.direction_theta << " phi=" << p.direction_phi
+      << " dir_quality=" << p.direction_quality;
+  }
+  if (p.has_grasp) {
+    s << " grasp=[" << p.grasp.X_WG.position[0] << ',' << p.grasp.X_WG.position[1] << ','
+      << p.grasp.X_WG.position[2] << "] width=" << p.grasp.width
+      << " quality=" << p.grasp.quality;
+  }
+  s << std::setprecision(1) << " daemon_ms=" << p.timing.daemon_ms;
+  if (!IsPlannerStatus(p.status) || p.status != plan_t::STATUS_OK) {
+    if (!p.message.empty()) s << " message=\"" << p.message << '"';
+  }
+  return s.str();
+}
+
+std::string StatusLine(const std::string& channel, const status_t& st) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(1);
+  s << Stamp() << ' ' << channel << " up=" << st.uptime_s << "s recv=" << st.frames_received
+    << " planned=" << st.frames_planned << " ok=" << st.frames_ok
+    << " dropped=" << st.frames_dropped << " rejected=" << st.frames_rejected
+    << " failed=" << st.frames_failed << " queue=" << st.queue_depth
+    << " in_flight=" << st.in_flight << " robots=" << st.num_robots
+    << " latency_mean_ms=" << st.latency_mean_ms << " p95_ms=" << st.latency_p95_ms
+    << " workers=" << st.num_workers << " digest=" << st.config_digest;
+  return s.str();
+}
+
+std::string CommandLine(const std::string& channel, const grasp_command_t& c) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(3);
+  s << Stamp() << ' ' << channel << " robot=" << c.robot << " id=" << c.request_id
+    << " X_WG=[" << c.X_WG.position[0] << ',' << c.X_WG.position[1] << ',' << c.X_WG.position[2]
+    << "] width=" << c.width << " quality=" << c.quality
+    << " provisional=" << (c.provisional ? "true" : "false");
+  return s.str();
+}
+
+struct WatchOptions {
+  std::string lcm_url;
+  std::vector<std::string> channels{".*" + std::string(kPlanChannel),
+                                    ".*" + std::string(kStatusChannel)};
+  int count = 0;
+  double timeout = 0;
+};
+
+int RunWatch(const WatchOptions& o) {
+  GADS_THROW_UNLESS(o.count >= 0, "--count = " << o.count << ": must be >= 0");
+  GADS_THROW_UNLESS(o.timeout >= 0, "--timeout = " << o.timeout << ": must be >= 0");
+  auto bus = OpenLcm(o.lcm_url);
+  struct Printer {
+    int lines = 0;
+    void On(const ::lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+      plan_t plan;
+      status_t status;
+      grasp_command_t command;
+      std::string line;
+      if (DecodeAs(rbuf, &plan)) {
+        line = PlanLine(channel, plan);
+      } else if (DecodeAs(rbuf, &status)) {
+        line = StatusLine(channel, status);
+      } else if (DecodeAs(rbuf, &command)) {
+        line = CommandLine(channel, command);
+      } else {
+        line = Stamp() + ' ' + channel + ' ' + std::to_string(rbuf->data_size) +
+               " bytes (not a gads plan, status or grasp command)";
+      }
+      std::cout << line << std::endl;
+      ++lines;
+    }
+  } printer;
+  std::vector<::lcm::Subscription*> subs;
+  for (const auto& c : o.channels) subs.push_back(bus->subscribe(c, &Printer::On, &printer));
+  std::signal(SIGINT, OnInterrupt);
+  std::signal(SIGTERM, OnInterrupt);
+  const bool reached = HandleUntil(bus.get(), o.timeout,
+                                   [&] { return o.count > 0 && printer.lines >= o.count; });
+  for (auto* s : subs) bus->unsubscribe(s);
+  if (o.count > 0 && !reached && !g_interrupted) {
+    std::cerr << "gads watch: " << printer.lines << " of " << o.count << " messages within "
+              << o.timeout << " s\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+// ----------------------------------------------------------------- status
+
+struct StatusOptions {
+  std::string lcm_url;
+  std::string channel = kStatusChannel;
+  double timeout = 3.0;
+  bool json = false;
+};
+
+int RunStatus(const StatusOptions& o) {
+  GADS_THROW_UNLESS(o.timeout > 0, "--timeout = " << o.timeout << ": must be > 0 s");
+  auto bus = OpenLcm(o.lcm_url);
+  std::optional<status_t> latest;
+  struct Handler {
+    std::optional<status_t>* latest;
+    void On(const ::lcm::ReceiveBuffer* rbuf, const std::string&) {
+      status_t s;
+      if (DecodeAs(rbuf, &s)) *latest = std::move(s);
+    }
+  } handler{&latest};
+  auto* sub = bus->subscribe(o.channel, &Handler::On, &handler);
+  HandleUntil(bus.get(), o.timeout, [&] { return latest.has_value(); });
+  bus->unsubscribe(sub);
+  if (!latest) {
+    std::cerr << "gads status: no heartbeat on " << o.channel << " within " << o.timeout
+              << " s (is gadsd running on this LCM URL?)\n";
+    return kExitFailure;
+  }
+  const status_t& s = *latest;
+  if (o.json) {
+    nlohmann::json j = {
+        {"daemon_version", s.daemon_version}, {"uptime_s", s.uptime_s},
+        {"frames_received", s.frames_received}, {"frames_planned", s.frames_planned},
+        {"frames_ok", s.frames_ok}, {"frames_dropped", s.frames_dropped},
+        {"frames_failed", s.frames_failed}, {"frames_aborted", s.frames_aborted},
+        {"frames_rejected", s.frames_rejected},
+        {"rejected", {{"decode", s.rejected_decode}, {"invalid", s.rejected_invalid},
+                      {"too_large", s.rejected_too_large},
+                      {"unknown_request", s.rejected_unknown_request},
+                      {"too_many_robots", s.rejected_too_many_robots}}},
+        {"decode_failures", s.decode_failures}, {"queue_depth", s.queue_depth},
+        {"in_flight", s.in_flight}, {"num_robots", s.num_robots},
+        {"latency_mean_ms", s.latency_mean_ms}, {"latency_p95_ms", s.latency_p95_ms},
+        {"num_workers", s.num_workers}, {"planning_threads", s.planning_threads},
+        {"config_digest", s.config_digest}};
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::cout << std::fixed << std::setprecision(1);
+  std::cout << "gadsd " << s.daemon_version << ", up " << s.uptime_s << " s, config "
+            << s.config_digest << "\n"
+            << "frames:   received " << s.frames_received << ", planned " << s.frames_planned
+            << " (ok " << s.frames_ok << "), dropped " << s.frames_dropped << ", failed "
+            << s.frames_failed << ", aborted " << s.frames_aborted << "\n"
+            << "rejected: " << s.frames_rejected << " (decode " << s.rejected_decode
+            << ", invalid " << s.rejected_invalid << ", too large " << s.rejected_too_large
+            << ", unknown request " << s.rejected_unknown_request << ", too many robots "
+            << s.rejected_too_many_robots << "); payload decode failures "
+            << s.decode_failures << "\n"
+            << "now:      queue " << s.queue_depth << ", in flight " << s.in_flight
+            << ", robots seen " << s.num_robots << "\n"
+            << "latency:  mean " << s.latency_mean_ms << " ms, p95 " << s.latency_p95_ms
+            << " ms (frame received -> plan published)\n"
+            << "threads:  " << s.num_workers << " planner workers, " << s.planning_threads
+            << " planning thread(s)\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+void RegisterLcmCommands(CLI::App* app, std::vector<Command>* commands) {
+  // send
+  {
+    auto o = std::make_shared<SendOptions>();
+    auto seed = std::make_shared<std::uint64_t>(0);
+    auto request_id = std::make_shared<std::int64_t>(0);
+    CLI::App* sub = app->add_subcommand(
+        "send", "send a depth frame to gadsd over LCM and print the plan (JSON as `gads plan`)");
+    sub->add_option("--depth", o->depth, "depth map (.npy, .png, .tif, .exr)")->required();
+    sub->add_option("--intrinsics", o->intrinsics, "intrinsics JSON or .intr")->required();
+    sub->add_option("--camera-pose", o->camera_pose, "camera pose X_WC (JSON or .tf)");
+    sub->add_option("--second-sight", o->second_sight,
+                    "depth map taken at the returned viewpoint: sent as the SECOND_SIGHT frame");
+    sub->add_option("--second-sight-intrinsics", o->second_sight_intrinsics,
+                    "its intrinsics (default: --intrinsics)");
+    sub->add_option("--second-sight-pose", o->second_sight_pose,
+                    "where the camera really was (default: the daemon's viewpoint X_WV)");
+    sub->add_option("--lcm-url", o->lcm_url, "LCM URL (default: $LCM_DEFAULT_URL or udpm)");
+    sub->add_option("--prefix", o->prefix, "channel prefix of this robot (e.g. ARM1_)");
+    sub->add_option("--robot", o->robot, "robot name in the frame")->capture_default_str();
+    sub->add_option("--timeout", o->timeout, "seconds to wait for each answer")->capture_default_str();
+    sub->add_option("--json", o->json, "write the plan JSON here (- = stdout)")->capture_default_str();
+    sub->add_option("--method", o->method, "method override (gads, cem-random, ...)");
+    sub->add_option("--k", o->k, "k override (0: the daemon's)");
+    CLI::Option* seed_opt = sub->add_option("--seed", *seed, "seed override");
+    CLI::Option* id_opt = sub->add_option("--request-id", *request_id,
+                                          "request id (default: the current time in us)");
+    sub->add_option("--encoding", o->encoding, "pixel encoding: uint16 or float32")
+        ->capture_default_str();
+    sub->add_option("--depth-scale", o->depth_scale, "uint16: metres per unit")->capture_default_str();
+    sub->add_flag("--zlib", o->zlib, "compress the pixels with zlib");
+    commands->push_back({sub, [o, seed, request_id, seed_opt, id_opt] {
+                           if (seed_opt->count()) o->seed = *seed;
+                           if (id_opt->count()) o->request_id = *request_id;
+                           return RunSend(*o);
+                         }});
+  }
+  // watch
+  {
+    auto o = std::make_shared<WatchOptions>();
+    CLI::App* sub = app->add_subcommand(
+        "watch", "print gads plans, heartbeats and grasp commands as they arrive, one line each");
+    sub->add_option("--lcm-url", o->lcm_url, "LCM URL (default: $LCM_DEFAULT_URL or udpm)");
+    sub->add_option("--channels", o->channels, "channel regexes")->capture_default_str();
+    sub->add_option("--count", o->count, "exit after this many lines (0: run until Ctrl-C)");
+    sub->add_option("--timeout", o->timeout, "give up after this many seconds (0: never)");
+    commands->push_back({sub, [o] { return RunWatch(*o); }});
+  }
+  // status
+  {
+    auto o = std::make_shared<StatusOptions>();
+    CLI::App* sub = app->add_subcommand("status", "print gadsd's next heartbeat, readable");
+    sub->add_option("--lcm-url", o->lcm_url, "LCM URL (default: $LCM_DEFAULT_URL or udpm)");
+    sub->add_option("--channel", o->channel, "heartbeat channel")->capture_default_str();
+    sub->add_option("--timeout", o->timeout, "seconds to wait")->capture_default_str();
+    sub->add_flag("--json", o->json, "print the heartbeat as JSON");
+    commands->push_back({sub, [o] { return RunStatus(*o); }});
+  }
+}
+
+}  // namespace gads::cli

@@ -1,0 +1,34 @@
+// gads: the command-line front end of the GADS grasp planner.
+#include <iostream>
+#include <vector>
+
+#include "command.h"
+#include "gads/core/check.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"gads: hierarchical 6-DoF grasp planning with approach direction selection"};
+  app.require_subcommand(1);
+  std::vector<gads::cli::Command> commands;
+  gads::cli::RegisterOfflineCommands(&app, &commands);
+  gads::cli::RegisterLcmCommands(&app, &commands);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : gads::cli::kExitBadInput;
+  }
+  for (const auto& command : commands) {
+    if (command.app->parsed()) {
+      try {
+        return command.run();
+      } catch (const gads::InputError& e) {
+        std::cerr << "gads " << command.app->get_name() << ": " << e.what() << "\n";
+        return gads::cli::kExitBadInput;
+      } catch (const std::exception& e) {
+        std::cerr << "gads " << command.app->get_name() << ": internal error: " << e.what() << "\n";
+        return gads::cli::kExitFailure;
+      }
+    }
+  }
+  return gads::cli::kExitBadInput;
+}

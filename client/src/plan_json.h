@@ -1,0 +1,29 @@
+#pragma once
+/// @file
+/// The JSON form of a plan (schema: docs/plan-json.md), shared by
+/// `gads plan`, `gads send` (which converts a plan_t into a PlanResult first)
+/// and the simulator.
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "gads/core/planner.h"
+
+namespace gads {
+
+/// JSON of one grasp (keys position_world, quaternion_world_wxyz,
+/// position_camera, quaternion_camera_wxyz, width, quality, input_pixel,
+/// view_pixel, approach {theta, phi}).
+nlohmann::json GraspToJson(const Grasp6& grasp);
+
+/// JSON of a whole plan result (status, method, approach, viewpoint, grasp,
+/// grasps, directions, timing_ms, ...). `stage` is "overview" or
+/// "second_sight".
+nlohmann::json PlanResultToJson(const PlanResult& result,
+                                const std::string& stage = "overview");
+
+/// Writes JSON text to `path`, or to stdout when path is "-".
+void WriteJson(const nlohmann::json& json, const std::string& path);
+
+}  // namespace gads

@@ -1,0 +1,49 @@
+# gads::core — the algorithms. Links Eigen, PCL and OpenCV only (never LCM or
+# MuJoCo; tests/lint checks the includes).
+add_library(gads_core
+  src/check.cc
+  src/camera.cc
+  src/depth_image.cc
+  src/pose.cc
+  src/depth_io.cc
+  src/direction.cc
+  src/scene.cc
+  src/seeds.cc
+  src/hemisphere.cc
+  src/reprojection.cc
+  src/synthetic_scene.cc
+  src/gripper.cc
+  src/quality_model.cc
+  src/analytic_quality_model.cc
+  src/thread_pool.cc
+  src/cem.cc
+  src/planner.cc
+)
+add_library(gads::core ALIAS gads_core)
+gads_target_defaults(gads_core)
+target_include_directories(gads_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(gads_core
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs
+          pcl_common pcl_features pcl_sample_consensus pcl_segmentation Threads::Threads)
+# PCL 1.13 exports no imported targets for its components: use its variables,
+# scoped to this target.
+target_include_directories(gads_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(gads_core PRIVATE ${PCL_DEFINITIONS})
+set_target_properties(gads_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# gads::yaml — YAML files onto the core config structs (yaml-cpp). A separate
+# target so that gads::core itself stays Eigen/PCL/OpenCV only.
+find_package(yaml-cpp REQUIRED)
+add_library(gads_yaml yaml/src/config_yaml.cc)
+add_library(gads::yaml ALIAS gads_yaml)
+gads_target_defaults(gads_yaml)
+target_include_directories(gads_yaml PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/yaml/include>)
+target_link_libraries(gads_yaml PUBLIC gads::core yaml-cpp)
+
+install(TARGETS gads_core gads_yaml EXPORT gadsTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/gads yaml/include/gads DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,50 @@
+#pragma once
+/// @file
+/// The built-in geometric quality model (docs/quality-model.md): fingers fit
+/// without collision, material between the jaws that fits the opening,
+/// antipodal contacts within the friction cone, insertion depth and
+/// centring, computed densely with image operations.
+
+#include <memory>
+#include <string>
+
+#include "gads/core/gripper.h"
+#include "gads/core/quality_model.h"
+
+namespace gads {
+
+/// Parameters of the analytic model.
+struct AnalyticModelConfig {
+  QualityLayout layout;          ///< tensor layout
+  double friction = 0.5;         ///< mu: friction coefficient, > 0
+  double collision_margin = 0.003;  ///< finger clearance above the scene [m], >= 0
+  double min_insertion = 0.01;   ///< shallowest useful insertion [m], > 0
+  double width_margin = 0.01;    ///< opening beyond the object width [m], >= 0
+
+  /// Checks every bound above; names the violated field.
+  bool IsValid(std::string* error) const;
+};
+
+/// Geometric FC-GQ-CNN stand-in driven by the gripper's real dimensions.
+class AnalyticQualityModel : public QualityModel {
+ public:
+  /// Validates both configs (throws InputError).
+  AnalyticQualityModel(const GripperConfig& gripper,
+                       const AnalyticModelConfig& config);
+  std::string name() const override { return "analytic"; }
+  const QualityLayout& layout() const override { return config_.layout; }
+  std::unique_ptr<QualityScratch> MakeScratch() const override;
+  void Evaluate(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
+                QualityScratch* scratch, QualityTensor* out) const override;
+
+  /// The gripper this model was built for.
+  const GripperConfig& gripper() const { return gripper_; }
+  /// The model parameters.
+  const AnalyticModelConfig& config() const { return config_; }
+
+ private:
+  GripperConfig gripper_;
+  AnalyticModelConfig config_;
+};
+
+}  // namespace gads

@@ -1,0 +1,39 @@
+#pragma once
+/// @file
+/// Depth maps: CV_32FC1 images of depth along the optical axis in metres,
+/// where 0 marks a missing measurement.
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "gads/core/camera.h"
+
+namespace gads {
+
+/// Range of depths a sensor reports reliably; depths outside are missing.
+struct DepthRange {
+  double z_min = 0.1;  ///< nearest valid depth [m], >= 0
+  double z_max = 5.0;  ///< farthest valid depth [m], > z_min
+
+  /// Checks 0 <= z_min < z_max, both finite; names the violated bound.
+  bool IsValid(std::string* error) const;
+};
+
+/// A depth map with the intrinsics of the camera that took it.
+struct DepthImage {
+  cv::Mat depth;                ///< CV_32FC1, metres, 0 = missing
+  CameraIntrinsics intrinsics;  ///< must match depth's size
+};
+
+/// Sets every pixel that is 0, NaN, +-inf or outside `range` to 0 (missing)
+/// in place. `depth` must be CV_32FC1. Returns the number of valid pixels.
+int SanitizeDepth(const DepthRange& range, cv::Mat* depth);
+
+/// Throws InputError naming `what` unless `depth` is CV_32FC1 and its size
+/// equals the intrinsics' width x height.
+void CheckDepthMatchesIntrinsics(const cv::Mat& depth,
+                                 const CameraIntrinsics& intrinsics,
+                                 const std::string& what);
+
+}  // namespace gads

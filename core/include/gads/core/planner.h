@@ -1,0 +1,178 @@
+#pragma once
+/// @file
+/// The GADS planner: depth frame in, approach direction and 6-DoF grasp out
+/// (paper Sections III-IV). Immutable once built and safe to call from many
+/// threads; it owns one long-lived worker pool and one scratch per worker.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "gads/core/analytic_quality_model.h"
+#include "gads/core/check.h"
+#include "gads/core/cem.h"
+#include "gads/core/direction.h"
+#include "gads/core/gripper.h"
+#include "gads/core/hemisphere.h"
+#include "gads/core/pose.h"
+#include "gads/core/quality_model.h"
+#include "gads/core/reprojection.h"
+#include "gads/core/scene.h"
+#include "gads/core/seeds.h"
+
+namespace gads {
+
+/// Direction-selection methods (paper Section V-A).
+enum class Method {
+  kGads,             ///< smoothed-normal seeds + CEM
+  kCemRandom,        ///< uniform seeds + CEM
+  kSmoothedNormals,  ///< best of the smoothed-normal seeds
+  kNormalHistogram,  ///< best of the top histogram bins
+  kRandom,           ///< one uniform direction
+  kTopDown,          ///< 4-DoF baseline: best grasp in the input view
+};
+
+/// "gads", "cem-random", "smoothed-normals", "normal-histogram", "random",
+/// "top-down".
+const char* ToString(Method method);
+/// Parses a method name; throws InputError listing the valid names.
+Method ParseMethod(const std::string& name);
+/// Every method, in the order above.
+std::vector<Method> AllMethods();
+
+/// Every planner parameter (YAML: docs/configuration.md).
+struct PlannerConfig {
+  Method method = Method::kGads;  ///< default method
+  int k = 10;                  ///< top-k for direction quality, >= 1
+  std::uint64_t seed = 0;      ///< seed of every random choice of a plan
+  int num_workers = 0;         ///< worker threads (0: hardware threads)
+  int top_n = 5;               ///< distinct grasps returned, >= 1
+  double min_grasp_separation = 0.02;  ///< distinct grasps are this far apart [m]
+  double min_quality = 0.05;   ///< best grasp below this = no_grasp, [0, 1)
+  double phi_max = 0.448798950512827605;  ///< pi/7 inclination limit [rad]
+  SceneConfig scene;                      ///< front end
+  HemisphereConfig hemisphere;            ///< hemisphere centre height
+  ReprojectionConfig reprojection;        ///< virtual views
+  SmoothedNormalsConfig smoothed_normals; ///< Algorithm 2 (m, epsilon)
+  NormalHistogramConfig normal_histogram; ///< histogram baseline
+  CemConfig gads_cem{12, 8, 2, 2, 0.5};   ///< GADS CEM (m, c, r, n, p)
+  CemConfig random_cem{24, 12, 2, 3, 0.25};  ///< CEM with random seeds
+  GripperConfig gripper;                  ///< gripper geometry
+  AnalyticModelConfig model;              ///< analytic quality model
+
+  /// Checks every member; names the violated field (e.g. "k = 0: must be >= 1").
+  bool IsValid(std::string* error) const;
+};
+
+/// Per-request overrides (the daemon's frames may carry them).
+struct PlanOptions {
+  std::optional<Method> method;       ///< method instead of config.method
+  std::optional<int> k;               ///< k instead of config.k
+  std::optional<std::uint64_t> seed;  ///< seed instead of config.seed
+};
+
+/// Expected outcomes of planning.
+enum class PlanStatus { kOk, kNoTable, kNoObjects, kNoGrasp };
+/// "ok", "no_table", "no_objects", "no_grasp".
+const char* ToString(PlanStatus status);
+
+/// A 6-DoF grasp.
+struct Grasp6 {
+  Pose X_WG = Pose::Identity();  ///< gripper frame G in world
+  Pose X_CG = Pose::Identity();  ///< G in the input camera C
+  double width = 0.0;            ///< jaw opening to command [m]
+  double quality = 0.0;          ///< model quality [0, 1]
+  ApproachDirection direction;   ///< approach direction of the view it came from
+  Eigen::Vector2d view_pixel = Eigen::Vector2d::Zero();   ///< centre in its view [px]
+  Eigen::Vector2d input_pixel = Eigen::Vector2d::Zero();  ///< centre projected into the input image [px]
+  double depth = 0.0;            ///< grasp-point depth in its view [m]
+  double angle = 0.0;            ///< psi in its view [rad]
+};
+
+/// One evaluated direction.
+struct EvaluatedDirection {
+  ApproachDirection direction;  ///< (theta, phi)
+  double quality = 0.0;         ///< top-k mean
+  int iteration = 0;            ///< 0: seeds/candidates, j: CEM iteration j
+};
+
+/// Wall-clock breakdown [ms].
+struct PlanTiming {
+  double scene = 0.0;         ///< cloud, table, normals
+  double seeds = 0.0;         ///< candidate generation
+  double reprojection = 0.0;  ///< summed over views (CPU time on workers)
+  double quality = 0.0;       ///< summed over views (CPU time on workers)
+  double selection = 0.0;     ///< seeds + search, wall clock
+  double total = 0.0;         ///< whole Plan call, wall clock
+};
+
+/// Everything a plan produced (a Ceres Summary-like result).
+struct PlanResult {
+  PlanStatus status = PlanStatus::kNoTable;  ///< outcome
+  std::string message;                       ///< detail of the status
+  Method method = Method::kGads;             ///< method used
+  int k = 10;                                ///< k used
+  std::uint64_t seed = 0;                    ///< seed used
+  ApproachDirection direction;               ///< best direction
+  double direction_quality = 0.0;            ///< its top-k mean
+  Pose X_WV = Pose::Identity();              ///< viewpoint for the second sight
+  Pose X_WT = Pose::Identity();              ///< table frame in world
+  Pose X_WC = Pose::Identity();              ///< input camera in world
+  std::optional<Grasp6> grasp;               ///< best grasp (status kOk)
+  std::vector<Grasp6> grasps;                ///< top-N distinct, best first
+  std::vector<EvaluatedDirection> directions;  ///< every evaluated direction
+  PlanTiming timing_ms;                      ///< timing breakdown
+  cv::Mat view_depth;                        ///< depth of the chosen view [m]
+  CameraIntrinsics view_intrinsics;          ///< its intrinsics
+  cv::Mat view_quality;                      ///< CV_32FC1 max quality per centre
+};
+
+/// The planner.
+class Planner {
+ public:
+  /// Validates `config` (throws InputError naming the field) and starts the
+  /// worker pool. `model`: the quality model (nullptr: the analytic model
+  /// from config.gripper/config.model); the planner takes ownership.
+  explicit Planner(const PlannerConfig& config,
+                   std::unique_ptr<QualityModel> model = nullptr);
+  ~Planner();
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  /// Plans on an overview frame. `X_WC`: camera pose (nullptr: world = T).
+  /// Throws InputError for malformed input; a scene without table, objects
+  /// or grasps is a status.
+  PlanResult Plan(const DepthImage& image, const Pose* X_WC,
+                  const PlanOptions& options = {}) const;
+
+  /// Second sight: the real frame captured at `X_WV` (the viewpoint a plan
+  /// returned, or where the camera really went). Returns the best 4-DoF
+  /// grasp of that view as a world-frame 6-DoF grasp (direction from
+  /// `direction`, reported back unchanged).
+  PlanResult PlanSecondSight(const DepthImage& image, const Pose& X_WV,
+                             const ApproachDirection& direction,
+                             const PlanOptions& options = {}) const;
+
+  /// Scores one direction of an analysed scene (for tests and tools).
+  double EvaluateDirection(const Scene& scene, const ApproachDirection& v,
+                           int k) const;
+
+  /// The configuration in use.
+  const PlannerConfig& config() const { return config_; }
+  /// The quality model in use (owned by the planner).
+  const QualityModel& model() const { return *model_; }
+  /// Number of worker threads.
+  int num_workers() const;
+
+ private:
+  struct Impl;
+  PlannerConfig config_;
+  std::unique_ptr<QualityModel> model_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gads

@@ -1,0 +1,72 @@
+#pragma once
+/// @file
+/// Algorithm 1's re-projection: the observed cloud seen from a virtual
+/// camera. A Reprojector is built once per frame and is immutable; each
+/// worker owns a ReprojectionScratch so rendering allocates nothing after
+/// the first call.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "gads/core/camera.h"
+#include "gads/core/pose.h"
+#include "gads/core/scene.h"
+
+namespace gads {
+
+/// Re-projection parameters.
+struct ReprojectionConfig {
+  int width = 256;            ///< virtual image width [px], > 0 (0: input's)
+  int height = 256;           ///< virtual image height [px], > 0 (0: input's)
+  int hole_fill_radius = 2;   ///< nearest-neighbour fill radius [px], >= 0
+  bool fill_with_table = true; ///< remaining holes get the table plane depth
+  /// Input decimation: 0 (auto) keeps every point at depth discontinuities
+  /// and, on smooth surfaces, every floor(input / output size)-th column and
+  /// row (so a view at the input's distance still gets >= 1 point per pixel;
+  /// no decimation when the output is as large as the input). n >= 1: every
+  /// n-th input row and column, everywhere.
+  int input_stride = 0;
+
+  /// Checks every bound above; names the violated field.
+  bool IsValid(std::string* error) const;
+};
+
+/// Per-worker buffers for Reprojector::Render (owned by the worker).
+struct ReprojectionScratch {
+  cv::Mat depth;     ///< CV_32FC1 z-buffer [m], 0 = empty
+};
+
+/// Renders virtual depth maps of one scene.
+class Reprojector {
+ public:
+  /// Copies the valid points of `scene` (status must not be kNoTable).
+  /// `virtual_intrinsics`: camera matrix of the virtual view; nullptr means
+  /// the input intrinsics scaled to config's size.
+  Reprojector(const Scene& scene, const ReprojectionConfig& config,
+              const CameraIntrinsics* virtual_intrinsics = nullptr);
+
+  /// Renders the depth map seen by a camera at X_TV (pose in T) into `out`
+  /// (CV_32FC1 metres, 0 where nothing and no table is seen): z-buffer
+  /// (nearest wins), nearest-neighbour hole filling within the radius, then
+  /// the table plane's depth along each remaining pixel's ray. `out` must
+  /// not alias scratch->depth. No allocation once scratch and out are sized.
+  void Render(const Pose& X_TV, ReprojectionScratch* scratch,
+              cv::Mat* out) const;
+
+  /// Intrinsics of the virtual camera.
+  const CameraIntrinsics& intrinsics() const { return intrinsics_; }
+  /// Number of points re-projected per view.
+  int num_points() const { return static_cast<int>(points_T_.size() / 3); }
+
+ private:
+  ReprojectionConfig config_;
+  CameraIntrinsics intrinsics_;
+  std::vector<float> points_T_;  // xyz interleaved, table frame
+  std::vector<std::array<int, 2>> fill_offsets_;  // (du, dv), nearest first
+};
+
+}  // namespace gads

@@ -1,0 +1,124 @@
+#pragma once
+/// @file
+/// The perception front end for one depth frame: organized point cloud,
+/// RANSAC table plane and table frame T, object points, and per-point
+/// normals (PCL's integral-image estimator). Built once per frame and
+/// immutable afterwards; the planner's workers read it concurrently.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "gads/core/camera.h"
+#include "gads/core/depth_image.h"
+#include "gads/core/pose.h"
+
+namespace gads {
+
+/// Axis-aligned box in the table frame T [m] restricting object points.
+struct WorkspaceBox {
+  Eigen::Vector3d min_T{-1.0, -1.0, -0.05};  ///< lower corner in T [m]
+  Eigen::Vector3d max_T{1.0, 1.0, 1.0};      ///< upper corner in T [m]
+};
+
+/// Table fit and object extraction parameters.
+struct TableConfig {
+  double ransac_distance = 0.006;   ///< inlier distance to the plane [m], > 0
+  int ransac_iterations = 500;      ///< RANSAC iterations, >= 1
+  double min_table_fraction = 0.10; ///< min inliers / valid points, (0, 1]
+  double max_table_tilt = 1.4;      ///< max angle plane normal vs optical axis [rad]
+  double object_margin = 0.005;     ///< object points lie this far above [m], >= 0
+  double max_object_height = 0.5;   ///< points higher are ignored [m], > margin
+  int min_object_points = 30;       ///< fewer object points = kNoObjects, >= 1
+  std::optional<WorkspaceBox> workspace;  ///< optional crop in T
+  std::uint64_t seed = 1;           ///< RANSAC random seed
+
+  /// Checks every bound above; names the violated field.
+  bool IsValid(std::string* error) const;
+};
+
+/// Normal estimation parameters (PCL IntegralImageNormalEstimation).
+struct NormalConfig {
+  /// PCL depth-change factor, > 0: neighbours differing by more than
+  /// 2 * factor * (z + 1) metres are a discontinuity that normals do not
+  /// smooth across (0.005: 1.65 cm at z = 0.65 m; PCL's usual 0.02 lets the
+  /// normals along the rim of a 6 cm box top blend with the table).
+  double max_depth_change_factor = 0.005;
+  double smoothing_size = 10.0;           ///< PCL smoothing window [px], > 0
+
+  /// Checks both are finite and positive.
+  bool IsValid(std::string* error) const;
+};
+
+/// All front-end parameters for one frame.
+struct SceneConfig {
+  DepthRange range;     ///< valid depth range
+  TableConfig table;    ///< table plane and object extraction
+  NormalConfig normals; ///< normal estimation
+
+  /// Checks all members.
+  bool IsValid(std::string* error) const;
+};
+
+/// Expected outcomes of analysing a frame (not errors).
+enum class SceneStatus { kOk, kNoTable, kNoObjects };
+
+/// "ok", "no_table", "no_objects".
+const char* ToString(SceneStatus status);
+
+/// Organized point cloud: points[v * width + u] is the point seen at pixel
+/// (u, v) in the camera frame C, NaN where depth is missing.
+struct OrganizedCloud {
+  int width = 0;                          ///< columns
+  int height = 0;                         ///< rows
+  std::vector<Eigen::Vector3f> points_C;  ///< row-major, NaN = missing
+};
+
+/// Back-projects a CV_32FC1 metres depth map (0 = missing) into C.
+OrganizedCloud DepthToOrganizedCloud(const cv::Mat& depth,
+                                     const CameraIntrinsics& intrinsics);
+
+/// Result of the front end. Every field except status/message is meaningful
+/// only as far as the status allows (table fields need != kNoTable).
+struct Scene {
+  SceneStatus status = SceneStatus::kNoTable;  ///< outcome
+  std::string message;               ///< human-readable detail of status
+  CameraIntrinsics intrinsics;       ///< input camera
+  cv::Mat depth;                     ///< sanitized input depth [m], 0 = missing
+  OrganizedCloud cloud;              ///< all valid points, in C
+  std::vector<Eigen::Vector3f> normals_C;  ///< per pixel, toward camera; estimated on
+                                           ///< object points only, NaN elsewhere/unknown
+  Eigen::Vector4d plane_C = Eigen::Vector4d::Zero();  ///< n.p + d = 0, |n| = 1, n toward camera
+  Pose X_CT = Pose::Identity();      ///< table frame T in C
+  Pose X_WC = Pose::Identity();      ///< input camera in world (= X_TC without a pose)
+  bool has_world_pose = false;       ///< false: world W is the table frame T
+  std::vector<int> object_indices;   ///< pixel indices of object points
+  cv::Mat object_mask;               ///< CV_8UC1, 255 on object points
+  int table_inliers = 0;             ///< RANSAC inliers
+  int valid_points = 0;              ///< pixels with valid depth
+
+  /// Pose of T in the world.
+  Pose X_WT() const { return X_WC * X_CT; }
+  /// Pose of the input camera in T.
+  Pose X_TC() const { return X_CT.inverse(); }
+  /// Signed height of p_C above the table [m].
+  double HeightAboveTable(const Eigen::Vector3d& p_C) const {
+    return plane_C.head<3>().dot(p_C) + plane_C[3];
+  }
+};
+
+/// Runs the front end: sanitize depth, cloud, RANSAC plane, table frame T
+/// (z along the plane normal toward the camera, origin where the optical
+/// axis meets the plane, x along the camera's x projected onto the plane),
+/// object points, normals. `X_WC` is the camera pose when known (nullptr:
+/// the world frame is T). Throws InputError on invalid config or a depth
+/// map that does not match the intrinsics; a frame without table or objects
+/// is a status, not an exception.
+Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
+                   const SceneConfig& config);
+
+}  // namespace gads

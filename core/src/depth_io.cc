@@ -1,0 +1,750 @@
+#include "gads/core/depth_io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <vector>
+
+#include <Eigen/SVD>
+#include <opencv2/imgcodecs.hpp>
+
+#include "gads/core/check.h"
+#include "gads/core/validate.h"
+
+namespace gads {
+namespace {
+
+// ---------------------------------------------------------------- helpers --
+
+std::string LowerExtension(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+std::string ReadWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  GADS_THROW_UNLESS(in.good(), path << ": cannot open file for reading");
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  GADS_THROW_UNLESS(!in.bad(), path << ": read error");
+  return bytes.str();
+}
+
+bool FileExists(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return in.good();
+}
+
+// cv::Exception::what() spans several lines; keep its short message.
+std::string OneLine(const cv::Exception& e) {
+  std::string s = e.err.empty() ? std::string(e.what()) : e.err;
+  for (char& c : s) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+// OpenCV reads OPENCV_IO_ENABLE_OPENEXR once, at its first use of the EXR
+// codec. Enable it unless the user set it (to anything) beforehand.
+void EnableOpenExrOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] { setenv("OPENCV_IO_ENABLE_OPENEXR", "1", /*overwrite=*/0); });
+}
+
+std::string DescribeMatType(const cv::Mat& m) {
+  std::ostringstream s;
+  switch (m.depth()) {
+    case CV_8U: s << "8-bit unsigned"; break;
+    case CV_8S: s << "8-bit signed"; break;
+    case CV_16U: s << "16-bit unsigned"; break;
+    case CV_16S: s << "16-bit signed"; break;
+    case CV_32S: s << "32-bit integer"; break;
+    case CV_32F: s << "32-bit float"; break;
+    case CV_64F: s << "64-bit float"; break;
+    default: s << "depth code " << m.depth(); break;
+  }
+  s << ", " << m.channels() << (m.channels() == 1 ? " channel" : " channels");
+  return s.str();
+}
+
+cv::Mat ImreadOrThrow(const std::string& path) {
+  GADS_THROW_UNLESS(FileExists(path), path << ": cannot open file for reading");
+  EnableOpenExrOnce();
+  cv::Mat image;
+  try {
+    image = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
+  } catch (const cv::Exception& e) {
+    GADS_THROW(path << ": cannot decode image: " << OneLine(e));
+  }
+  GADS_THROW_UNLESS(!image.empty(), path << ": cannot decode image (corrupt file or "
+                                            "unsupported encoding)");
+  return image;
+}
+
+// Little-endian loads that work on any host byte order.
+std::uint64_t LoadLE(const unsigned char* p, int bytes) {
+  std::uint64_t v = 0;
+  for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | p[i];
+  return v;
+}
+
+// ------------------------------------------------------------ .npy header --
+
+// A tiny parser for the Python dict literal of a .npy header, e.g.
+//   {'descr': '<f4', 'fortran_order': False, 'shape': (480, 640, 1), }
+struct NpyHeader {
+  bool has_descr = false, has_fortran = false, has_shape = false;
+  std::string descr;
+  bool fortran_order = false;
+  std::vector<std::uint64_t> shape;
+};
+
+class NpyHeaderParser {
+ public:
+  NpyHeaderParser(const std::string& text, const std::string& name)
+      : s_(text), name_(name) {}
+
+  NpyHeader Parse() {
+    NpyHeader h;
+    SkipSpace();
+    Expect('{', "the header dict to start with '{'");
+    while (true) {
+      SkipSpace();
+      if (Peek() == '}') {
+        ++i_;
+        break;
+      }
+      const std::string key = ParseString("a quoted key");
+      SkipSpace();
+      Expect(':', "':' after key '" + key + "'");
+      SkipSpace();
+      if (key == "descr") {
+        GADS_THROW_UNLESS(Peek() == '\'' || Peek() == '"',
+                          name_ << ": header field 'descr' is not a simple dtype string "
+                                   "(structured dtypes are not supported); expected '<f4', "
+                                   "'<f8' or '<u2'");
+        h.descr = ParseString("a dtype string for 'descr'");
+        h.has_descr = true;
+      } else if (key == "fortran_order") {
+        h.fortran_order = ParseBool("fortran_order");
+        h.has_fortran = true;
+      } else if (key == "shape") {
+        h.shape = ParseShape();
+        h.has_shape = true;
+      } else {
+        Fail("unknown header key '" + key + "'; expected only 'descr', 'fortran_order', "
+             "'shape'");
+      }
+      SkipSpace();
+      if (Peek() == ',') {
+        ++i_;
+      } else if (Peek() != '}') {
+        Fail("expected ',' or '}' after the value of '" + key + "'");
+      }
+    }
+    SkipSpace();
+    GADS_THROW_UNLESS(i_ == s_.size(), name_ << ": malformed .npy header: unexpected text "
+                                                "after the header dict");
+    GADS_THROW_UNLESS(h.has_descr, name_ << ": malformed .npy header: missing key 'descr'");
+    GADS_THROW_UNLESS(h.has_fortran,
+                      name_ << ": malformed .npy header: missing key 'fortran_order'");
+    GADS_THROW_UNLESS(h.has_shape, name_ << ": malformed .npy header: missing key 'shape'");
+    return h;
+  }
+
+ private:
+  [[noreturn]] void Fail(const std::string& what) const {
+    GADS_THROW(name_ << ": malformed .npy header at character " << i_ << ": " << what);
+  }
+  char Peek() const { return i_ < s_.size() ? s_[i_] : '\0'; }
+  void SkipSpace() {
+    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  void Expect(char c, const std::string& what) {
+    if (Peek() != c) Fail("expected " + what);
+    ++i_;
+  }
+  std::string ParseString(const std::string& what) {
+    const char quote = Peek();
+    if (quote != '\'' && quote != '"') Fail("expected " + what);
+    ++i_;
+    const std::size_t end = s_.find(quote, i_);
+    if (end == std::string::npos) Fail("unterminated string");
+    std::string out = s_.substr(i_, end - i_);
+    i_ = end + 1;
+    return out;
+  }
+  bool ParseBool(const std::string& key) {
+    if (s_.compare(i_, 4, "True") == 0) {
+      i_ += 4;
+      return true;
+    }
+    if (s_.compare(i_, 5, "False") == 0) {
+      i_ += 5;
+      return false;
+    }
+    Fail("expected True or False for '" + key + "'");
+  }
+  std::vector<std::uint64_t> ParseShape() {
+    Expect('(', "a tuple '(...)' for 'shape'");
+    std::vector<std::uint64_t> dims;
+    while (true) {
+      SkipSpace();
+      if (Peek() == ')') {
+        ++i_;
+        break;
+      }
+      if (!std::isdigit(static_cast<unsigned char>(Peek()))) {
+        Fail("expected a non-negative integer in 'shape'");
+      }
+      std::uint64_t v = 0;
+      while (std::isdigit(static_cast<unsigned char>(Peek()))) {
+        const std::uint64_t digit = static_cast<std::uint64_t>(Peek() - '0');
+        if (v > (std::numeric_limits<std::uint64_t>::max() - digit) / 10) {
+          Fail("dimension in 'shape' is too large");
+        }
+        v = v * 10 + digit;
+        ++i_;
+      }
+      // Python 2 numpy wrote long integers as e.g. 480L.
+      if (Peek() == 'L') ++i_;
+      dims.push_back(v);
+      SkipSpace();
+      if (Peek() == ',') {
+        ++i_;
+      } else if (Peek() != ')') {
+        Fail("expected ',' or ')' in 'shape'");
+      }
+    }
+    return dims;
+  }
+
+  const std::string& s_;
+  const std::string& name_;
+  std::size_t i_ = 0;
+};
+
+std::string ShapeString(const std::vector<std::uint64_t>& shape) {
+  std::ostringstream s;
+  s << "(";
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (i) s << ", ";
+    s << shape[i];
+  }
+  if (shape.size() == 1) s << ",";
+  s << ")";
+  return s.str();
+}
+
+// --------------------------------------------------------------- JSON read --
+
+cv::FileStorage OpenJson(const std::string& path) {
+  const std::string text = ReadWholeFile(path);
+  std::size_t first = 0;
+  while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
+  GADS_THROW_UNLESS(first < text.size(), path << ": file is empty; expected a JSON object");
+  GADS_THROW_UNLESS(text[first] == '{',
+                    path << ": expected a JSON object starting with '{'");
+  cv::FileStorage fs;
+  try {
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY |
+                      cv::FileStorage::FORMAT_JSON);
+  } catch (const cv::Exception& e) {
+    GADS_THROW(path << ": invalid JSON: " << OneLine(e));
+  }
+  GADS_THROW_UNLESS(fs.isOpened(), path << ": invalid JSON (cannot parse)");
+  GADS_THROW_UNLESS(fs.root().isMap(), path << ": expected a JSON object at the top level");
+  return fs;
+}
+
+double NumberField(const cv::FileNode& node, const std::string& path,
+                   const std::string& key) {
+  GADS_THROW_UNLESS(!node.empty() && !node.isNone(), path << ": missing key '" << key << "'");
+  GADS_THROW_UNLESS(node.isInt() || node.isReal(),
+                    path << ": key '" << key << "' must be a number");
+  return node.real();
+}
+
+int IntField(const cv::FileNode& node, const std::string& path, const std::string& key) {
+  const double v = NumberField(node, path, key);
+  GADS_THROW_UNLESS(std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e9,
+                    path << ": key '" << key << "' = " << v << " must be an integer");
+  return static_cast<int>(v);
+}
+
+std::vector<double> NumberList(const cv::FileNode& node, const std::string& path,
+                               const std::string& key, std::size_t expected) {
+  GADS_THROW_UNLESS(!node.empty() && !node.isNone(), path << ": missing key '" << key << "'");
+  GADS_THROW_UNLESS(node.isSeq() && node.size() == expected,
+                    path << ": key '" << key << "' must be a list of " << expected
+                         << " numbers");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < expected; ++i) {
+    const cv::FileNode item = node[static_cast<int>(i)];
+    GADS_THROW_UNLESS(item.isInt() || item.isReal(),
+                      path << ": key '" << key << "' element " << i << " must be a number");
+    out.push_back(item.real());
+    GADS_THROW_UNLESS(std::isfinite(out.back()),
+                      path << ": key '" << key << "' element " << i << " must be finite");
+  }
+  return out;
+}
+
+// --------------------------------------------------------------- JSON write --
+
+// The shortest decimal form that reads back as exactly `v`.
+std::string ExactNumber(double v) {
+  for (int precision = 15; precision <= 17; ++precision) {
+    std::ostringstream s;
+    s << std::setprecision(precision) << v;
+    if (precision == 17 || std::strtod(s.str().c_str(), nullptr) == v) return s.str();
+  }
+  return "0";  // unreachable
+}
+
+void WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  GADS_THROW_UNLESS(out.good(), path << ": cannot open file for writing");
+  out << text;
+  out.close();
+  GADS_THROW_UNLESS(!out.fail(), path << ": write error");
+}
+
+// ---------------------------------------------------------------- poses --
+
+constexpr double kRigidTolerance = 1e-4;
+
+// Checks that R is a rotation up to `kRigidTolerance` (files print a few
+// decimals) and returns the nearest exact rotation (SVD projection).
+Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& R, const std::string& path,
+                                const std::string& what) {
+  GADS_THROW_UNLESS(R.allFinite(), path << ": " << what << " has non-finite entries");
+  GADS_THROW_UNLESS(R.determinant() > 0,
+                    path << ": " << what << " has determinant " << R.determinant()
+                         << " (a reflection); expected a rotation (det = +1)");
+  Pose X = Pose::Identity();
+  X.linear() = R;
+  const double err = (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  GADS_THROW_UNLESS(IsRigid(X, kRigidTolerance),
+                    path << ": " << what << " is not a rotation: max |R R^T - I| = " << err
+                         << ", det = " << R.determinant() << " (tolerance "
+                         << kRigidTolerance << ")");
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return svd.matrixU() * svd.matrixV().transpose();
+}
+
+std::vector<double> ParseNumbersLine(const std::string& line, const std::string& path,
+                                     int line_no, const std::string& what) {
+  std::istringstream in(line);
+  std::vector<double> values;
+  std::string token;
+  while (in >> token) {
+    char* end = nullptr;
+    const double v = std::strtod(token.c_str(), &end);
+    GADS_THROW_UNLESS(end != token.c_str() && *end == '\0' && std::isfinite(v),
+                      path << ": line " << line_no << " (" << what << "): '" << token
+                           << "' is not a finite number");
+    values.push_back(v);
+  }
+  GADS_THROW_UNLESS(values.size() == 3, path << ": line " << line_no << " (" << what
+                                             << "): expected 3 numbers, got "
+                                             << values.size());
+  return values;
+}
+
+// Berkeley (autolab_core RigidTransform) .tf text: from-frame, to-frame,
+// translation, three rotation rows. It stores T_to_from: p_to = R p_from + t.
+Pose ReadBerkeleyTf(const std::string& path) {
+  const std::string text = ReadWholeFile(path);
+  std::vector<std::string> lines;
+  std::vector<int> line_numbers;
+  std::istringstream in(text);
+  std::string line;
+  int no = 0;
+  while (std::getline(in, line)) {
+    ++no;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    const auto last = line.find_last_not_of(" \t\r");
+    lines.push_back(line.substr(first, last - first + 1));
+    line_numbers.push_back(no);
+  }
+  GADS_THROW_UNLESS(lines.size() == 6,
+                    path << ": Berkeley .tf needs 6 non-empty lines (from-frame, to-frame, "
+                            "translation, 3 rotation rows), got "
+                         << lines.size());
+  for (int i = 0; i < 2; ++i) {
+    GADS_THROW_UNLESS(lines[i].find_first_of(" \t") == std::string::npos,
+                      path << ": line " << line_numbers[i] << " ("
+                           << (i == 0 ? "from-frame" : "to-frame")
+                           << "): expected a single frame name, got '" << lines[i] << "'");
+  }
+  const std::string from = lines[0], to = lines[1];
+  const std::vector<double> t = ParseNumbersLine(lines[2], path, line_numbers[2], "translation");
+  Eigen::Matrix3d R;
+  for (int r = 0; r < 3; ++r) {
+    const std::vector<double> row = ParseNumbersLine(
+        lines[3 + r], path, line_numbers[3 + r], "rotation row " + std::to_string(r + 1));
+    R.row(r) << row[0], row[1], row[2];
+  }
+  Pose X_to_from = Pose::Identity();
+  X_to_from.linear() = CheckedRotation(R, path, "rotation");
+  X_to_from.translation() << t[0], t[1], t[2];
+  // The file maps from-frame points into the to-frame. The reader returns the
+  // camera's pose in the world: when the file goes the other way (from
+  // "world" to the camera), invert it.
+  if (from == "world" && to != "world") return X_to_from.inverse(Eigen::Isometry);
+  return X_to_from;
+}
+
+Pose ReadJsonPose(const std::string& path) {
+  try {
+    cv::FileStorage fs = OpenJson(path);
+    const cv::FileNode matrix = fs["matrix"];
+    const cv::FileNode translation = fs["translation"];
+    const cv::FileNode quaternion = fs["quaternion_wxyz"];
+    const bool has_matrix = !matrix.empty() && !matrix.isNone();
+    const bool has_tq = (!translation.empty() && !translation.isNone()) ||
+                        (!quaternion.empty() && !quaternion.isNone());
+    GADS_THROW_UNLESS(!(has_matrix && has_tq),
+                      path << ": has both 'matrix' and 'translation'/'quaternion_wxyz'; "
+                              "expected exactly one form");
+    GADS_THROW_UNLESS(has_matrix || has_tq,
+                      path << ": missing key 'translation' + 'quaternion_wxyz' or 'matrix'");
+    Pose X = Pose::Identity();
+    if (has_matrix) {
+      GADS_THROW_UNLESS(matrix.isSeq() && matrix.size() == 4,
+                        path << ": key 'matrix' must be a list of 4 rows of 4 numbers");
+      Eigen::Matrix4d M;
+      for (int r = 0; r < 4; ++r) {
+        const std::vector<double> row = NumberList(matrix[r], path,
+                                                   "matrix[" + std::to_string(r) + "]", 4);
+        for (int c = 0; c < 4; ++c) M(r, c) = row[static_cast<std::size_t>(c)];
+      }
+      const double bottom_err =
+          (M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff();
+      GADS_THROW_UNLESS(bottom_err <= 1e-9, path << ": key 'matrix' row 3 must be [0, 0, 0, 1]");
+      X.linear() = CheckedRotation(M.topLeftCorner<3, 3>(), path, "key 'matrix' rotation part");
+      X.translation() = M.topRightCorner<3, 1>();
+    } else {
+      const std::vector<double> t = NumberList(translation, path, "translation", 3);
+      const std::vector<double> q = NumberList(quaternion, path, "quaternion_wxyz", 4);
+      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      GADS_THROW_UNLESS(std::abs(norm - 1.0) <= 1e-3,
+                        path << ": key 'quaternion_wxyz' has norm " << norm
+                             << "; expected a unit quaternion (|q| = 1 within 1e-3)");
+      X = MakePose(Eigen::Vector3d(t[0], t[1], t[2]),
+                   Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
+    }
+    return X;
+  } catch (const cv::Exception& e) {
+    GADS_THROW(path << ": " << OneLine(e));
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- options --
+
+bool DepthReadOptions::IsValid(std::string* error) const {
+  std::ostringstream why;
+  std::string range_error;
+  if (!(std::isfinite(png_scale) && png_scale > 0)) {
+    why << "png_scale = " << png_scale << ": must be finite and > 0";
+  } else if (!(std::isfinite(npy_uint16_scale) && npy_uint16_scale > 0)) {
+    why << "npy_uint16_scale = " << npy_uint16_scale << ": must be finite and > 0";
+  } else if (!range.IsValid(&range_error)) {
+    why << "range." << range_error;
+  } else {
+    return true;
+  }
+  if (error) *error = why.str();
+  return false;
+}
+
+// ------------------------------------------------------------------ depth --
+
+cv::Mat ParseNpyDepth(const std::string& bytes, const std::string& name,
+                      const DepthReadOptions& options) {
+  ThrowIfInvalid(options, "depth read options");
+  static const char kMagic[] = "\x93NUMPY";
+  GADS_THROW_UNLESS(bytes.size() >= 6 && std::memcmp(bytes.data(), kMagic, 6) == 0,
+                    name << ": not a NumPy .npy file (bad magic string; expected "
+                            "\\x93NUMPY)");
+  GADS_THROW_UNLESS(bytes.size() >= 10, name << ": truncated .npy header (file has only "
+                                              << bytes.size() << " bytes)");
+  const auto* u = reinterpret_cast<const unsigned char*>(bytes.data());
+  const int major = u[6], minor = u[7];
+  GADS_THROW_UNLESS(major >= 1 && major <= 3,
+                    name << ": unsupported .npy format version " << major << "." << minor
+                         << "; expected 1.0, 2.0 or 3.0");
+  std::size_t header_start = 10;
+  std::uint64_t header_len = LoadLE(u + 8, 2);
+  if (major >= 2) {
+    GADS_THROW_UNLESS(bytes.size() >= 12, name << ": truncated .npy header (file has only "
+                                                << bytes.size() << " bytes)");
+    header_start = 12;
+    header_len = LoadLE(u + 8, 4);
+  }
+  GADS_THROW_UNLESS(header_len <= bytes.size() - header_start,
+                    name << ": truncated .npy header (header length " << header_len
+                         << " exceeds the " << bytes.size() - header_start
+                         << " bytes left in the file)");
+  const std::string header_text = bytes.substr(header_start, header_len);
+  const NpyHeader h = NpyHeaderParser(header_text, name).Parse();
+
+  // dtype.
+  const std::string& d = h.descr;
+  GADS_THROW_UNLESS(!(d.size() >= 2 && d[0] == '>'),
+                    name << ": dtype '" << d << "' is big-endian; expected little-endian "
+                            "float32, float64 or uint16 ('<f4', '<f8' or '<u2')");
+  int item_size = 0;
+  char kind = 0;
+  if (d == "<f4") {
+    item_size = 4, kind = 'f';
+  } else if (d == "<f8") {
+    item_size = 8, kind = 'f';
+  } else if (d == "<u2") {
+    item_size = 2, kind = 'u';
+  } else {
+    GADS_THROW(name << ": dtype '" << d << "' is not supported; expected little-endian "
+                       "float32, float64 or uint16 ('<f4', '<f8' or '<u2')");
+  }
+
+  // fortran_order.
+  GADS_THROW_UNLESS(!h.fortran_order,
+                    name << ": fortran_order is True; expected C order (fortran_order False)");
+
+  // shape.
+  const auto& shape = h.shape;
+  GADS_THROW_UNLESS(shape.size() == 2 || shape.size() == 3,
+                    name << ": shape " << ShapeString(shape)
+                         << " has " << shape.size()
+                         << " dimensions; expected (H, W) or (H, W, 1)");
+  GADS_THROW_UNLESS(shape.size() == 2 || shape[2] == 1,
+                    name << ": shape " << ShapeString(shape) << " has " << shape[2]
+                         << " channels; expected (H, W) or (H, W, 1)");
+  const std::uint64_t kMaxSide = 1u << 16;
+  GADS_THROW_UNLESS(shape[0] > 0 && shape[1] > 0,
+                    name << ": shape " << ShapeString(shape) << " is empty; expected H, W > 0");
+  GADS_THROW_UNLESS(shape[0] <= kMaxSide && shape[1] <= kMaxSide,
+                    name << ": shape " << ShapeString(shape) << " is too large; expected H, W <= "
+                         << kMaxSide);
+  const int rows = static_cast<int>(shape[0]);
+  const int cols = static_cast<int>(shape[1]);
+
+  // data.
+  const std::size_t data_start = header_start + static_cast<std::size_t>(header_len);
+  const std::uint64_t needed =
+      static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) * item_size;
+  const std::uint64_t have = bytes.size() - data_start;
+  GADS_THROW_UNLESS(have >= needed, name << ": data is truncated: " << have
+                                         << " bytes for shape " << ShapeString(shape)
+                                         << " of dtype '" << d << "', expected " << needed);
+  GADS_THROW_UNLESS(have == needed, name << ": " << have - needed
+                                         << " unexpected bytes after the data of shape "
+                                         << ShapeString(shape) << " of dtype '" << d
+                                         << "' (expected " << needed << " data bytes)");
+
+  cv::Mat depth(rows, cols, CV_32FC1);
+  const unsigned char* p = u + data_start;
+  for (int r = 0; r < rows; ++r) {
+    float* out = depth.ptr<float>(r);
+    for (int c = 0; c < cols; ++c, p += item_size) {
+      if (kind == 'u') {
+        out[c] = static_cast<float>(static_cast<double>(LoadLE(p, 2)) *
+                                    options.npy_uint16_scale);
+      } else if (item_size == 4) {
+        const auto bits = static_cast<std::uint32_t>(LoadLE(p, 4));
+        float v;
+        std::memcpy(&v, &bits, 4);
+        out[c] = v;
+      } else {
+        const std::uint64_t bits = LoadLE(p, 8);
+        double v;
+        std::memcpy(&v, &bits, 8);
+        // Values beyond float range become +-inf and are then missing.
+        out[c] = static_cast<float>(v);
+      }
+    }
+  }
+  SanitizeDepth(options.range, &depth);
+  return depth;
+}
+
+cv::Mat ReadDepthMap(const std::string& path, const DepthReadOptions& options) {
+  ThrowIfInvalid(options, "depth read options");
+  const std::string ext = LowerExtension(path);
+  if (ext == ".npy") return ParseNpyDepth(ReadWholeFile(path), path, options);
+  cv::Mat depth;
+  if (ext == ".png") {
+    const cv::Mat raw = ImreadOrThrow(path);
+    GADS_THROW_UNLESS(raw.type() == CV_16UC1,
+                      path << ": expected a 16-bit single-channel PNG, got "
+                           << DescribeMatType(raw));
+    raw.convertTo(depth, CV_32FC1, options.png_scale);
+  } else if (ext == ".tif" || ext == ".tiff" || ext == ".exr") {
+    const cv::Mat raw = ImreadOrThrow(path);
+    GADS_THROW_UNLESS(raw.type() == CV_32FC1,
+                      path << ": expected a 32-bit float single-channel image (metres), got "
+                           << DescribeMatType(raw));
+    depth = raw;
+  } else {
+    GADS_THROW(path << ": unknown depth file extension '" << ext
+                    << "'; expected .png, .tif, .tiff, .exr or .npy");
+  }
+  SanitizeDepth(options.range, &depth);
+  return depth;
+}
+
+void WriteDepthMap(const std::string& path, const cv::Mat& depth_m) {
+  GADS_THROW_UNLESS(!depth_m.empty() && depth_m.type() == CV_32FC1,
+                    path << ": depth map to write must be a non-empty CV_32FC1 (metres)");
+  const std::string ext = LowerExtension(path);
+  if (ext == ".npy") {
+    std::ostringstream dict;
+    dict << "{'descr': '<f4', 'fortran_order': False, 'shape': (" << depth_m.rows << ", "
+         << depth_m.cols << "), }";
+    std::string header = dict.str();
+    // Pad with spaces and a final newline so the data starts at a multiple of
+    // 64 bytes (numpy's own alignment).
+    const std::size_t unpadded = 10 + header.size() + 1;
+    header.append((64 - unpadded % 64) % 64, ' ');
+    header.push_back('\n');
+    std::string bytes = "\x93NUMPY";
+    bytes.push_back('\x01');
+    bytes.push_back('\x00');
+    bytes.push_back(static_cast<char>(header.size() & 0xff));
+    bytes.push_back(static_cast<char>((header.size() >> 8) & 0xff));
+    bytes += header;
+    bytes.reserve(bytes.size() + depth_m.total() * 4);
+    for (int r = 0; r < depth_m.rows; ++r) {
+      const float* row = depth_m.ptr<float>(r);
+      for (int c = 0; c < depth_m.cols; ++c) {
+        std::uint32_t bits;
+        std::memcpy(&bits, &row[c], 4);
+        for (int b = 0; b < 4; ++b) bytes.push_back(static_cast<char>((bits >> (8 * b)) & 0xff));
+      }
+    }
+    WriteTextFile(path, bytes);
+    return;
+  }
+  cv::Mat image;
+  if (ext == ".png") {
+    image.create(depth_m.size(), CV_16UC1);
+    for (int r = 0; r < depth_m.rows; ++r) {
+      const float* in = depth_m.ptr<float>(r);
+      auto* out = image.ptr<std::uint16_t>(r);
+      for (int c = 0; c < depth_m.cols; ++c) {
+        const double mm = std::round(static_cast<double>(in[c]) * 1000.0);
+        // NaN and negative depths are missing (0); beyond 65.535 m clamps.
+        out[c] = !(mm > 0) ? 0 : static_cast<std::uint16_t>(std::min(mm, 65535.0));
+      }
+    }
+  } else if (ext == ".tif" || ext == ".tiff" || ext == ".exr") {
+    image = depth_m;
+  } else {
+    GADS_THROW(path << ": unknown depth file extension '" << ext
+                    << "'; expected .png, .tif, .tiff, .exr or .npy");
+  }
+  EnableOpenExrOnce();
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, image);
+  } catch (const cv::Exception& e) {
+    GADS_THROW(path << ": cannot write image: " << OneLine(e));
+  }
+  GADS_THROW_UNLESS(ok, path << ": cannot write image");
+}
+
+// ------------------------------------------------------------- intrinsics --
+
+CameraIntrinsics ReadIntrinsics(const std::string& path) {
+  CameraIntrinsics k;
+  try {
+    cv::FileStorage fs = OpenJson(path);
+    const cv::FileNode berkeley = fs["_fx"];
+    const std::string prefix = (!berkeley.empty() && !berkeley.isNone()) ? "_" : "";
+    const cv::FileNode plain = fs["fx"];
+    GADS_THROW_UNLESS(!prefix.empty() || (!plain.empty() && !plain.isNone()),
+                      path << ": missing key 'fx' (or Berkeley '_fx'); expected keys fx, fy, "
+                              "cx, cy, width, height");
+    auto key = [&](const char* k) { return prefix + k; };
+    k.fx = NumberField(fs[key("fx")], path, key("fx"));
+    k.fy = NumberField(fs[key("fy")], path, key("fy"));
+    k.cx = NumberField(fs[key("cx")], path, key("cx"));
+    k.cy = NumberField(fs[key("cy")], path, key("cy"));
+    k.width = IntField(fs[key("width")], path, key("width"));
+    k.height = IntField(fs[key("height")], path, key("height"));
+  } catch (const cv::Exception& e) {
+    GADS_THROW(path << ": " << OneLine(e));
+  }
+  std::string error;
+  GADS_THROW_UNLESS(k.IsValid(&error), path << ": invalid intrinsics: " << error);
+  return k;
+}
+
+void WriteIntrinsics(const std::string& path, const CameraIntrinsics& k) {
+  std::string error;
+  GADS_THROW_UNLESS(k.IsValid(&error), path << ": intrinsics to write are invalid: " << error);
+  std::ostringstream s;
+  s << "{\n"
+    << "  \"fx\": " << ExactNumber(k.fx) << ",\n"
+    << "  \"fy\": " << ExactNumber(k.fy) << ",\n"
+    << "  \"cx\": " << ExactNumber(k.cx) << ",\n"
+    << "  \"cy\": " << ExactNumber(k.cy) << ",\n"
+    << "  \"width\": " << k.width << ",\n"
+    << "  \"height\": " << k.height << "\n"
+    << "}\n";
+  WriteTextFile(path, s.str());
+}
+
+// ------------------------------------------------------------------ poses --
+
+Pose ReadPose(const std::string& path) {
+  if (LowerExtension(path) == ".tf") return ReadBerkeleyTf(path);
+  return ReadJsonPose(path);
+}
+
+void WritePose(const std::string& path, const Pose& X_WC) {
+  GADS_THROW_UNLESS(IsRigid(X_WC, kRigidTolerance),
+                    path << ": pose to write is not rigid");
+  Eigen::Quaterniond q(X_WC.linear());
+  q.normalize();
+  const Eigen::Vector3d t = X_WC.translation();
+  std::ostringstream s;
+  s << "{\n"
+    << "  \"translation\": [" << ExactNumber(t.x()) << ", " << ExactNumber(t.y()) << ", "
+    << ExactNumber(t.z()) << "],\n"
+    << "  \"quaternion_wxyz\": [" << ExactNumber(q.w()) << ", " << ExactNumber(q.x()) << ", "
+    << ExactNumber(q.y()) << ", " << ExactNumber(q.z()) << "]\n"
+    << "}\n";
+  WriteTextFile(path, s.str());
+}
+
+// ------------------------------------------------------------ depth image --
+
+DepthImage ReadDepthImage(const std::string& depth_path, const std::string& intrinsics_path,
+                          const DepthReadOptions& options) {
+  DepthImage image;
+  image.intrinsics = ReadIntrinsics(intrinsics_path);
+  image.depth = ReadDepthMap(depth_path, options);
+  CheckDepthMatchesIntrinsics(image.depth, image.intrinsics,
+                              depth_path + " (intrinsics " + intrinsics_path + ")");
+  return image;
+}
+
+}  // namespace gads

@@ -1,0 +1,118 @@
+#include "gads/core/quality_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+#include "gads/core/check.h"
+
+namespace gads {
+
+bool QualityLayout::IsValid(std::string* error) const {
+  std::ostringstream why;
+  if (num_angles < 1) {
+    why << "num_angles = " << num_angles << ": must be >= 1";
+  } else if (num_depths < 1) {
+    why << "num_depths = " << num_depths << ": must be >= 1";
+  } else if (stride < 1) {
+    why << "stride = " << stride << ": must be >= 1";
+  } else {
+    return true;
+  }
+  if (error) *error = why.str();
+  return false;
+}
+
+void QualityTensor::Resize(int new_rows, int new_cols, int new_num_angles,
+                           int new_num_depths, int new_stride) {
+  GADS_THROW_UNLESS(new_rows >= 0 && new_cols >= 0,
+                    "QualityTensor::Resize: grid " << new_rows << " x " << new_cols
+                                                   << " must not be negative");
+  GADS_THROW_UNLESS(new_num_angles >= 1 && new_num_depths >= 1,
+                    "QualityTensor::Resize: num_angles = " << new_num_angles
+                        << ", num_depths = " << new_num_depths << " must be >= 1");
+  GADS_THROW_UNLESS(new_stride >= 1,
+                    "QualityTensor::Resize: stride = " << new_stride << " must be >= 1");
+  rows = new_rows;
+  cols = new_cols;
+  num_angles = new_num_angles;
+  num_depths = new_num_depths;
+  stride = new_stride;
+  const std::size_t cells =
+      static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols) *
+      static_cast<std::size_t>(num_angles);
+  // std::vector::resize keeps its capacity, so an unchanged size allocates
+  // nothing.
+  quality.resize(cells * static_cast<std::size_t>(num_depths));
+  top_depth.resize(cells);
+  opening.resize(cells);
+  depth_offsets.resize(static_cast<std::size_t>(num_depths));
+}
+
+Grasp4 DecodeGrasp(const QualityTensor& tensor, std::size_t i) {
+  GADS_THROW_UNLESS(i < tensor.size(),
+                    "DecodeGrasp: index " << i << " outside the tensor of "
+                                          << tensor.size() << " entries");
+  GADS_THROW_UNLESS(tensor.depth_offsets.size() ==
+                            static_cast<std::size_t>(tensor.num_depths) &&
+                        tensor.top_depth.size() * tensor.num_depths == tensor.size() &&
+                        tensor.opening.size() == tensor.top_depth.size(),
+                    "DecodeGrasp: tensor arrays are inconsistent with its layout "
+                    "(use QualityTensor::Resize)");
+  const std::size_t K = static_cast<std::size_t>(tensor.num_depths);
+  const std::size_t L = static_cast<std::size_t>(tensor.num_angles);
+  const std::size_t C = static_cast<std::size_t>(tensor.cols);
+  const std::size_t k = i % K;
+  const std::size_t cell = i / K;  // (r * cols + c) * L + a
+  const std::size_t a = cell % L;
+  const std::size_t centre = cell / L;
+  const std::size_t c = centre % C;
+  const std::size_t r = centre / C;
+  Grasp4 g;
+  g.u = static_cast<double>(c * tensor.stride + tensor.stride / 2);
+  g.v = static_cast<double>(r * tensor.stride + tensor.stride / 2);
+  g.angle = static_cast<double>(a) * M_PI / static_cast<double>(L);
+  g.depth = static_cast<double>(tensor.top_depth[cell]) +
+            static_cast<double>(tensor.depth_offsets[k]);
+  g.opening = tensor.opening[cell];
+  g.quality = tensor.quality[i];
+  return g;
+}
+
+double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer) {
+  GADS_THROW_UNLESS(k >= 1, "TopKMean: k = " << k << " must be >= 1");
+  GADS_THROW_UNLESS(buffer != nullptr, "TopKMean: buffer must not be null");
+  const std::vector<float>& q = tensor.quality;
+  if (q.empty()) return 0.0;
+  const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), q.size());
+  // Dense quality tensors are mostly zero: partition on the positive entries
+  // first (a single pass), and only fall back to the non-positive ones when
+  // fewer than k entries are positive. The result equals the mean of the k
+  // largest entries of the whole tensor.
+  buffer->clear();
+  buffer->reserve(q.size());
+  for (float v : q) {
+    if (v > 0.0f) buffer->push_back(v);
+  }
+  const std::size_t positives = buffer->size();
+  double sum = 0.0;
+  if (positives >= kk) {
+    std::nth_element(buffer->begin(), buffer->begin() + (kk - 1), buffer->end(),
+                     std::greater<float>());
+    for (std::size_t j = 0; j < kk; ++j) sum += (*buffer)[j];
+    return sum / static_cast<double>(kk);
+  }
+  for (float v : *buffer) sum += v;
+  const std::size_t need = kk - positives;
+  for (float v : q) {
+    if (!(v > 0.0f)) buffer->push_back(v);
+  }
+  auto rest = buffer->begin() + static_cast<std::ptrdiff_t>(positives);
+  std::nth_element(rest, rest + static_cast<std::ptrdiff_t>(need - 1), buffer->end(),
+                   std::greater<float>());
+  for (std::size_t j = 0; j < need; ++j) sum += rest[static_cast<std::ptrdiff_t>(j)];
+  return sum / static_cast<double>(kk);
+}
+
+}  // namespace gads

@@ -1,0 +1,174 @@
+#include "gads/core/reprojection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "gads/core/check.h"
+#include "gads/core/validate.h"
+
+namespace gads {
+
+bool ReprojectionConfig::IsValid(std::string* error) const {
+  std::ostringstream why;
+  if (width < 0 || width > 8192) {
+    why << "width = " << width << ": must be in [0, 8192] (0: input width)";
+  } else if (height < 0 || height > 8192) {
+    why << "height = " << height << ": must be in [0, 8192] (0: input height)";
+  } else if (hole_fill_radius < 0 || hole_fill_radius > 16) {
+    why << "hole_fill_radius = " << hole_fill_radius << ": must be in [0, 16]";
+  } else if (input_stride < 0 || input_stride > 16) {
+    why << "input_stride = " << input_stride << ": must be in [0, 16] (0: auto)";
+  } else {
+    return true;
+  }
+  if (error) *error = why.str();
+  return false;
+}
+
+Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
+                         const CameraIntrinsics* virtual_intrinsics)
+    : config_(config) {
+  ThrowIfInvalid(config, "reprojection");
+  GADS_THROW_UNLESS(scene.status != SceneStatus::kNoTable,
+                    "reprojection needs a scene with a table plane");
+  if (virtual_intrinsics) {
+    std::string error;
+    GADS_THROW_UNLESS(virtual_intrinsics->IsValid(&error), "virtual intrinsics: " << error);
+    intrinsics_ = *virtual_intrinsics;
+  } else {
+    const int w = config.width > 0 ? config.width : scene.intrinsics.width;
+    const int h = config.height > 0 ? config.height : scene.intrinsics.height;
+    intrinsics_ = (w == scene.intrinsics.width && h == scene.intrinsics.height)
+                      ? scene.intrinsics
+                      : scene.intrinsics.Scaled(w, h);
+  }
+  const Pose X_TC = scene.X_TC();
+  const Eigen::Matrix3f R = X_TC.linear().cast<float>();
+  const Eigen::Vector3f t = X_TC.translation().cast<float>();
+  const int W = scene.cloud.width, H = scene.cloud.height;
+  const auto& pts = scene.cloud.points_C;
+  // Decimation strides (see ReprojectionConfig::input_stride).
+  int stride_u = config.input_stride, stride_v = config.input_stride;
+  const bool automatic = config.input_stride == 0;
+  if (automatic) {
+    stride_u = std::max(1, W / intrinsics_.width);
+    stride_v = std::max(1, H / intrinsics_.height);
+  }
+  // A point is on a smooth surface when its 4 neighbours are valid and within
+  // 5 mm + 1 % of its depth; only those are decimated in auto mode, so depth
+  // edges keep every point.
+  auto smooth = [&](int u, int v) {
+    if (u == 0 || v == 0 || u == W - 1 || v == H - 1) return false;
+    const float z = pts[static_cast<size_t>(v) * W + u].z();
+    const float tolerance = 0.005f + 0.01f * z;
+    const size_t offsets[4] = {static_cast<size_t>(v) * W + u - 1, static_cast<size_t>(v) * W + u + 1,
+                               static_cast<size_t>(v - 1) * W + u, static_cast<size_t>(v + 1) * W + u};
+    for (size_t o : offsets) {
+      const float zn = pts[o].z();
+      if (!(std::abs(zn - z) <= tolerance)) return false;  // NaN (missing) fails too
+    }
+    return true;
+  };
+  points_T_.reserve(static_cast<size_t>(scene.valid_points) * 3 + 3);
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const Eigen::Vector3f& p_C = pts[static_cast<size_t>(v) * W + u];
+      if (!std::isfinite(p_C.z())) continue;
+      const bool on_grid = u % stride_u == 0 && v % stride_v == 0;
+      if (!on_grid && (!automatic || smooth(u, v))) continue;
+      const Eigen::Vector3f p_T = R * p_C + t;
+      points_T_.push_back(p_T.x());
+      points_T_.push_back(p_T.y());
+      points_T_.push_back(p_T.z());
+    }
+  }
+  // Hole-filling neighbourhood, nearest offsets first.
+  const int r = config.hole_fill_radius;
+  for (int dv = -r; dv <= r; ++dv) {
+    for (int du = -r; du <= r; ++du) {
+      if ((du != 0 || dv != 0) && du * du + dv * dv <= r * r) fill_offsets_.push_back({du, dv});
+    }
+  }
+  std::stable_sort(fill_offsets_.begin(), fill_offsets_.end(), [](const auto& a, const auto& b) {
+    return a[0] * a[0] + a[1] * a[1] < b[0] * b[0] + b[1] * b[1];
+  });
+}
+
+void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out) const {
+  GADS_THROW_UNLESS(scratch != nullptr && out != nullptr, "Render: scratch and out are required");
+  const int w = intrinsics_.width, h = intrinsics_.height;
+  scratch->depth.create(h, w, CV_32FC1);
+  scratch->depth.setTo(0.0f);
+  out->create(h, w, CV_32FC1);
+
+  const Pose X_VT = X_TV.inverse();
+  // Projection folded into one 3x4 matrix P = K [R | t]: (U, V, Z) = P (p, 1),
+  // pixel = (U / Z, V / Z). Rows of P as floats for the hot loop.
+  Eigen::Matrix<double, 3, 4> Rt;
+  Rt.leftCols<3>() = X_VT.linear();
+  Rt.col(3) = X_VT.translation();
+  const Eigen::Matrix<float, 3, 4> P = (intrinsics_.K() * Rt).cast<float>();
+  const float p00 = P(0, 0), p01 = P(0, 1), p02 = P(0, 2), p03 = P(0, 3);
+  const float p10 = P(1, 0), p11 = P(1, 1), p12 = P(1, 2), p13 = P(1, 3);
+  const float p20 = P(2, 0), p21 = P(2, 1), p22 = P(2, 2), p23 = P(2, 3);
+  const float max_u = static_cast<float>(w) - 0.5f, max_v = static_cast<float>(h) - 0.5f;
+  float* zbuf = scratch->depth.ptr<float>(0);
+  const float* p = points_T_.data();
+  const size_t n = points_T_.size() / 3;
+  // Z-buffer: project every point, the nearest one wins its pixel.
+  for (size_t i = 0; i < n; ++i, p += 3) {
+    const float z = p20 * p[0] + p21 * p[1] + p22 * p[2] + p23;
+    if (z <= 1e-3f) continue;
+    const float inv_z = 1.0f / z;
+    const float u = (p00 * p[0] + p01 * p[1] + p02 * p[2] + p03) * inv_z;
+    const float v = (p10 * p[0] + p11 * p[1] + p12 * p[2] + p13) * inv_z;
+    // Round to the nearest pixel centre; u in [-0.5, w - 0.5) lands inside.
+    if (!(u >= -0.5f && u < max_u && v >= -0.5f && v < max_v)) continue;
+    const int iu = static_cast<int>(u + 0.5f), iv = static_cast<int>(v + 0.5f);
+    float& cell = zbuf[iv * w + iu];
+    if (cell == 0.0f || z < cell) cell = z;
+  }
+
+  // Nearest-neighbour hole filling within the radius, from the z-buffer only
+  // (filled pixels never propagate).
+  const bool aliased = out->data == scratch->depth.data;
+  GADS_THROW_UNLESS(!aliased, "Render: out must not alias scratch->depth");
+  // Table plane z_T = 0 in V: normal n_V and a point t_VT on it.
+  const Eigen::Vector3d n_V = X_VT.linear().col(2);
+  const double n_dot_p0 = n_V.dot(X_VT.translation());
+  for (int v = 0; v < h; ++v) {
+    const float* zrow = scratch->depth.ptr<float>(v);
+    float* orow = out->ptr<float>(v);
+    for (int u = 0; u < w; ++u) {
+      float z = zrow[u];
+      if (z == 0.0f) {
+        for (const auto& o : fill_offsets_) {
+          const int uu = u + o[0], vv = v + o[1];
+          if (static_cast<unsigned>(uu) >= static_cast<unsigned>(w) ||
+              static_cast<unsigned>(vv) >= static_cast<unsigned>(h)) {
+            continue;
+          }
+          const float candidate = zbuf[vv * w + uu];
+          if (candidate > 0.0f) {
+            z = candidate;
+            break;
+          }
+        }
+      }
+      if (z == 0.0f && config_.fill_with_table) {
+        // Ray d = ((u - cx) / fx, (v - cy) / fy, 1): depth = n.p0 / n.d.
+        const double dx = (u - intrinsics_.cx) / intrinsics_.fx;
+        const double dy = (v - intrinsics_.cy) / intrinsics_.fy;
+        const double denom = n_V.x() * dx + n_V.y() * dy + n_V.z();
+        if (std::abs(denom) > 1e-9) {
+          const double depth = n_dot_p0 / denom;
+          if (depth > 0) z = static_cast<float>(depth);
+        }
+      }
+      orow[u] = z;
+    }
+  }
+}
+
+}  // namespace gads

@@ -1,0 +1,480 @@
+#include "gads/core/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
+
+#include "gads/core/check.h"
+#include "gads/core/validate.h"
+
+namespace gads {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// RANSAC hypotheses are scored on at most this many valid points, spread
+// evenly over the image; the winning plane is then refined by least squares
+// on every valid point. Scoring 500 hypotheses on all 307200 points of a VGA
+// frame would cost ~150 M distance evaluations; 8000 points estimate the
+// inlier fraction to well under 1 %.
+constexpr int kRansacPoints = 8000;
+// Planes tried, largest first, before giving up on finding the table.
+constexpr int kMaxPlaneCandidates = 4;
+// Least-squares refinement passes over all valid points.
+constexpr int kRefinePasses = 2;
+// A candidate with more points clearly below it (farther from the camera by
+// more than kBelowBandFactor * ransac_distance) than above it, and more than
+// kMaxBelowFraction of the valid points below, is an object face seen over
+// the table, not the table.
+constexpr double kBelowBandFactor = 2.0;
+constexpr double kMaxBelowFraction = 0.05;
+
+bool Fail(std::string* error, const std::string& why) {
+  if (error) *error = why;
+  return false;
+}
+
+bool IsFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+// PCL's plane model draws its samples from a boost::mt19937 that it seeds
+// with the constant 12345 (or the time); this subclass reseeds it so that the
+// RANSAC draws follow TableConfig::seed.
+class SeededPlaneModel : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
+ public:
+  SeededPlaneModel(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
+                   const pcl::Indices& indices, unsigned seed)
+      : pcl::SampleConsensusModelPlane<pcl::PointXYZ>(cloud, indices) {
+    rng_alg_.seed(seed);
+  }
+};
+
+// Plane n.p + d = 0 with |n| = 1.
+struct Plane {
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+  double Distance(const Eigen::Vector3f& p) const {
+    return n.x() * p.x() + n.y() * p.y() + n.z() * p.z() + d;
+  }
+};
+
+// Least-squares plane through the valid points within `threshold` of
+// `plane` (centroid + smallest eigenvector of the scatter matrix). Returns
+// false (plane unchanged) when fewer than 3 inliers or a degenerate fit.
+bool RefinePlane(const std::vector<Eigen::Vector3f>& points,
+                 const std::vector<int>& valid, double threshold, Plane* plane) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  long count = 0;
+  // Accumulate relative to a reference point for numerical stability.
+  const Eigen::Vector3d ref = -plane->d * plane->n;
+  for (int i : valid) {
+    const Eigen::Vector3f& p = points[i];
+    if (std::abs(plane->Distance(p)) > threshold) continue;
+    const Eigen::Vector3d q = p.cast<double>() - ref;
+    sum += q;
+    outer.noalias() += q * q.transpose();
+    ++count;
+  }
+  if (count < 3) return false;
+  const Eigen::Vector3d mean = sum / static_cast<double>(count);
+  const Eigen::Matrix3d cov = outer / static_cast<double>(count) - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+  if (solver.info() != Eigen::Success) return false;
+  Eigen::Vector3d n = solver.eigenvectors().col(0);
+  if (!IsFinite(n) || n.norm() < 0.5) return false;
+  n.normalize();
+  if (n.dot(plane->n) < 0) n = -n;
+  plane->n = n;
+  plane->d = -n.dot(mean + ref);
+  return true;
+}
+
+struct PlaneCounts {
+  int inliers = 0;
+  int above = 0;  // toward the camera, beyond the inlier band
+  int below = 0;  // away from the camera, beyond kBelowBandFactor bands
+};
+
+PlaneCounts CountAroundPlane(const std::vector<Eigen::Vector3f>& points,
+                             const std::vector<int>& valid, const Plane& plane,
+                             double threshold) {
+  PlaneCounts c;
+  const double below_band = kBelowBandFactor * threshold;
+  for (int i : valid) {
+    const double h = plane.Distance(points[i]);
+    if (std::abs(h) <= threshold) {
+      ++c.inliers;
+    } else if (h > threshold) {
+      ++c.above;
+    } else if (h < -below_band) {
+      ++c.below;
+    }
+  }
+  return c;
+}
+
+// Per-thread work buffers, reused from frame to frame (about 15 MB for VGA:
+// the PCL cloud, the estimator's integral image, index lists). Freshly
+// allocated buffers of that size cost more in page faults than the whole
+// computation on the development VM (a fresh IntegralImageNormalEstimation
+// per frame: ~115 ms; reused: ~16 ms). Each thread that calls AnalyzeScene
+// owns one instance, so concurrent calls stay independent.
+struct NormalScratch {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
+  pcl::PointCloud<pcl::Normal> normals;
+  pcl::IndicesPtr indices = std::make_shared<pcl::Indices>();
+  std::vector<int> valid;      // pixel indices with valid depth
+  pcl::Indices ransac_points;  // RANSAC subsample still unexplained
+  pcl::Indices ransac_rest;    // scratch for the next candidate's subsample
+};
+
+NormalScratch& ThreadNormalScratch() {
+  thread_local NormalScratch scratch;
+  return scratch;
+}
+
+unsigned FoldSeed(std::uint64_t seed, int attempt) {
+  const std::uint64_t mixed = (seed ^ (seed >> 32)) + 0x9E3779B9u * static_cast<unsigned>(attempt);
+  return static_cast<unsigned>(mixed & 0xFFFFFFFFu);
+}
+
+std::string Percent(double fraction) {
+  std::ostringstream s;
+  s.precision(3);
+  s << 100.0 * fraction << "%";
+  return s.str();
+}
+
+}  // namespace
+
+bool TableConfig::IsValid(std::string* error) const {
+  std::ostringstream why;
+  if (!(std::isfinite(ransac_distance) && ransac_distance > 0)) {
+    why << "ransac_distance = " << ransac_distance << ": must be finite and > 0";
+  } else if (ransac_iterations < 1) {
+    why << "ransac_iterations = " << ransac_iterations << ": must be >= 1";
+  } else if (!(min_table_fraction > 0 && min_table_fraction <= 1)) {
+    why << "min_table_fraction = " << min_table_fraction << ": must lie in (0, 1]";
+  } else if (!(max_table_tilt > 0 && max_table_tilt < M_PI / 2)) {
+    why << "max_table_tilt = " << max_table_tilt
+        << ": must lie in (0, pi/2) so that the optical axis meets the table";
+  } else if (!(std::isfinite(object_margin) && object_margin >= 0)) {
+    why << "object_margin = " << object_margin << ": must be finite and >= 0";
+  } else if (!(std::isfinite(max_object_height) && max_object_height > object_margin)) {
+    why << "max_object_height = " << max_object_height
+        << ": must be finite and > object_margin = " << object_margin;
+  } else if (min_object_points < 1) {
+    why << "min_object_points = " << min_object_points << ": must be >= 1";
+  } else if (workspace && !(IsFinite(workspace->min_T) && IsFinite(workspace->max_T))) {
+    why << "workspace: min_T and max_T must be finite";
+  } else if (workspace && !(workspace->min_T.array() < workspace->max_T.array()).all()) {
+    why << "workspace: min_T = (" << workspace->min_T.transpose()
+        << ") must be < max_T = (" << workspace->max_T.transpose() << ") in every axis";
+  } else {
+    return true;
+  }
+  return Fail(error, why.str());
+}
+
+bool NormalConfig::IsValid(std::string* error) const {
+  std::ostringstream why;
+  if (!(std::isfinite(max_depth_change_factor) && max_depth_change_factor > 0)) {
+    why << "max_depth_change_factor = " << max_depth_change_factor
+        << ": must be finite and > 0";
+  } else if (!(std::isfinite(smoothing_size) && smoothing_size > 0)) {
+    why << "smoothing_size = " << smoothing_size << ": must be finite and > 0";
+  } else {
+    return true;
+  }
+  return Fail(error, why.str());
+}
+
+bool SceneConfig::IsValid(std::string* error) const {
+  std::string inner;
+  if (!range.IsValid(&inner)) return Fail(error, "range." + inner);
+  if (!table.IsValid(&inner)) return Fail(error, "table." + inner);
+  if (!normals.IsValid(&inner)) return Fail(error, "normals." + inner);
+  return true;
+}
+
+const char* ToString(SceneStatus status) {
+  switch (status) {
+    case SceneStatus::kOk:
+      return "ok";
+    case SceneStatus::kNoTable:
+      return "no_table";
+    case SceneStatus::kNoObjects:
+      return "no_objects";
+  }
+  return "unknown";
+}
+
+OrganizedCloud DepthToOrganizedCloud(const cv::Mat& depth,
+                                     const CameraIntrinsics& intrinsics) {
+  std::string error;
+  GADS_THROW_UNLESS(intrinsics.IsValid(&error), "DepthToOrganizedCloud: intrinsics: " << error);
+  CheckDepthMatchesIntrinsics(depth, intrinsics, "DepthToOrganizedCloud");
+  OrganizedCloud cloud;
+  cloud.width = depth.cols;
+  cloud.height = depth.rows;
+  cloud.points_C.resize(static_cast<size_t>(depth.cols) * depth.rows);
+  const float inv_fx = static_cast<float>(1.0 / intrinsics.fx);
+  const float inv_fy = static_cast<float>(1.0 / intrinsics.fy);
+  const float cx = static_cast<float>(intrinsics.cx);
+  const float cy = static_cast<float>(intrinsics.cy);
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* row = depth.ptr<float>(v);
+    Eigen::Vector3f* out = cloud.points_C.data() + static_cast<size_t>(v) * depth.cols;
+    const float y_over_z = (static_cast<float>(v) - cy) * inv_fy;
+    for (int u = 0; u < depth.cols; ++u) {
+      const float z = row[u];
+      if (z > 0.0f && std::isfinite(z)) {
+        out[u] = {(static_cast<float>(u) - cx) * inv_fx * z, y_over_z * z, z};
+      } else {
+        out[u] = {kNaN, kNaN, kNaN};
+      }
+    }
+  }
+  return cloud;
+}
+
+Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config) {
+  ThrowIfInvalid(config, "scene config");
+  std::string error;
+  GADS_THROW_UNLESS(image.intrinsics.IsValid(&error), "AnalyzeScene: intrinsics: " << error);
+  CheckDepthMatchesIntrinsics(image.depth, image.intrinsics, "AnalyzeScene");
+  if (X_WC != nullptr) {
+    GADS_THROW_UNLESS(X_WC->matrix().allFinite() && IsRigid(*X_WC, 1e-3),
+                      "AnalyzeScene: camera pose X_WC must be a finite rigid transform "
+                      "(rotation orthonormal within 1e-3)");
+  }
+
+  Scene scene;
+  scene.intrinsics = image.intrinsics;
+  scene.depth = image.depth.clone();
+  scene.valid_points = SanitizeDepth(config.range, &scene.depth);
+  scene.cloud = DepthToOrganizedCloud(scene.depth, scene.intrinsics);
+  const int width = scene.cloud.width;
+  const int height = scene.cloud.height;
+  const size_t num_pixels = scene.cloud.points_C.size();
+  scene.normals_C.assign(num_pixels, Eigen::Vector3f(kNaN, kNaN, kNaN));
+  scene.object_mask = cv::Mat::zeros(height, width, CV_8UC1);
+  scene.has_world_pose = X_WC != nullptr;
+  if (X_WC != nullptr) scene.X_WC = *X_WC;
+
+  const std::vector<Eigen::Vector3f>& points = scene.cloud.points_C;
+  NormalScratch& scratch = ThreadNormalScratch();
+  std::vector<int>& valid = scratch.valid;
+  valid.clear();
+  for (size_t i = 0; i < num_pixels; ++i) {
+    if (std::isfinite(points[i].z())) valid.push_back(static_cast<int>(i));
+  }
+  const TableConfig& tc = config.table;
+  const int min_inliers = std::max(
+      3, static_cast<int>(std::ceil(tc.min_table_fraction * static_cast<double>(valid.size()))));
+  if (static_cast<int>(valid.size()) < min_inliers) {
+    scene.status = SceneStatus::kNoTable;
+    scene.message = "no table: only " + std::to_string(valid.size()) +
+                    " valid depth pixels (need at least " + std::to_string(min_inliers) + ")";
+    return scene;
+  }
+
+  // The PCL cloud: organized, NaN where depth is missing (used by RANSAC on a
+  // subsample and by the integral-image normal estimator).
+  pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_cloud = scratch.cloud;
+  pcl_cloud->width = static_cast<std::uint32_t>(width);
+  pcl_cloud->height = static_cast<std::uint32_t>(height);
+  pcl_cloud->is_dense = false;
+  pcl_cloud->points.resize(num_pixels);
+  for (size_t i = 0; i < num_pixels; ++i) {
+    pcl_cloud->points[i].getVector3fMap() = points[i];
+  }
+
+  // RANSAC subsample: every stride-th valid pixel.
+  const size_t stride = std::max<size_t>(1, valid.size() / kRansacPoints);
+  pcl::Indices& remaining = scratch.ransac_points;
+  remaining.clear();
+  for (size_t k = 0; k < valid.size(); k += stride) remaining.push_back(valid[k]);
+
+  // Candidate planes, largest first: the first one that is big enough, not
+  // too tilted and not an object face over the table is the table.
+  const double thr = tc.ransac_distance;
+  bool found = false;
+  Plane table;
+  PlaneCounts table_counts;
+  std::string rejection;
+  for (int attempt = 0; attempt < kMaxPlaneCandidates && remaining.size() >= 3; ++attempt) {
+    auto model = std::make_shared<SeededPlaneModel>(pcl_cloud, remaining,
+                                                    FoldSeed(tc.seed, attempt));
+    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model);
+    ransac.setDistanceThreshold(thr);
+    ransac.setMaxIterations(tc.ransac_iterations);
+    if (!ransac.computeModel()) break;
+    Eigen::VectorXf coeffs;
+    ransac.getModelCoefficients(coeffs);
+    if (coeffs.size() != 4 || !coeffs.allFinite()) break;
+    Plane plane;
+    plane.n = coeffs.head<3>().cast<double>();
+    const double norm = plane.n.norm();
+    if (!(norm > 1e-9)) break;
+    plane.n /= norm;
+    plane.d = coeffs[3] / norm;
+    if (plane.d < 0) {  // orient toward the camera at the origin of C
+      plane.n = -plane.n;
+      plane.d = -plane.d;
+    }
+    // Remove this plane's subsample inliers before any later attempt.
+    pcl::Indices& rest = scratch.ransac_rest;
+    rest.clear();
+    for (int i : remaining) {
+      if (std::abs(plane.Distance(points[i])) > thr) rest.push_back(i);
+    }
+    remaining.swap(rest);
+
+    for (int pass = 0; pass < kRefinePasses; ++pass) {
+      if (!RefinePlane(points, valid, thr, &plane)) break;
+    }
+    if (plane.d < 0) {
+      plane.n = -plane.n;
+      plane.d = -plane.d;
+    }
+    const PlaneCounts counts = CountAroundPlane(points, valid, plane, thr);
+    const double fraction = static_cast<double>(counts.inliers) / valid.size();
+    if (counts.inliers < min_inliers) {
+      if (rejection.empty()) {
+        rejection = "largest plane holds " + Percent(fraction) + " of " +
+                    std::to_string(valid.size()) +
+                    " valid points (table.min_table_fraction = " +
+                    Percent(tc.min_table_fraction) + ")";
+      }
+      break;
+    }
+    const double tilt = std::acos(std::clamp(-plane.n.z(), -1.0, 1.0));
+    if (tilt > tc.max_table_tilt) {
+      std::ostringstream s;
+      s << "plane with " << Percent(fraction) << " of the points is tilted " << tilt
+        << " rad from the optical axis (table.max_table_tilt = " << tc.max_table_tilt << ")";
+      if (rejection.empty()) rejection = s.str();
+      continue;
+    }
+    if (counts.below > counts.above &&
+        counts.below > kMaxBelowFraction * static_cast<double>(valid.size())) {
+      if (rejection.empty()) {
+        rejection = "plane with " + Percent(fraction) + " of the points has " +
+                    Percent(static_cast<double>(counts.below) / valid.size()) +
+                    " of the points behind it (an object face, not the table)";
+      }
+      continue;
+    }
+    table = plane;
+    table_counts = counts;
+    found = true;
+    break;
+  }
+  if (!found) {
+    scene.status = SceneStatus::kNoTable;
+    scene.message = "no table: " + (rejection.empty() ? std::string("RANSAC found no plane")
+                                                      : rejection);
+    return scene;
+  }
+  scene.plane_C << table.n, table.d;
+  scene.table_inliers = table_counts.inliers;
+
+  // Table frame T in C.
+  const Eigen::Vector3d z_T = table.n;
+  const double t_axis = -table.d / table.n.z();  // optical-axis ray (0, 0, t)
+  const Eigen::Vector3d origin(0.0, 0.0, t_axis);
+  Eigen::Vector3d x_T = Eigen::Vector3d::UnitX() - z_T.x() * z_T;
+  x_T.normalize();
+  const Eigen::Vector3d y_T = z_T.cross(x_T);
+  scene.X_CT = Pose::Identity();
+  scene.X_CT.linear().col(0) = x_T;
+  scene.X_CT.linear().col(1) = y_T;
+  scene.X_CT.linear().col(2) = z_T;
+  scene.X_CT.translation() = origin;
+  if (X_WC == nullptr) scene.X_WC = scene.X_TC();
+
+  // Object points.
+  const Pose X_TC = scene.X_TC();
+  const Eigen::Matrix3f R_TC = X_TC.linear().cast<float>();
+  const Eigen::Vector3f p_TC = X_TC.translation().cast<float>();
+  const std::optional<WorkspaceBox>& box = tc.workspace;
+  const Eigen::Vector3f box_min =
+      box ? Eigen::Vector3f(box->min_T.cast<float>()) : Eigen::Vector3f::Zero();
+  const Eigen::Vector3f box_max =
+      box ? Eigen::Vector3f(box->max_T.cast<float>()) : Eigen::Vector3f::Zero();
+  scene.object_indices.clear();
+  for (int i : valid) {
+    const double h = table.Distance(points[i]);
+    if (!(h > tc.object_margin && h < tc.max_object_height)) continue;
+    if (box) {
+      const Eigen::Vector3f p_T = R_TC * points[i] + p_TC;
+      if (!((p_T.array() >= box_min.array()).all() && (p_T.array() <= box_max.array()).all())) {
+        continue;
+      }
+    }
+    scene.object_indices.push_back(i);
+    scene.object_mask.data[i] = 255;  // continuous: created above
+  }
+  if (static_cast<int>(scene.object_indices.size()) < tc.min_object_points) {
+    scene.status = SceneStatus::kNoObjects;
+    scene.message = "no objects: " + std::to_string(scene.object_indices.size()) +
+                    " points above the table (table.min_object_points = " +
+                    std::to_string(tc.min_object_points) + ")";
+    return scene;
+  }
+
+  // Normals (Algorithm 2 needs them on the object points P_O only): PCL's
+  // integral-image estimator on the organized cloud, evaluated at the object
+  // pixels; NaN elsewhere (the table's normal is plane_C). SIMPLE_3D_GRADIENT
+  // needs one first-order integral image that the reused estimator keeps
+  // between frames. Measured on this 2-core VM, VGA, 20 % object pixels:
+  // SIMPLE_3D_GRADIENT 5 ms, COVARIANCE_MATRIX 21 ms (9-channel integral
+  // image), AVERAGE_3D_GRADIENT 48 ms: it reallocates two 4.9 MB gradient
+  // images in every call and spends most of its time in page faults. On the
+  // real PrimeSense frames all three agree (median 0.4 deg on the table);
+  // on exact synthetic data SIMPLE_3D_GRADIENT and AVERAGE_3D_GRADIENT are
+  // exact on planes.
+  auto& estimator = scratch.estimator;
+  estimator.setNormalEstimationMethod(estimator.SIMPLE_3D_GRADIENT);
+  estimator.setMaxDepthChangeFactor(static_cast<float>(config.normals.max_depth_change_factor));
+  estimator.setNormalSmoothingSize(static_cast<float>(config.normals.smoothing_size));
+  estimator.setViewPoint(0.0f, 0.0f, 0.0f);
+  estimator.setInputCloud(pcl_cloud);
+  scratch.indices->assign(scene.object_indices.begin(), scene.object_indices.end());
+  estimator.setIndices(scratch.indices);
+  pcl::PointCloud<pcl::Normal>& normals = scratch.normals;
+  estimator.compute(normals);
+  if (normals.size() == scene.object_indices.size()) {
+    for (size_t k = 0; k < normals.size(); ++k) {
+      const int i = scene.object_indices[k];
+      const auto& pn = normals.points[k];
+      Eigen::Vector3f n(pn.normal_x, pn.normal_y, pn.normal_z);
+      if (!n.allFinite()) continue;
+      const float len = n.norm();
+      if (!(len > 1e-6f)) continue;
+      n /= len;
+      if (n.dot(points[i]) > 0) n = -n;  // toward the camera: n . (0 - p) > 0
+      scene.normals_C[i] = n;
+    }
+  }
+
+  scene.status = SceneStatus::kOk;
+  std::ostringstream msg;
+  msg << "ok: table with " << table_counts.inliers << " of " << valid.size()
+      << " valid points, " << scene.object_indices.size() << " object points";
+  scene.message = msg.str();
+  return scene;
+}
+
+}  // namespace gads

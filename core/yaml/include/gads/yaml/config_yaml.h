@@ -1,0 +1,135 @@
+#pragma once
+/// @file
+/// Serialize() overloads for every core config struct, and the planner's
+/// YAML file (docs/configuration.md). A planner YAML file holds the keys of
+/// PlannerConfig at its top level, or under a top-level `planner:` key when
+/// the file also configures other components (the daemon, the simulator).
+
+#include <string>
+
+#include "gads/core/planner.h"
+#include "gads/yaml/yaml_io.h"
+
+namespace gads {
+
+template <class A> void Serialize(A* a, DepthRange* c) {
+  a->Visit("z_min", &c->z_min);
+  a->Visit("z_max", &c->z_max);
+}
+template <class A> void Serialize(A* a, WorkspaceBox* c) {
+  a->Visit("min", &c->min_T);
+  a->Visit("max", &c->max_T);
+}
+template <class A> void Serialize(A* a, TableConfig* c) {
+  a->Visit("ransac_distance", &c->ransac_distance);
+  a->Visit("ransac_iterations", &c->ransac_iterations);
+  a->Visit("min_table_fraction", &c->min_table_fraction);
+  a->Visit("max_table_tilt", &c->max_table_tilt);
+  a->Visit("object_margin", &c->object_margin);
+  a->Visit("max_object_height", &c->max_object_height);
+  a->Visit("min_object_points", &c->min_object_points);
+  a->Visit("workspace", &c->workspace);
+  a->Visit("seed", &c->seed);
+}
+template <class A> void Serialize(A* a, NormalConfig* c) {
+  a->Visit("max_depth_change_factor", &c->max_depth_change_factor);
+  a->Visit("smoothing_size", &c->smoothing_size);
+}
+template <class A> void Serialize(A* a, SceneConfig* c) {
+  a->Visit("range", &c->range);
+  a->Visit("table", &c->table);
+  a->Visit("normals", &c->normals);
+}
+template <class A> void Serialize(A* a, HemisphereConfig* c) {
+  a->Visit("center_height", &c->center_height);
+}
+template <class A> void Serialize(A* a, ReprojectionConfig* c) {
+  a->Visit("width", &c->width);
+  a->Visit("height", &c->height);
+  a->Visit("hole_fill_radius", &c->hole_fill_radius);
+  a->Visit("fill_with_table", &c->fill_with_table);
+  a->Visit("input_stride", &c->input_stride);
+}
+template <class A> void Serialize(A* a, SmoothedNormalsConfig* c) {
+  a->Visit("m", &c->m);
+  a->Visit("epsilon", &c->epsilon);
+  a->Visit("max_tries", &c->max_tries);
+}
+template <class A> void Serialize(A* a, NormalHistogramConfig* c) {
+  a->Visit("m", &c->m);
+  a->Visit("theta_bins", &c->theta_bins);
+  a->Visit("phi_bin_width", &c->phi_bin_width);
+}
+template <class A> void Serialize(A* a, CemConfig* c) {
+  a->Visit("m", &c->m);
+  a->Visit("c", &c->c);
+  a->Visit("r", &c->r);
+  a->Visit("n", &c->n);
+  a->Visit("p", &c->p);
+  a->Visit("regularization", &c->regularization);
+}
+template <class A> void Serialize(A* a, GripperConfig* c) {
+  a->Visit("max_opening", &c->max_opening);
+  a->Visit("min_opening", &c->min_opening);
+  a->Visit("finger_width", &c->finger_width);
+  a->Visit("finger_thickness", &c->finger_thickness);
+  a->Visit("finger_length", &c->finger_length);
+  a->Visit("palm_width", &c->palm_width);
+  a->Visit("palm_depth", &c->palm_depth);
+  a->Visit("palm_height", &c->palm_height);
+  a->Visit("max_force", &c->max_force);
+}
+template <class A> void Serialize(A* a, QualityLayout* c) {
+  a->Visit("num_angles", &c->num_angles);
+  a->Visit("num_depths", &c->num_depths);
+  a->Visit("stride", &c->stride);
+}
+template <class A> void Serialize(A* a, AnalyticModelConfig* c) {
+  a->Visit("layout", &c->layout);
+  a->Visit("friction", &c->friction);
+  a->Visit("collision_margin", &c->collision_margin);
+  a->Visit("min_insertion", &c->min_insertion);
+  a->Visit("width_margin", &c->width_margin);
+}
+
+/// "gads", "top-down", ... (names of ToString(Method)).
+std::string EnumToYaml(Method method);
+/// Parses a method name; throws InputError naming `path` and the choices.
+Method EnumFromYaml(const std::string& name, Method*, const std::string& path);
+
+template <class A> void Serialize(A* a, PlannerConfig* c) {
+  a->Visit("method", &c->method);
+  a->Visit("k", &c->k);
+  a->Visit("seed", &c->seed);
+  a->Visit("num_workers", &c->num_workers);
+  a->Visit("top_n", &c->top_n);
+  a->Visit("min_grasp_separation", &c->min_grasp_separation);
+  a->Visit("min_quality", &c->min_quality);
+  a->Visit("phi_max", &c->phi_max);
+  a->Visit("scene", &c->scene);
+  a->Visit("hemisphere", &c->hemisphere);
+  a->Visit("reprojection", &c->reprojection);
+  a->Visit("smoothed_normals", &c->smoothed_normals);
+  a->Visit("normal_histogram", &c->normal_histogram);
+  a->Visit("gads_cem", &c->gads_cem);
+  a->Visit("random_cem", &c->random_cem);
+  a->Visit("gripper", &c->gripper);
+  a->Visit("model", &c->model);
+}
+
+namespace yaml {
+
+/// Reads a planner config from a YAML file (keys at top level; see file
+/// comment), starting from the defaults, and validates it. Throws
+/// InputError naming the file and key on unknown keys, bad types and
+/// violated bounds.
+PlannerConfig ReadPlannerConfigFile(const std::string& path);
+
+/// Reads a planner config from a node (starting from defaults) and validates.
+PlannerConfig PlannerConfigFromNode(const YAML::Node& node, const std::string& path);
+
+/// The config as YAML text (what `gads config --dump` prints).
+std::string DumpPlannerConfig(const PlannerConfig& config);
+
+}  // namespace yaml
+}  // namespace gads

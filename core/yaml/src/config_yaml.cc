@@ -1,0 +1,79 @@
+#include "gads/yaml/config_yaml.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "gads/core/validate.h"
+
+namespace gads {
+
+std::string EnumToYaml(Method method) { return ToString(method); }
+
+Method EnumFromYaml(const std::string& name, Method*, const std::string& path) {
+  try {
+    return ParseMethod(name);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+namespace yaml {
+
+Reader::Reader(const YAML::Node& node, std::string path)
+    : node_(node), path_(std::move(path)) {
+  GADS_THROW_UNLESS(!node_ || node_.IsNull() || node_.IsMap(),
+                    (path_.empty() ? std::string("config") : path_)
+                        << ": expected a mapping of keys to values");
+}
+
+void Reader::Finish() const {
+  if (!node_ || !node_.IsMap()) return;
+  for (const auto& item : node_) {
+    const std::string key = item.first.as<std::string>();
+    if (!visited_.count(key)) {
+      GADS_THROW("unknown key '" << (path_.empty() ? key : path_ + "." + key) << "'");
+    }
+  }
+}
+
+YAML::Node LoadFile(const std::string& path) {
+  std::ifstream in(path);
+  GADS_THROW_UNLESS(in.good(), path << ": cannot open file");
+  try {
+    return YAML::Load(in);
+  } catch (const YAML::Exception& e) {
+    GADS_THROW(path << ": YAML syntax error at line " << e.mark.line + 1 << ": " << e.msg);
+  }
+}
+
+std::string Dump(const YAML::Node& node) {
+  YAML::Emitter out;
+  out << node;
+  return std::string(out.c_str()) + "\n";
+}
+
+PlannerConfig PlannerConfigFromNode(const YAML::Node& node, const std::string& path) {
+  PlannerConfig config;
+  LoadFromNode(node, path, &config);
+  ThrowIfInvalid(config, path.empty() ? "planner config" : path);
+  return config;
+}
+
+PlannerConfig ReadPlannerConfigFile(const std::string& path) {
+  const YAML::Node root = LoadFile(path);
+  try {
+    if (root.IsMap() && root["planner"]) {
+      return PlannerConfigFromNode(root["planner"], "planner");
+    }
+    return PlannerConfigFromNode(root, "");
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+std::string DumpPlannerConfig(const PlannerConfig& config) {
+  return gads::yaml::Dump(SaveToNode(config));
+}
+
+}  // namespace yaml
+}  // namespace gads

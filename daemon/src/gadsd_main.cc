@@ -1,0 +1,101 @@
+// gadsd: the GADS planner daemon. Serves depth frames arriving over LCM with
+// plans (docs/protocol.md). Flags live here only; everything else is in the
+// gads_daemon library.
+#include <csignal>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <lcm/lcm-cpp.hpp>
+#include <pthread.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "gads/core/check.h"
+#include "gads/core/validate.h"
+#include "gads/daemon/daemon.h"
+#include "gads/daemon/daemon_config.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"gadsd: the GADS grasp-planner daemon (LCM)"};
+  std::string config_path, lcm_url, log_level;
+  bool dump_config = false;
+  app.add_option("--config", config_path, "YAML file with planner: and daemon: sections")
+      ->check(CLI::ExistingFile);
+  app.add_option("--lcm-url", lcm_url, "LCM URL (overrides daemon.lcm_url)");
+  app.add_option("--log-level", log_level,
+                 "trace, debug, info, warn, error or off (overrides daemon.log_level)");
+  app.add_flag("--dump-config", dump_config, "print the effective config as YAML and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  // Logs go to stderr so that stdout stays free for --dump-config.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("gadsd"));
+  spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
+
+  gads::GadsdConfig config;
+  try {
+    if (!config_path.empty()) config = gads::yaml::ReadGadsdConfigFile(config_path);
+    if (!lcm_url.empty()) config.daemon.lcm_url = lcm_url;
+    if (!log_level.empty()) config.daemon.log_level = log_level;
+    gads::ThrowIfInvalid(config, "gadsd");
+  } catch (const gads::InputError& e) {
+    std::cerr << "gadsd: " << e.what() << "\n";
+    return 2;
+  }
+  if (dump_config) {
+    std::cout << gads::yaml::DumpGadsdConfig(config);
+    return 0;
+  }
+  spdlog::set_level(spdlog::level::from_str(config.daemon.log_level));
+
+  // SIGINT / SIGTERM are taken by sigwait() below: block them in every
+  // thread (the daemon's threads inherit this mask).
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  spdlog::info("gadsd {}: effective config (digest {}):\n{}", gads::DaemonVersion(),
+               gads::ConfigDigest(config), gads::yaml::DumpGadsdConfig(config));
+  lcm::LCM bus(config.daemon.lcm_url);
+  if (!bus.good()) {
+    std::cerr << "gadsd: cannot open LCM URL '" << config.daemon.lcm_url
+              << "' (daemon.lcm_url / --lcm-url; udpm:// needs a multicast route)\n";
+    return 1;
+  }
+  std::unique_ptr<gads::Daemon> daemon;
+  try {
+    daemon = std::make_unique<gads::Daemon>(config, &bus);
+    daemon->Start();
+  } catch (const gads::InputError& e) {
+    std::cerr << "gadsd: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "gadsd: internal error: " << e.what() << "\n";
+    return 1;
+  }
+
+  int signal_number = 0;
+  sigwait(&signals, &signal_number);
+  spdlog::info("gadsd: {} received, shutting down", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
+  const bool finished = daemon->Stop();
+  spdlog::default_logger()->flush();
+  if (!finished) {
+    // A plan is still running on the workers and was answered SHUTTING_DOWN:
+    // leave without waiting for it (and without running destructors that
+    // would).
+    std::cout.flush();
+    std::cerr.flush();
+    std::_Exit(0);
+  }
+  daemon.reset();
+  return 0;
+}

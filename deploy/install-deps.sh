@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package GADS needs to build, test and run.
+# Idempotent: packages already present are skipped; `apt-get update` runs only
+# when something is missing. Run as root (or with sudo available).
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libeigen3-dev libpcl-dev libopencv-dev
+  liblcm-dev liblcm-bin liblcm-java liblcm-lua lua5.2
+  libmujoco-dev libegl-dev libegl-mesa0 libopengl-dev libosmesa6-dev libgl-dev
+  libglib2.0-dev zlib1g-dev
+  libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  default-jdk-headless iproute2 util-linux python3
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "install-deps: done"

@@ -1,0 +1,39 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# The shared test utilities: synthetic depth scenes with known truth and the
+# location of ../shared/data (tests skip with a message when it is absent).
+add_library(gads_test_util util/test_util.cc)
+add_library(gads::test_util ALIAS gads_test_util)
+gads_target_defaults(gads_test_util)
+target_include_directories(gads_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/util)
+target_link_libraries(gads_test_util PUBLIC gads::core GTest::gtest)
+target_compile_definitions(gads_test_util PUBLIC
+  GADS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# gads_add_test(<name> <source>... [LIBS <lib>...]): one gtest executable,
+# its cases discovered into ctest.
+function(gads_add_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  gads_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE gads::test_util GTest::gtest_main ${ARG_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+# Dependency-direction lint: nothing under core/ includes LCM or MuJoCo.
+add_test(NAME lint.core_has_no_lcm_or_mujoco
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/core
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_core_includes.cmake)
+
+add_subdirectory(core)
+add_subdirectory(bench)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/client/CMakeLists.txt)
+  add_subdirectory(client)
+endif()
+if(GADS_BUILD_DAEMON AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/daemon/CMakeLists.txt)
+  add_subdirectory(daemon)
+endif()
+if(GADS_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
+  add_subdirectory(sim)
+endif()

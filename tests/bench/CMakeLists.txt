@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+add_executable(gads_bench_front_end front_end_bench.cc)
+gads_target_defaults(gads_bench_front_end)
+target_link_libraries(gads_bench_front_end PRIVATE gads::core benchmark::benchmark)
+
+add_executable(gads_bench_planner planner_bench.cc)
+gads_target_defaults(gads_bench_planner)
+target_link_libraries(gads_bench_planner PRIVATE gads::core benchmark::benchmark)

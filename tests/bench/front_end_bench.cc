@@ -1,0 +1,94 @@
+// Front-end benchmarks (issue 2): cloud + table + normals on a 640 x 480
+// frame, one re-projection to 256 x 256, and the whole front end of one plan
+// (scene, smoothed-normal seeds and 28 re-projections).
+#include <benchmark/benchmark.h>
+
+#include "gads/core/hemisphere.h"
+#include "gads/core/reprojection.h"
+#include "gads/core/scene.h"
+#include "gads/core/seeds.h"
+#include "gads/core/synthetic_scene.h"
+#include "gads/core/thread_pool.h"
+
+namespace gads {
+namespace {
+
+DepthImage ClutterFrame() {
+  static const DepthImage image = [] {
+    const SyntheticScene scene = MakeClutterScene(10, 0.13, 3);
+    const Pose X_WC = LookAtCamera({0.0, -0.15, 0.62}, {0, 0, 0});
+    DepthImage d;
+    d.intrinsics = DefaultSyntheticIntrinsics();
+    d.depth = RenderSyntheticScene(scene, d.intrinsics, X_WC).depth;
+    return d;
+  }();
+  return image;
+}
+
+void BM_CloudTableNormals(benchmark::State& state) {
+  const DepthImage image = ClutterFrame();
+  for (auto _ : state) {
+    Scene scene = AnalyzeScene(image, nullptr, SceneConfig{});
+    benchmark::DoNotOptimize(scene.object_indices.data());
+  }
+}
+BENCHMARK(BM_CloudTableNormals)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Reprojection256(benchmark::State& state) {
+  const Scene scene = AnalyzeScene(ClutterFrame(), nullptr, SceneConfig{});
+  const Reprojector reprojector(scene, ReprojectionConfig{});
+  const Hemisphere hemisphere(scene.X_TC(), HemisphereConfig{});
+  ReprojectionScratch scratch;
+  cv::Mat out;
+  int i = 0;
+  for (auto _ : state) {
+    reprojector.Render(hemisphere.CameraPose({0.3 * (i++ % 20), 0.4}), &scratch, &out);
+    benchmark::DoNotOptimize(out.data);
+  }
+  state.counters["points"] = reprojector.num_points();
+}
+BENCHMARK(BM_Reprojection256)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FrontEndWith28Reprojections(benchmark::State& state) {
+  const DepthImage image = ClutterFrame();
+  ReprojectionScratch scratch;
+  cv::Mat out;
+  for (auto _ : state) {
+    const Scene scene = AnalyzeScene(image, nullptr, SceneConfig{});
+    const auto seeds = SampleSmoothedNormals(scene, SmoothedNormalsConfig{}, 1);
+    const Reprojector reprojector(scene, ReprojectionConfig{});
+    const Hemisphere hemisphere(scene.X_TC(), HemisphereConfig{});
+    for (int v = 0; v < 28; ++v) {
+      reprojector.Render(hemisphere.CameraPose({0.2 * v, 0.3}), &scratch, &out);
+    }
+    benchmark::DoNotOptimize(seeds.data());
+    benchmark::DoNotOptimize(out.data);
+  }
+}
+BENCHMARK(BM_FrontEndWith28Reprojections)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same front end with the 28 re-projections spread over the worker pool
+// (hardware threads), as the planner runs them.
+void BM_FrontEndWith28ReprojectionsOnPool(benchmark::State& state) {
+  const DepthImage image = ClutterFrame();
+  ThreadPool pool(0);
+  std::vector<ReprojectionScratch> scratch(pool.size());
+  std::vector<cv::Mat> out(pool.size());
+  for (auto _ : state) {
+    const Scene scene = AnalyzeScene(image, nullptr, SceneConfig{});
+    const auto seeds = SampleSmoothedNormals(scene, SmoothedNormalsConfig{}, 1);
+    const Reprojector reprojector(scene, ReprojectionConfig{});
+    const Hemisphere hemisphere(scene.X_TC(), HemisphereConfig{});
+    pool.ParallelFor(28, [&](int v, int worker) {
+      reprojector.Render(hemisphere.CameraPose({0.2 * v, 0.3}), &scratch[worker], &out[worker]);
+    });
+    benchmark::DoNotOptimize(seeds.data());
+  }
+  state.counters["workers"] = pool.size();
+}
+BENCHMARK(BM_FrontEndWith28ReprojectionsOnPool)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace gads
+
+BENCHMARK_MAIN();

@@ -1,0 +1,64 @@
+// Planner benchmarks (issue 3): the quality tensor of one 256 x 256 view and
+// a full `gads` selection (12 + 8 + 8 = 28 view evaluations) on 640 x 480.
+#include <benchmark/benchmark.h>
+
+#include "gads/core/planner.h"
+#include "gads/core/synthetic_scene.h"
+
+namespace gads {
+namespace {
+
+DepthImage ClutterFrame() {
+  static const DepthImage image = [] {
+    const SyntheticScene scene = MakeClutterScene(10, 0.13, 3);
+    const Pose X_WC = LookAtCamera({0.0, -0.15, 0.62}, {0, 0, 0});
+    DepthImage d;
+    d.intrinsics = DefaultSyntheticIntrinsics();
+    d.depth = RenderSyntheticScene(scene, d.intrinsics, X_WC).depth;
+    return d;
+  }();
+  return image;
+}
+
+void BM_QualityTensor256(benchmark::State& state) {
+  const AnalyticQualityModel model(GripperConfig{}, AnalyticModelConfig{});
+  const SyntheticScene scene = MakeClutterScene(10, 0.13, 3);
+  const CameraIntrinsics k = DefaultSyntheticIntrinsics().Scaled(256, 256);
+  const cv::Mat depth = RenderSyntheticScene(scene, k, StraightDownCamera(0.62)).depth;
+  auto scratch = model.MakeScratch();
+  QualityTensor tensor;
+  for (auto _ : state) {
+    model.Evaluate(depth, k, scratch.get(), &tensor);
+    benchmark::DoNotOptimize(tensor.quality.data());
+  }
+  state.counters["entries"] = static_cast<double>(tensor.size());
+}
+BENCHMARK(BM_QualityTensor256)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_PlanMethod(benchmark::State& state) {
+  const Method method = AllMethods()[state.range(0)];
+  static Planner shared(PlannerConfig{});  // one long-lived planner and pool
+  Planner* planner = &shared;
+  const DepthImage image = ClutterFrame();
+  PlanOptions options;
+  options.method = method;
+  double reprojection = 0, quality = 0, views = 0;
+  for (auto _ : state) {
+    const PlanResult r = planner->Plan(image, nullptr, options);
+    reprojection += r.timing_ms.reprojection;
+    quality += r.timing_ms.quality;
+    views += static_cast<double>(r.directions.size()) + 1;  // + the final view
+    benchmark::DoNotOptimize(r.direction_quality);
+  }
+  state.SetLabel(ToString(method));
+  state.counters["views"] = views / state.iterations();
+  state.counters["reproj_ms_per_view"] = reprojection / views;
+  state.counters["quality_ms_per_view"] = quality / views;
+  state.counters["workers"] = planner->num_workers();
+}
+BENCHMARK(BM_PlanMethod)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace gads
+
+BENCHMARK_MAIN();

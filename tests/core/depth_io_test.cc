@@ -1,0 +1,815 @@
+// Tests for the depth, intrinsics and pose readers/writers (depth_io.h):
+// round trips, every rejection each reader can meet, and the real
+// primesense frames under ../shared/data/real-depth.
+#include "gads/core/depth_io.h"
+
+#include <cmath>
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "gads/core/check.h"
+#include "test_util.h"
+
+namespace gads {
+namespace {
+
+// True when `text` contains `fragment` (prints both otherwise).
+::testing::AssertionResult Contains(const std::string& text, const std::string& fragment) {
+  if (text.find(fragment) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << fragment
+                                       << "'";
+}
+
+// ------------------------------------------------------------- helpers --
+
+void WriteBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  ASSERT_TRUE(out.good()) << path;
+  out << bytes;
+}
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Little-endian bytes of a trivially copyable value (the test host is
+// little-endian x86; checked below).
+template <typename T>
+std::string LE(T v) {
+  std::string s(sizeof(T), '\0');
+  std::memcpy(s.data(), &v, sizeof(T));
+  return s;
+}
+
+template <typename T>
+std::string Data(const std::vector<T>& values) {
+  std::string s;
+  for (T v : values) s += LE(v);
+  return s;
+}
+
+// Builds a .npy file by hand: any version, any header dict text, any data.
+std::string MakeNpy(const std::string& dict, const std::string& data, int major = 1) {
+  std::string header = dict;
+  const std::size_t prefix = major == 1 ? 10 : 12;
+  const std::size_t unpadded = prefix + header.size() + 1;
+  header.append((64 - unpadded % 64) % 64, ' ');
+  header.push_back('\n');
+  std::string bytes = "\x93NUMPY";
+  bytes.push_back(static_cast<char>(major));
+  bytes.push_back('\0');
+  if (major == 1) {
+    bytes += LE(static_cast<std::uint16_t>(header.size()));
+  } else {
+    bytes += LE(static_cast<std::uint32_t>(header.size()));
+  }
+  return bytes + header + data;
+}
+
+std::string Dict(const std::string& descr, const std::string& shape,
+                 const std::string& fortran = "False") {
+  return "{'descr': '" + descr + "', 'fortran_order': " + fortran + ", 'shape': " + shape +
+         ", }";
+}
+
+// Expects `fn` to throw InputError whose message contains every fragment.
+template <typename Fn>
+void ExpectInputError(Fn fn, const std::vector<std::string>& fragments) {
+  try {
+    fn();
+    ADD_FAILURE() << "expected InputError containing '" << fragments.front() << "'";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.find('\n'), std::string::npos) << "message is not one line: " << what;
+    for (const auto& f : fragments) EXPECT_TRUE(Contains(what, f));
+  }
+}
+
+cv::Mat ParseNpy(const std::string& bytes, const DepthReadOptions& options = {}) {
+  return ParseNpyDepth(bytes, "depth.npy", options);
+}
+
+// A small depth map with a gradient of valid depths in [0.5, 1.5).
+cv::Mat GradientDepth(int rows, int cols) {
+  cv::Mat d(rows, cols, CV_32FC1);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      d.at<float>(r, c) = 0.5f + 0.001f * static_cast<float>(r * cols + c) / 1.37f;
+    }
+  }
+  return d;
+}
+
+double MaxAbsDiff(const cv::Mat& a, const cv::Mat& b) {
+  return cv::norm(a, b, cv::NORM_INF);
+}
+
+TEST(DepthIoHostTest, HostIsLittleEndian) {
+  // The hand-built .npy fixtures below assume it.
+  const std::uint16_t probe = 1;
+  unsigned char first;
+  std::memcpy(&first, &probe, 1);
+  ASSERT_EQ(first, 1);
+}
+
+// ------------------------------------------------------------- options --
+
+TEST(DepthIoDepthReadOptionsTest, ValidatesScalesAndRange) {
+  DepthReadOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error));
+  o.png_scale = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_TRUE(Contains(error, "png_scale"));
+  o = {};
+  o.npy_uint16_scale = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_TRUE(Contains(error, "npy_uint16_scale"));
+  o = {};
+  o.range.z_max = o.range.z_min;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_TRUE(Contains(error, "z_max"));
+  ExpectInputError([&] { ParseNpy(MakeNpy(Dict("<f4", "(1, 1)"), LE(1.0f)), o); },
+                   {"z_max"});
+}
+
+// ---------------------------------------------------------------- .npy --
+
+TEST(DepthIoNpyTest, ParsesFloat32AllHeaderVersionsAndShapes) {
+  const std::vector<float> v = {0.5f, 0.75f, 1.0f, 1.25f, 1.5f, 2.0f};
+  for (int major : {1, 2, 3}) {
+    for (const std::string shape : {"(2, 3)", "(2, 3, 1)", "(2,3,1)"}) {
+      SCOPED_TRACE("version " + std::to_string(major) + " shape " + shape);
+      const cv::Mat d = ParseNpy(MakeNpy(Dict("<f4", shape), Data(v), major));
+      ASSERT_EQ(d.type(), CV_32FC1);
+      ASSERT_EQ(d.rows, 2);
+      ASSERT_EQ(d.cols, 3);
+      for (int i = 0; i < 6; ++i) EXPECT_EQ(d.at<float>(i / 3, i % 3), v[i]);
+    }
+  }
+}
+
+TEST(DepthIoNpyTest, ParsesHeaderKeysInAnyOrderWithDoubleQuotes) {
+  const std::string dict = "{\"shape\": (1, 2), \"fortran_order\": False, \"descr\": \"<f4\"}";
+  const cv::Mat d = ParseNpy(MakeNpy(dict, Data<float>({0.6f, 0.7f})));
+  ASSERT_EQ(d.size(), cv::Size(2, 1));
+  EXPECT_EQ(d.at<float>(0, 1), 0.7f);
+}
+
+TEST(DepthIoNpyTest, ParsesFloat64AndUint16WithScale) {
+  const cv::Mat d64 = ParseNpy(MakeNpy(Dict("<f8", "(1, 3)"), Data<double>({0.5, 0.8, 1.1})));
+  ASSERT_EQ(d64.type(), CV_32FC1);
+  EXPECT_FLOAT_EQ(d64.at<float>(0, 0), 0.5f);
+  EXPECT_FLOAT_EQ(d64.at<float>(0, 1), 0.8f);
+  EXPECT_FLOAT_EQ(d64.at<float>(0, 2), 1.1f);
+
+  const std::string u16 = MakeNpy(Dict("<u2", "(1, 3)"),
+                                  Data<std::uint16_t>({500, 1234, 0}));
+  const cv::Mat mm = ParseNpy(u16);
+  EXPECT_FLOAT_EQ(mm.at<float>(0, 0), 0.5f);
+  EXPECT_FLOAT_EQ(mm.at<float>(0, 1), 1.234f);
+  EXPECT_EQ(mm.at<float>(0, 2), 0.0f);
+  DepthReadOptions tenth_mm;
+  tenth_mm.npy_uint16_scale = 1e-4;
+  const cv::Mat scaled = ParseNpy(u16, tenth_mm);
+  EXPECT_FLOAT_EQ(scaled.at<float>(0, 1), 0.1234f);
+  // 500 * 1e-4 = 0.05 m is below the default z_min = 0.1 m: missing.
+  EXPECT_EQ(scaled.at<float>(0, 0), 0.0f);
+}
+
+TEST(DepthIoNpyTest, InvalidDepthsBecomeMissing) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  DepthReadOptions o;
+  o.range.z_min = 0.2;
+  o.range.z_max = 2.0;
+  const std::vector<float> v = {0.0f, nan, inf, -inf, -1.0f, 0.19f, 2.01f, 0.2f, 2.0f, 1.0f};
+  const cv::Mat d = ParseNpy(MakeNpy(Dict("<f4", "(1, 10)"), Data(v)), o);
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(d.at<float>(0, i), 0.0f) << "index " << i;
+  EXPECT_EQ(d.at<float>(0, 7), 0.2f);
+  EXPECT_EQ(d.at<float>(0, 8), 2.0f);
+  EXPECT_EQ(d.at<float>(0, 9), 1.0f);
+  // float64 beyond float range is missing, not inf.
+  const cv::Mat big = ParseNpy(MakeNpy(Dict("<f8", "(1, 1)"), LE(1e300)));
+  EXPECT_EQ(big.at<float>(0, 0), 0.0f);
+}
+
+TEST(DepthIoNpyTest, RejectsBadMagic) {
+  std::string bytes = MakeNpy(Dict("<f4", "(1, 1)"), LE(1.0f));
+  bytes[1] = 'X';
+  ExpectInputError([&] { ParseNpy(bytes); }, {"depth.npy", "bad magic"});
+  ExpectInputError([&] { ParseNpy("PK\x03\x04"); }, {"depth.npy", "bad magic"});
+  ExpectInputError([&] { ParseNpy(""); }, {"depth.npy", "bad magic"});
+}
+
+TEST(DepthIoNpyTest, RejectsUnsupportedVersion) {
+  std::string bytes = MakeNpy(Dict("<f4", "(1, 1)"), LE(1.0f));
+  bytes[6] = 4;
+  ExpectInputError([&] { ParseNpy(bytes); }, {"depth.npy", "version 4.0"});
+}
+
+TEST(DepthIoNpyTest, RejectsTruncatedHeaderAndData) {
+  const std::string full = MakeNpy(Dict("<f4", "(2, 3)"), Data<float>({1, 1, 1, 1, 1, 1}));
+  ExpectInputError([&] { ParseNpy(full.substr(0, 9)); }, {"depth.npy", "truncated"});
+  ExpectInputError([&] { ParseNpy(full.substr(0, 40)); },
+                   {"depth.npy", "truncated .npy header"});
+  ExpectInputError([&] { ParseNpy(full.substr(0, full.size() - 1)); },
+                   {"depth.npy", "data is truncated", "23 bytes", "expected 24"});
+  ExpectInputError([&] { ParseNpy(full.substr(0, full.size() - 24)); },
+                   {"depth.npy", "data is truncated", "0 bytes"});
+  ExpectInputError([&] { ParseNpy(full + "xx"); }, {"depth.npy", "2 unexpected bytes"});
+}
+
+TEST(DepthIoNpyTest, RejectsBigEndian) {
+  for (const std::string d : {">f4", ">f8", ">u2"}) {
+    ExpectInputError([&] { ParseNpy(MakeNpy(Dict(d, "(1, 1)"), std::string(8, '\0'))); },
+                     {"depth.npy", "dtype '" + d + "' is big-endian",
+                      "expected little-endian float32, float64 or uint16"});
+  }
+}
+
+TEST(DepthIoNpyTest, RejectsOtherDtypes) {
+  for (const std::string d : {"<i4", "|u1", "<i2", "<f2", "|b1", "<c8", "|u2", "<U8"}) {
+    ExpectInputError([&] { ParseNpy(MakeNpy(Dict(d, "(1, 1)"), std::string(8, '\0'))); },
+                     {"depth.npy", "dtype '" + d + "' is not supported"});
+  }
+  // Structured dtypes have a list as descr.
+  ExpectInputError(
+      [&] {
+        ParseNpy(MakeNpy("{'descr': [('a', '<f4')], 'fortran_order': False, 'shape': (1, 1), }",
+                         LE(1.0f)));
+      },
+      {"depth.npy", "descr", "structured"});
+}
+
+TEST(DepthIoNpyTest, RejectsWrongShapes) {
+  ExpectInputError(
+      [&] { ParseNpy(MakeNpy(Dict("<f4", "(2, 2, 3)"), std::string(48, '\0'))); },
+      {"depth.npy", "shape (2, 2, 3) has 3 channels", "expected (H, W) or (H, W, 1)"});
+  ExpectInputError([&] { ParseNpy(MakeNpy(Dict("<f4", "(4,)"), std::string(16, '\0'))); },
+                   {"depth.npy", "shape (4,) has 1 dimensions"});
+  ExpectInputError(
+      [&] { ParseNpy(MakeNpy(Dict("<f4", "(1, 2, 2, 1)"), std::string(16, '\0'))); },
+      {"depth.npy", "has 4 dimensions"});
+  ExpectInputError([&] { ParseNpy(MakeNpy(Dict("<f4", "(0, 5)"), "")); },
+                   {"depth.npy", "is empty"});
+}
+
+TEST(DepthIoNpyTest, RejectsFortranOrder) {
+  ExpectInputError(
+      [&] { ParseNpy(MakeNpy(Dict("<f4", "(2, 2)", "True"), std::string(16, '\0'))); },
+      {"depth.npy", "fortran_order is True", "expected C order"});
+}
+
+TEST(DepthIoNpyTest, RejectsMalformedHeader) {
+  const std::string data(4, '\0');
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"'descr': '<f4', 'fortran_order': False, 'shape': (1, 1)", "'{'"},
+      {"{'descr': '<f4', 'fortran_order': False}", "missing key 'shape'"},
+      {"{'fortran_order': False, 'shape': (1, 1)}", "missing key 'descr'"},
+      {"{'descr': '<f4', 'shape': (1, 1)}", "missing key 'fortran_order'"},
+      {"{'descr': '<f4', 'fortran_order': Nope, 'shape': (1, 1)}", "True or False"},
+      {"{'descr': '<f4', 'fortran_order': False, 'shape': [1, 1]}", "tuple"},
+      {"{'descr': '<f4', 'fortran_order': False, 'shape': (1, -1)}", "non-negative integer"},
+      {"{'descr': '<f4, 'fortran_order': False, 'shape': (1, 1)}", "malformed"},
+      {"{'descr': '<f4', 'fortran_order': False, 'shape': (1, 1), 'extra': 1}",
+       "unknown header key 'extra'"},
+      {"{'descr': '<f4' 'fortran_order': False, 'shape': (1, 1)}", "expected ','"},
+      {"{'descr': '<f4', 'fortran_order': False, 'shape': (1, 1)} junk", "after the header"},
+  };
+  for (const auto& [dict, fragment] : cases) {
+    SCOPED_TRACE(dict);
+    ExpectInputError([&] { ParseNpy(MakeNpy(dict, data)); }, {"depth.npy", fragment});
+  }
+}
+
+TEST(DepthIoNpyTest, WriteReadRoundTripIsExact) {
+  const std::string path = testing::TempDir() + "/rt.npy";
+  cv::Mat d = GradientDepth(7, 11);
+  d.at<float>(3, 4) = 0.0f;  // missing stays missing
+  WriteDepthMap(path, d);
+  const std::string bytes = ReadBytes(path);
+  // numpy-compatible header: v1.0, '<f4', shape (H, W), data 64-byte aligned.
+  ASSERT_GE(bytes.size(), 10u);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x93NUMPY\x01\x00", 8));
+  EXPECT_TRUE(Contains(bytes, "'descr': '<f4'"));
+  EXPECT_TRUE(Contains(bytes, "'shape': (7, 11)"));
+  EXPECT_EQ((bytes.size() - 7 * 11 * 4) % 64, 0u);
+  const cv::Mat back = ReadDepthMap(path, {});
+  ASSERT_EQ(back.size(), d.size());
+  EXPECT_EQ(MaxAbsDiff(back, d), 0.0);
+}
+
+TEST(DepthIoNpyTest, WriteHandlesNonContinuousInput) {
+  const std::string path = testing::TempDir() + "/roi.npy";
+  const cv::Mat big = GradientDepth(10, 10);
+  const cv::Mat roi = big(cv::Rect(2, 3, 5, 4));
+  ASSERT_FALSE(roi.isContinuous());
+  WriteDepthMap(path, roi);
+  EXPECT_EQ(MaxAbsDiff(ReadDepthMap(path, {}), roi), 0.0);
+}
+
+// ----------------------------------------------------------------- PNG --
+
+TEST(DepthIoPngTest, RoundTripsAtMillimetrePrecision) {
+  const std::string path = testing::TempDir() + "/rt.png";
+  cv::Mat d = GradientDepth(6, 9);
+  d.at<float>(0, 0) = std::numeric_limits<float>::quiet_NaN();
+  d.at<float>(0, 1) = -1.0f;
+  WriteDepthMap(path, d);
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(raw.type(), CV_16UC1);
+  EXPECT_EQ(raw.at<std::uint16_t>(2, 3), std::lround(d.at<float>(2, 3) * 1000.0));
+  const cv::Mat back = ReadDepthMap(path, {});
+  ASSERT_EQ(back.type(), CV_32FC1);
+  EXPECT_EQ(back.at<float>(0, 0), 0.0f);
+  EXPECT_EQ(back.at<float>(0, 1), 0.0f);
+  for (int r = 0; r < d.rows; ++r) {
+    for (int c = (r == 0 ? 2 : 0); c < d.cols; ++c) {
+      EXPECT_NEAR(back.at<float>(r, c), d.at<float>(r, c), 0.5e-3 + 1e-6);
+    }
+  }
+}
+
+TEST(DepthIoPngTest, AppliesPngScaleAndClampsOnWrite) {
+  const std::string path = testing::TempDir() + "/scaled.png";
+  cv::Mat raw(1, 3, CV_16UC1);
+  raw.at<std::uint16_t>(0, 0) = 5000;
+  raw.at<std::uint16_t>(0, 1) = 12345;
+  raw.at<std::uint16_t>(0, 2) = 0;
+  ASSERT_TRUE(cv::imwrite(path, raw));
+  DepthReadOptions o;
+  o.png_scale = 1e-4;  // 0.1 mm units
+  const cv::Mat d = ReadDepthMap(path, o);
+  EXPECT_FLOAT_EQ(d.at<float>(0, 0), 0.5f);
+  EXPECT_FLOAT_EQ(d.at<float>(0, 1), 1.2345f);
+  EXPECT_EQ(d.at<float>(0, 2), 0.0f);
+
+  cv::Mat far(1, 1, CV_32FC1, cv::Scalar(100.0));
+  WriteDepthMap(path, far);
+  EXPECT_EQ(cv::imread(path, cv::IMREAD_UNCHANGED).at<std::uint16_t>(0, 0), 65535);
+}
+
+TEST(DepthIoPngTest, Rejects8BitAndMultiChannel) {
+  const std::string dir = testing::TempDir();
+  const std::string p8 = dir + "/gray8.png";
+  ASSERT_TRUE(cv::imwrite(p8, cv::Mat(4, 4, CV_8UC1, cv::Scalar(100))));
+  ExpectInputError([&] { ReadDepthMap(p8, {}); },
+                   {p8, "expected a 16-bit single-channel PNG", "8-bit"});
+  const std::string p3 = dir + "/rgb16.png";
+  ASSERT_TRUE(cv::imwrite(p3, cv::Mat(4, 4, CV_16UC3, cv::Scalar(1000, 1000, 1000))));
+  ExpectInputError([&] { ReadDepthMap(p3, {}); },
+                   {p3, "expected a 16-bit single-channel PNG", "3 channels"});
+  const std::string prgb8 = dir + "/rgb8.png";
+  ASSERT_TRUE(cv::imwrite(prgb8, cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3))));
+  ExpectInputError([&] { ReadDepthMap(prgb8, {}); },
+                   {prgb8, "expected a 16-bit single-channel PNG"});
+}
+
+TEST(DepthIoPngTest, RejectsMissingAndCorruptFiles) {
+  const std::string dir = testing::TempDir();
+  ExpectInputError([&] { ReadDepthMap(dir + "/nope.png", {}); },
+                   {dir + "/nope.png", "cannot open"});
+  const std::string bad = dir + "/garbage.png";
+  WriteBytes(bad, "this is not a png");
+  ExpectInputError([&] { ReadDepthMap(bad, {}); }, {bad, "cannot decode"});
+}
+
+// ----------------------------------------------------------- TIFF / EXR --
+
+TEST(DepthIoFloatImageTest, TiffAndExrRoundTripExactly) {
+  cv::Mat d = GradientDepth(5, 8);
+  d.at<float>(1, 1) = 0.0f;
+  for (const std::string ext : {".tif", ".tiff", ".exr", ".TIF"}) {
+    SCOPED_TRACE(ext);
+    const std::string path = testing::TempDir() + "/rt" + ext;
+    WriteDepthMap(path, d);
+    const cv::Mat back = ReadDepthMap(path, {});
+    ASSERT_EQ(back.type(), CV_32FC1);
+    ASSERT_EQ(back.size(), d.size());
+    EXPECT_EQ(MaxAbsDiff(back, d), 0.0);
+  }
+}
+
+TEST(DepthIoFloatImageTest, SanitizesInvalidDepths) {
+  const std::string path = testing::TempDir() + "/bad.tif";
+  cv::Mat d(1, 4, CV_32FC1);
+  d.at<float>(0, 0) = std::numeric_limits<float>::quiet_NaN();
+  d.at<float>(0, 1) = std::numeric_limits<float>::infinity();
+  d.at<float>(0, 2) = 7.0f;  // beyond default z_max = 5 m
+  d.at<float>(0, 3) = 0.9f;
+  WriteDepthMap(path, d);
+  const cv::Mat back = ReadDepthMap(path, {});
+  EXPECT_EQ(back.at<float>(0, 0), 0.0f);
+  EXPECT_EQ(back.at<float>(0, 1), 0.0f);
+  EXPECT_EQ(back.at<float>(0, 2), 0.0f);
+  EXPECT_EQ(back.at<float>(0, 3), 0.9f);
+}
+
+TEST(DepthIoFloatImageTest, RejectsNonFloatOrMultiChannel) {
+  const std::string dir = testing::TempDir();
+  const std::string t16 = dir + "/u16.tif";
+  ASSERT_TRUE(cv::imwrite(t16, cv::Mat(3, 3, CV_16UC1, cv::Scalar(700))));
+  ExpectInputError([&] { ReadDepthMap(t16, {}); },
+                   {t16, "expected a 32-bit float single-channel image", "16-bit unsigned"});
+  const std::string e3 = dir + "/rgb.exr";
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  ASSERT_TRUE(cv::imwrite(e3, cv::Mat(3, 3, CV_32FC3, cv::Scalar(0.5, 0.5, 0.5))));
+  ExpectInputError([&] { ReadDepthMap(e3, {}); },
+                   {e3, "expected a 32-bit float single-channel image", "3 channels"});
+  const std::string t64 = dir + "/f64.tiff";
+  ASSERT_TRUE(cv::imwrite(t64, cv::Mat(3, 3, CV_64FC1, cv::Scalar(0.5))));
+  ExpectInputError([&] { ReadDepthMap(t64, {}); }, {t64, "64-bit float"});
+}
+
+TEST(DepthIoDepthMapTest, RejectsUnknownExtensionsAndBadWriteInput) {
+  const std::string dir = testing::TempDir();
+  const std::string jpg = dir + "/depth.jpg";
+  WriteBytes(jpg, "x");
+  ExpectInputError([&] { ReadDepthMap(jpg, {}); },
+                   {jpg, "unknown depth file extension '.jpg'", ".npy"});
+  ExpectInputError([&] { WriteDepthMap(dir + "/d.bmp", GradientDepth(2, 2)); },
+                   {"d.bmp", "unknown depth file extension"});
+  ExpectInputError([&] { WriteDepthMap(dir + "/d.npy", cv::Mat(2, 2, CV_64FC1)); },
+                   {"d.npy", "CV_32FC1"});
+  ExpectInputError([&] { WriteDepthMap(dir + "/d.npy", cv::Mat()); }, {"d.npy"});
+  ExpectInputError([&] { WriteDepthMap(dir + "/no/such/dir/d.npy", GradientDepth(2, 2)); },
+                   {"d.npy", "cannot open"});
+  ExpectInputError([&] { ReadDepthMap(dir + "/missing.npy", {}); },
+                   {"missing.npy", "cannot open"});
+}
+
+// ---------------------------------------------------------- intrinsics --
+
+CameraIntrinsics SomeIntrinsics() {
+  CameraIntrinsics k;
+  k.fx = 525.123456789;
+  k.fy = 524.987654321;
+  k.cx = 319.5;
+  k.cy = 239.1;
+  k.width = 640;
+  k.height = 480;
+  return k;
+}
+
+TEST(DepthIoIntrinsicsTest, WriteReadRoundTripIsExact) {
+  const std::string path = testing::TempDir() + "/k.json";
+  const CameraIntrinsics k = SomeIntrinsics();
+  WriteIntrinsics(path, k);
+  EXPECT_EQ(ReadIntrinsics(path), k);
+  EXPECT_TRUE(Contains(ReadBytes(path), "\"cy\": 239.1"));
+}
+
+TEST(DepthIoIntrinsicsTest, ReadsPlainAndBerkeleyKeys) {
+  const std::string dir = testing::TempDir();
+  WriteBytes(dir + "/plain.json",
+             R"({"fx": 500, "fy": 501.5, "cx": 159.5, "cy": 119.5, "width": 320,
+                 "height": 240, "comment": "ignored"})");
+  const CameraIntrinsics a = ReadIntrinsics(dir + "/plain.json");
+  EXPECT_EQ(a.fx, 500.0);
+  EXPECT_EQ(a.fy, 501.5);
+  EXPECT_EQ(a.cx, 159.5);
+  EXPECT_EQ(a.cy, 119.5);
+  EXPECT_EQ(a.width, 320);
+  EXPECT_EQ(a.height, 240);
+
+  WriteBytes(dir + "/cam.intr",
+             R"({"_cy": 119.5, "_cx": 159.5, "_fy": 501.5, "_height": 240, "_fx": 500.0,
+                 "_width": 320.0, "_skew": 0.0, "_K": 0, "_frame": "cam"})");
+  EXPECT_EQ(ReadIntrinsics(dir + "/cam.intr"), a);
+}
+
+TEST(DepthIoIntrinsicsTest, RejectsMissingKeys) {
+  const std::string dir = testing::TempDir();
+  const std::string p = dir + "/nocy.json";
+  WriteBytes(p, R"({"fx": 500, "fy": 500, "cx": 10, "width": 20, "height": 20})");
+  ExpectInputError([&] { ReadIntrinsics(p); }, {p, "missing key 'cy'"});
+  const std::string b = dir + "/nowidth.intr";
+  WriteBytes(b, R"({"_fx": 500, "_fy": 500, "_cx": 10, "_cy": 10, "_height": 20})");
+  ExpectInputError([&] { ReadIntrinsics(b); }, {b, "missing key '_width'"});
+  const std::string none = dir + "/none.json";
+  WriteBytes(none, R"({"focal": 500})");
+  ExpectInputError([&] { ReadIntrinsics(none); }, {none, "missing key 'fx'"});
+}
+
+TEST(DepthIoIntrinsicsTest, RejectsInvalidValues) {
+  const std::string dir = testing::TempDir();
+  struct Case {
+    std::string json, fragment;
+  };
+  const std::vector<Case> cases = {
+      {R"({"fx": 0, "fy": 500, "cx": 10, "cy": 10, "width": 20, "height": 20})", "fx = 0"},
+      {R"({"fx": -5, "fy": 500, "cx": 10, "cy": 10, "width": 20, "height": 20})", "fx = -5"},
+      {R"({"fx": 5, "fy": 0, "cx": 10, "cy": 10, "width": 20, "height": 20})", "fy = 0"},
+      {R"({"fx": 5, "fy": 5, "cx": 20, "cy": 10, "width": 20, "height": 20})", "cx = 20"},
+      {R"({"fx": 5, "fy": 5, "cx": -1, "cy": 10, "width": 20, "height": 20})", "cx = -1"},
+      {R"({"fx": 5, "fy": 5, "cx": 10, "cy": 25, "width": 20, "height": 20})", "cy = 25"},
+      {R"({"fx": 5, "fy": 5, "cx": 10, "cy": 10, "width": 0, "height": 20})", "width = 0"},
+      {R"({"fx": 5, "fy": 5, "cx": 10, "cy": 10, "width": 20.5, "height": 20})",
+       "'width' = 20.5 must be an integer"},
+      {R"({"fx": "five", "fy": 5, "cx": 10, "cy": 10, "width": 20, "height": 20})",
+       "'fx' must be a number"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    SCOPED_TRACE(cases[i].json);
+    const std::string p = dir + "/k" + std::to_string(i) + ".json";
+    WriteBytes(p, cases[i].json);
+    ExpectInputError([&] { ReadIntrinsics(p); }, {p, cases[i].fragment});
+  }
+}
+
+TEST(DepthIoIntrinsicsTest, RejectsBadJsonAndMissingFile) {
+  const std::string dir = testing::TempDir();
+  const std::string trunc = dir + "/trunc.json";
+  WriteBytes(trunc, R"({"fx": 500, "fy": )");
+  ExpectInputError([&] { ReadIntrinsics(trunc); }, {trunc, "JSON"});
+  const std::string list = dir + "/list.json";
+  WriteBytes(list, "[1, 2, 3]");
+  ExpectInputError([&] { ReadIntrinsics(list); }, {list, "JSON object"});
+  const std::string empty = dir + "/empty.json";
+  WriteBytes(empty, "  \n");
+  ExpectInputError([&] { ReadIntrinsics(empty); }, {empty, "empty"});
+  ExpectInputError([&] { ReadIntrinsics(dir + "/absent.json"); }, {"absent.json", "cannot open"});
+  CameraIntrinsics bad = SomeIntrinsics();
+  bad.fx = -1;
+  ExpectInputError([&] { WriteIntrinsics(dir + "/bad.json", bad); }, {"fx"});
+}
+
+// --------------------------------------------------------------- poses --
+
+Pose SomePose() {
+  return MakePose(Eigen::Vector3d(0.21, -0.034, 0.87),
+                  Eigen::Quaterniond(Eigen::AngleAxisd(2.9, Eigen::Vector3d(0.2, 1.0, 0.3)
+                                                                 .normalized())));
+}
+
+TEST(DepthIoPoseTest, JsonRoundTripIsExact) {
+  const std::string path = testing::TempDir() + "/pose.json";
+  const Pose X = SomePose();
+  WritePose(path, X);
+  const Pose back = ReadPose(path);
+  EXPECT_LT((back.matrix() - X.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_TRUE(Contains(ReadBytes(path), "\"quaternion_wxyz\""));
+}
+
+TEST(DepthIoPoseTest, ReadsTranslationQuaternionAndMatrix) {
+  const std::string dir = testing::TempDir();
+  // 90 degrees about z: q = (cos 45, 0, 0, sin 45).
+  WriteBytes(dir + "/tq.json",
+             R"({"translation": [1, 2, 3], "quaternion_wxyz": [0.70710678, 0, 0, 0.70710678]})");
+  const Pose a = ReadPose(dir + "/tq.json");
+  EXPECT_TRUE(a.translation().isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_LT((a.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 1e-7);
+  WriteBytes(dir + "/m.json",
+             R"({"matrix": [[0, -1, 0, 1], [1, 0, 0, 2], [0, 0, 1, 3], [0, 0, 0, 1]]})");
+  const Pose b = ReadPose(dir + "/m.json");
+  EXPECT_LT((a.matrix() - b.matrix()).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_TRUE(IsRigid(b, 1e-12));
+}
+
+TEST(DepthIoPoseTest, RejectsNonRigidMatrix) {
+  const std::string dir = testing::TempDir();
+  struct Case {
+    std::string json, fragment;
+  };
+  const std::vector<Case> cases = {
+      {R"({"matrix": [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})",
+       "is not a rotation"},
+      {R"({"matrix": [[1, 0.1, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})",
+       "is not a rotation"},
+      {R"({"matrix": [[-1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})",
+       "reflection"},
+      {R"({"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]})",
+       "row 3 must be [0, 0, 0, 1]"},
+      {R"({"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]})", "4 rows of 4"},
+      {R"({"matrix": [[1, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})",
+       "'matrix[0]' must be a list of 4"},
+      {R"({"translation": [1, 2, 3], "quaternion_wxyz": [2, 0, 0, 0]})", "norm 2"},
+      {R"({"translation": [1, 2], "quaternion_wxyz": [1, 0, 0, 0]})",
+       "'translation' must be a list of 3"},
+      {R"({"translation": [1, 2, 3]})", "missing key 'quaternion_wxyz'"},
+      {R"({"quaternion_wxyz": [1, 0, 0, 0]})", "missing key 'translation'"},
+      {R"({"position": [1, 2, 3]})", "missing key"},
+      {R"({"translation": [1, "a", 3], "quaternion_wxyz": [1, 0, 0, 0]})", "element 1"},
+      {R"({"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
+           "translation": [1, 2, 3], "quaternion_wxyz": [1, 0, 0, 0]})",
+       "exactly one form"},
+      {R"({"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], )", "JSON"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    SCOPED_TRACE(cases[i].json);
+    const std::string p = dir + "/p" + std::to_string(i) + ".json";
+    WriteBytes(p, cases[i].json);
+    ExpectInputError([&] { ReadPose(p); }, {p, cases[i].fragment});
+  }
+}
+
+std::string TfText(const std::string& from, const std::string& to, const Pose& X) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(6);
+  s << from << "\n" << to << "\n";
+  s << X.translation().x() << " " << X.translation().y() << " " << X.translation().z() << "\n";
+  for (int r = 0; r < 3; ++r) {
+    s << X.linear()(r, 0) << " " << X.linear()(r, 1) << " " << X.linear()(r, 2) << "\n";
+  }
+  return s.str();
+}
+
+TEST(DepthIoPoseTest, ReadsBerkeleyTfBothDirections) {
+  const std::string dir = testing::TempDir();
+  const Pose X_WC = SomePose();
+  // Camera -> world (as the primesense files): the file holds X_WC.
+  WriteBytes(dir + "/cam_to_world.tf", TfText("camera", "world", X_WC));
+  const Pose a = ReadPose(dir + "/cam_to_world.tf");
+  EXPECT_LT((a.matrix() - X_WC.matrix()).cwiseAbs().maxCoeff(), 2e-6);
+  EXPECT_TRUE(IsRigid(a));  // re-orthonormalised despite 6 printed decimals
+  // World -> camera: the file holds X_CW; the reader inverts it.
+  WriteBytes(dir + "/world_to_cam.tf", TfText("world", "camera", X_WC.inverse()));
+  const Pose b = ReadPose(dir + "/world_to_cam.tf");
+  EXPECT_LT((b.matrix() - X_WC.matrix()).cwiseAbs().maxCoeff(), 5e-6);
+  // Blank lines and CRLF are tolerated; the extension is case-insensitive.
+  std::string crlf;
+  for (char c : "\n" + TfText("camera", "world", X_WC) + "\n\n") {
+    if (c == '\n') crlf += "\r";
+    if (c != '\0') crlf += c;
+  }
+  WriteBytes(dir + "/crlf.TF", crlf);
+  EXPECT_LT((ReadPose(dir + "/crlf.TF").matrix() - a.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(DepthIoPoseTest, RejectsMalformedTf) {
+  const std::string dir = testing::TempDir();
+  const std::string good = TfText("camera", "world", SomePose());
+  std::vector<std::string> lines;
+  std::istringstream in(good);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  auto join = [](const std::vector<std::string>& ls) {
+    std::string s;
+    for (const auto& l : ls) s += l + "\n";
+    return s;
+  };
+  struct Case {
+    std::string text, fragment;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"", "got 0"});
+  cases.push_back({join({lines[0], lines[1], lines[2], lines[3], lines[4]}), "got 5"});
+  cases.push_back({good + "1 2 3\n", "got 7"});
+  cases.push_back({join({lines[0], lines[1], "0.1 0.2", lines[3], lines[4], lines[5]}),
+                   "line 3 (translation): expected 3 numbers, got 2"});
+  cases.push_back({join({lines[0], lines[1], "0.1 zero 0.3", lines[3], lines[4], lines[5]}),
+                   "'zero' is not a finite number"});
+  cases.push_back({join({lines[0], lines[1], lines[2], lines[3], "1 0 0 0", lines[5]}),
+                   "line 5 (rotation row 2): expected 3 numbers, got 4"});
+  cases.push_back({join({lines[0], lines[1], lines[2], "1 0 0", "0 1 0", "0 0 1.1"}),
+                   "not a rotation"});
+  cases.push_back({join({lines[0], lines[1], lines[2], "1 0 0", "0 1 0", "0 0 -1"}),
+                   "reflection"});
+  cases.push_back({join({"my camera", lines[1], lines[2], lines[3], lines[4], lines[5]}),
+                   "line 1 (from-frame): expected a single frame name"});
+  cases.push_back({join({lines[0], lines[1], lines[2], "1 0 0", "0 1 0", "0 0 nan"}),
+                   "not a finite number"});
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    SCOPED_TRACE(cases[i].text);
+    const std::string p = dir + "/bad" + std::to_string(i) + ".tf";
+    WriteBytes(p, cases[i].text);
+    ExpectInputError([&] { ReadPose(p); }, {p, cases[i].fragment});
+  }
+  ExpectInputError([&] { ReadPose(dir + "/absent.tf"); }, {"absent.tf", "cannot open"});
+}
+
+// --------------------------------------------------------- DepthImage --
+
+TEST(DepthIoDepthImageTest, ReadsMatchingPairAndRejectsSizeMismatch) {
+  const std::string dir = testing::TempDir();
+  CameraIntrinsics k;
+  k.fx = k.fy = 100;
+  k.cx = 5.5;
+  k.cy = 3.5;
+  k.width = 12;
+  k.height = 8;
+  WriteIntrinsics(dir + "/k.json", k);
+  WriteDepthMap(dir + "/d.npy", GradientDepth(8, 12));
+  const DepthImage image = ReadDepthImage(dir + "/d.npy", dir + "/k.json", {});
+  EXPECT_EQ(image.intrinsics, k);
+  EXPECT_EQ(MaxAbsDiff(image.depth, GradientDepth(8, 12)), 0.0);
+
+  WriteDepthMap(dir + "/t.npy", GradientDepth(12, 8));  // transposed size
+  ExpectInputError([&] { ReadDepthImage(dir + "/t.npy", dir + "/k.json", {}); },
+                   {"t.npy", "8x12 does not match intrinsics width x height 12x8"});
+  WriteDepthMap(dir + "/small.png", GradientDepth(4, 6));
+  ExpectInputError([&] { ReadDepthImage(dir + "/small.png", dir + "/k.json", {}); },
+                   {"small.png", "6x4 does not match"});
+}
+
+// ------------------------------------------------------------ real data --
+
+TEST(DepthIoRealDataTest, PrimesenseDepthIntrinsicsAndPose) {
+  GADS_REQUIRE_REAL_DATA(root);
+  for (const std::string scene : {"clutter-primesense", "single_object-primesense"}) {
+    SCOPED_TRACE(scene);
+    const std::string dir = root + "/" + scene;
+    const CameraIntrinsics k = ReadIntrinsics(dir + "/primesense.intr");
+    EXPECT_EQ(k.fx, 525.0);
+    EXPECT_EQ(k.fy, 525.0);
+    EXPECT_EQ(k.cx, 319.5);
+    EXPECT_EQ(k.cy, 239.5);
+    EXPECT_EQ(k.width, 640);
+    EXPECT_EQ(k.height, 480);
+
+    const DepthImage image =
+        ReadDepthImage(dir + "/depth_0.npy", dir + "/primesense.intr", {});
+    ASSERT_EQ(image.depth.rows, 480);
+    ASSERT_EQ(image.depth.cols, 640);
+    ASSERT_EQ(image.depth.type(), CV_32FC1);
+    std::vector<float> valid;
+    for (int r = 0; r < 480; ++r) {
+      for (int c = 0; c < 640; ++c) {
+        const float z = image.depth.at<float>(r, c);
+        if (z > 0) valid.push_back(z);
+      }
+    }
+    EXPECT_GT(valid.size(), 0.5 * 480 * 640);
+    std::sort(valid.begin(), valid.end());
+    const float p01 = valid[valid.size() / 100];
+    const float median = valid[valid.size() / 2];
+    const float p99 = valid[valid.size() * 99 / 100];
+    EXPECT_GT(p01, 0.4f);
+    EXPECT_LT(p99, 1.2f);
+    EXPECT_GT(median, 0.5f);
+    EXPECT_LT(median, 1.0f);
+
+    // X_WC: camera ~0.87 m above the world origin, looking roughly down.
+    const Pose X_WC = ReadPose(dir + "/primesense.tf");
+    EXPECT_TRUE(IsRigid(X_WC));
+    EXPECT_GT(X_WC.translation().z(), 0.5);
+    EXPECT_LT(X_WC.translation().z(), 1.2);
+    const Eigen::Vector3d z_C_in_W = X_WC.linear().col(2);
+    EXPECT_LT(z_C_in_W.z(), -0.95);  // optical axis within ~18 deg of straight down
+    // Checks the reading of the file's rotation rows as R_WC: the table
+    // (most pixels) must then lie on one horizontal plane z_W = const, about
+    // 0.6-0.8 m below the camera. Read as R_CW instead, the 12-degree tilt
+    // smears the table over ~20 cm of height.
+    const auto heights = [&](const Pose& X) {
+      std::vector<double> z_W;
+      for (int r = 0; r < 480; r += 4) {
+        for (int c = 0; c < 640; c += 4) {
+          const float z = image.depth.at<float>(r, c);
+          if (z > 0) z_W.push_back((X * k.Backproject(c, r, z)).z());
+        }
+      }
+      std::sort(z_W.begin(), z_W.end());
+      return z_W;
+    };
+    const std::vector<double> z_W = heights(X_WC);
+    const double table_z = z_W[z_W.size() / 2];
+    const double spread = z_W[z_W.size() * 6 / 10] - z_W[z_W.size() / 10];
+    EXPECT_LT(spread, 0.01);
+    const double camera_height = X_WC.translation().z() - table_z;
+    EXPECT_GT(camera_height, 0.6);
+    EXPECT_LT(camera_height, 0.8);
+    RecordProperty(scene + "_table_z_W_m", std::to_string(table_z));
+    RecordProperty(scene + "_camera_height_above_table_m", std::to_string(camera_height));
+    Pose transposed = X_WC;
+    transposed.linear() = X_WC.linear().transpose();
+    const std::vector<double> z_W_wrong = heights(transposed);
+    EXPECT_GT(z_W_wrong[z_W_wrong.size() * 6 / 10] - z_W_wrong[z_W_wrong.size() / 10], 0.05);
+  }
+}
+
+TEST(DepthIoRealDataTest, AllPrimesenseFramesLoadAndRoundTrip) {
+  GADS_REQUIRE_REAL_DATA(root);
+  const std::string out = testing::TempDir() + "/copy.npy";
+  int frames = 0;
+  for (const auto& [scene, count] : std::vector<std::pair<std::string, int>>{
+           {"clutter-primesense", 5}, {"single_object-primesense", 10}}) {
+    for (int i = 0; i < count; ++i) {
+      const std::string path = root + "/" + scene + "/depth_" + std::to_string(i) + ".npy";
+      SCOPED_TRACE(path);
+      const cv::Mat d = ReadDepthMap(path, {});
+      ASSERT_EQ(d.size(), cv::Size(640, 480));
+      EXPECT_GT(cv::countNonZero(d), 480 * 640 / 2);
+      WriteDepthMap(out, d);
+      EXPECT_EQ(MaxAbsDiff(ReadDepthMap(out, {}), d), 0.0);
+      ++frames;
+    }
+  }
+  EXPECT_EQ(frames, 15);
+}
+
+}  // namespace
+}  // namespace gads

@@ -1,0 +1,221 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "gads/core/depth_io.h"
+#include "gads/core/planner.h"
+#include "test_util.h"
+
+namespace gads {
+namespace {
+
+using testing::RenderFrame;
+
+PlannerConfig FastConfig(int workers = 2) {
+  PlannerConfig config;
+  config.num_workers = workers;
+  return config;
+}
+
+SyntheticScene Clutter(std::uint64_t seed, int count = 8) {
+  return MakeClutterScene(count, 0.12, seed);
+}
+
+TEST(PlannerConfig, ValidationNamesTheField) {
+  PlannerConfig config;
+  config.k = 0;
+  std::string error;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("k = 0"), std::string::npos) << error;
+  config = PlannerConfig{};
+  config.gads_cem.p = 2;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("gads_cem.p"), std::string::npos) << error;
+  config = PlannerConfig{};
+  config.gripper.finger_length = -1;
+  EXPECT_THROW(Planner{config}, InputError);
+}
+
+TEST(Method, NamesRoundTrip) {
+  for (Method m : AllMethods()) EXPECT_EQ(ParseMethod(ToString(m)), m);
+  EXPECT_EQ(AllMethods().size(), 6u);
+  try {
+    ParseMethod("best");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("gads, cem-random"), std::string::npos) << e.what();
+  }
+}
+
+// End-to-end on synthetic clutter with known objects.
+class PlannerClutter : public ::testing::TestWithParam<Method> {};
+
+TEST_P(PlannerClutter, GraspLiesOnAnObjectWithCollisionFreeJaws) {
+  static Planner planner(FastConfig());
+  const Method method = GetParam();
+  int ok = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const SyntheticScene world = Clutter(seed);
+    const auto frame = RenderFrame(world, StraightDownCamera(0.65));
+    PlanOptions options;
+    options.method = method;
+    options.seed = seed;
+    const PlanResult result = planner.Plan(frame.image, &frame.X_WC, options);
+    ASSERT_EQ(result.status, PlanStatus::kOk) << result.message;
+    ASSERT_TRUE(result.grasp.has_value());
+    const Grasp6& g = *result.grasp;
+    EXPECT_LE(result.direction.phi, planner.config().phi_max + 1e-9);
+    EXPECT_GT(g.quality, 0.0);
+    EXPECT_LE(g.quality, 1.0);
+    EXPECT_GE(testing::ObjectBetweenJaws(world, g.X_WG, g.width), 0) << "grasp closes on air";
+    std::string part;
+    const int hit = testing::GripperCollision(world, g.X_WG, g.width, 0.002, &part);
+    EXPECT_EQ(hit, -2) << "scene " << seed << ": " << part << " collides with object " << hit
+                       << "; grasp at " << g.X_WG.translation().transpose() << " width " << g.width
+                       << " approach " << g.X_WG.linear().col(2).transpose();
+    // The approach axis z_G points into the table (downward-ish).
+    EXPECT_LT(g.X_WG.linear().col(2).z(), -std::cos(planner.config().phi_max) + 1e-6);
+    // The grasp is reported consistently in the camera frame and the image.
+    EXPECT_TRUE((frame.X_WC * g.X_CG).isApprox(g.X_WG, 1e-9));
+    const Eigen::Vector2d px = frame.image.intrinsics.Project(g.X_CG.translation());
+    EXPECT_LT((px - g.input_pixel).norm(), 1e-6);
+    ++ok;
+    // Directions evaluated as the method prescribes.
+    const size_t n = result.directions.size();
+    switch (method) {
+      case Method::kGads: EXPECT_EQ(n, 28u); break;
+      case Method::kCemRandom: EXPECT_EQ(n, 48u); break;
+      case Method::kSmoothedNormals: EXPECT_EQ(n, 12u); break;
+      case Method::kNormalHistogram: EXPECT_LE(n, 12u); break;
+      case Method::kRandom: EXPECT_EQ(n, 1u); break;
+      case Method::kTopDown: EXPECT_EQ(n, 1u); break;
+    }
+    for (const auto& d : result.directions) EXPECT_LE(d.direction.phi, planner.config().phi_max + 1e-9);
+    EXPECT_GE(result.grasps.size(), 1u);
+    for (size_t i = 1; i < result.grasps.size(); ++i) {
+      EXPECT_LE(result.grasps[i].quality, result.grasps[i - 1].quality);
+    }
+  }
+  EXPECT_EQ(ok, 3);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllMethods, PlannerClutter, ::testing::ValuesIn(AllMethods()),
+                         [](const auto& info) {
+                           std::string name = ToString(info.param);
+                           for (char& c : name) {
+                             if (c == '-') c = '_';
+                           }
+                           return name;
+                         });
+
+TEST(Planner, SameSeedSameResultBitForBitRegardlessOfWorkers) {
+  const SyntheticScene world = Clutter(11);
+  const auto frame = RenderFrame(world, LookAtCamera({0.05, -0.1, 0.6}, {0, 0, 0}));
+  Planner one(FastConfig(1));
+  Planner three(FastConfig(3));
+  const PlanResult a = one.Plan(frame.image, &frame.X_WC);
+  const PlanResult b = three.Plan(frame.image, &frame.X_WC);
+  const PlanResult c = three.Plan(frame.image, &frame.X_WC);
+  ASSERT_EQ(a.status, PlanStatus::kOk);
+  ASSERT_EQ(a.directions.size(), b.directions.size());
+  for (size_t i = 0; i < a.directions.size(); ++i) {
+    EXPECT_EQ(a.directions[i].direction.theta, b.directions[i].direction.theta);
+    EXPECT_EQ(a.directions[i].direction.phi, b.directions[i].direction.phi);
+    EXPECT_EQ(a.directions[i].quality, b.directions[i].quality);
+    EXPECT_EQ(b.directions[i].quality, c.directions[i].quality);
+  }
+  EXPECT_TRUE(a.grasp->X_WG.isApprox(b.grasp->X_WG, 0.0));
+  PlanOptions other_seed;
+  other_seed.seed = 99;
+  const PlanResult d = three.Plan(frame.image, &frame.X_WC, other_seed);
+  EXPECT_NE(d.directions[0].direction.theta, a.directions[0].direction.theta);
+}
+
+TEST(Planner, EmptyTableAndGarbageAreStatuses) {
+  Planner planner(FastConfig());
+  const auto empty = RenderFrame(SyntheticScene{}, StraightDownCamera(0.6));
+  EXPECT_EQ(planner.Plan(empty.image, nullptr).status, PlanStatus::kNoObjects);
+  DepthImage garbage = empty.image;
+  garbage.depth.setTo(0.0f);
+  EXPECT_EQ(planner.Plan(garbage, nullptr).status, PlanStatus::kNoTable);
+  DepthImage wrong = empty.image;
+  wrong.intrinsics.width = 100;
+  wrong.intrinsics.cx = 50;
+  EXPECT_THROW(planner.Plan(wrong, nullptr), InputError);
+}
+
+TEST(Planner, OversizedBoxHasNoGrasp) {
+  SyntheticScene world;
+  world.objects.push_back(testing::MakeBox({0.2, 0.2, 0.04}));
+  const auto frame = RenderFrame(world, StraightDownCamera(0.6));
+  Planner planner(FastConfig());
+  PlanOptions top_down;
+  top_down.method = Method::kTopDown;
+  const PlanResult r = planner.Plan(frame.image, nullptr, top_down);
+  EXPECT_EQ(r.status, PlanStatus::kNoGrasp) << r.message;
+  EXPECT_FALSE(r.grasp.has_value());
+}
+
+TEST(Planner, SecondSightGraspsTheObjectSeenFromTheChosenViewpoint) {
+  const SyntheticScene world = Clutter(5, 6);
+  const auto frame = RenderFrame(world, StraightDownCamera(0.65));
+  Planner planner(FastConfig());
+  const PlanResult overview = planner.Plan(frame.image, &frame.X_WC);
+  ASSERT_EQ(overview.status, PlanStatus::kOk);
+  // The robot moves the camera to X_WV and looks again.
+  const auto second = RenderFrame(world, overview.X_WV);
+  const PlanResult final_plan = planner.PlanSecondSight(second.image, overview.X_WV, overview.direction);
+  ASSERT_EQ(final_plan.status, PlanStatus::kOk) << final_plan.message;
+  const Grasp6& g = *final_plan.grasp;
+  EXPECT_GE(testing::ObjectBetweenJaws(world, g.X_WG, g.width), 0);
+  EXPECT_EQ(testing::GripperCollision(world, g.X_WG, g.width), -2);
+  // The final grasp approaches along the chosen direction's optical axis.
+  const Eigen::Vector3d approach = g.X_WG.linear().col(2);
+  const Eigen::Vector3d axis = overview.X_WV.linear().col(2);
+  EXPECT_GT(approach.dot(axis), 0.999);
+  EXPECT_EQ(final_plan.direction.theta, overview.direction.theta);
+}
+
+TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
+  GADS_REQUIRE_REAL_DATA(dir);
+  // The workspace of deploy/primesense.yaml: it excludes the robot's own
+  // gripper fingers at the bottom of these images (14 cm above the table)
+  // and the table's far edge from the object points.
+  PlannerConfig config = FastConfig();
+  WorkspaceBox box;
+  box.min_T = {-0.24, -0.145, -0.01};
+  box.max_T = {0.24, 0.22, 0.30};
+  config.scene.table.workspace = box;
+  Planner planner(config);
+  int inside = 0, total = 0;
+  for (const std::string set : {"single_object-primesense", "clutter-primesense"}) {
+    const std::string base = dir + "/" + set + "/";
+    const Pose X_WC = ReadPose(base + "primesense.tf");
+    for (int i = 0; i < 3; ++i) {
+      const DepthImage image = ReadDepthImage(base + "depth_" + std::to_string(i) + ".npy",
+                                              base + "primesense.intr", DepthReadOptions{});
+      const cv::Mat mask = cv::imread(base + "segmask_" + std::to_string(i) + ".png", cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(mask.empty());
+      const PlanResult r = planner.Plan(image, &X_WC);
+      ASSERT_EQ(r.status, PlanStatus::kOk) << set << " " << i << ": " << r.message;
+      ++total;
+      const Eigen::Vector2d px = r.grasp->input_pixel;
+      const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+      // Allow a 3 px band: segmasks are slightly eroded at object borders.
+      bool hit = false;
+      for (int dv = -3; dv <= 3 && !hit; ++dv) {
+        for (int du = -3; du <= 3 && !hit; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if (uu >= 0 && vv >= 0 && uu < mask.cols && vv < mask.rows && mask.at<uchar>(vv, uu) > 0) hit = true;
+        }
+      }
+      if (hit) ++inside;
+      else ADD_FAILURE() << set << " frame " << i << ": grasp pixel (" << u << ", " << v << ") outside the mask";
+    }
+  }
+  EXPECT_EQ(inside, total);
+}
+
+}  // namespace
+}  // namespace gads

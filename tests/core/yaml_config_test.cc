@@ -1,0 +1,87 @@
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "gads/yaml/config_yaml.h"
+#include "test_util.h"
+
+namespace gads {
+namespace {
+
+std::string WriteFile(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    yaml::ReadPlannerConfigFile(WriteFile("c.yaml", text));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PlannerYaml, ReadsNestedValuesOverDefaults) {
+  const auto config = yaml::ReadPlannerConfigFile(WriteFile("ok.yaml",
+      "method: cem-random\nk: 3\nseed: 42\ngads_cem: {c: 10}\n"
+      "gripper:\n  max_opening: 0.1\n  palm_width: 0.14\n"
+      "scene:\n  table:\n    workspace: {min: [-0.3, -0.3, -0.01], max: [0.3, 0.3, 0.4]}\n"));
+  EXPECT_EQ(config.method, Method::kCemRandom);
+  EXPECT_EQ(config.k, 3);
+  EXPECT_EQ(config.seed, 42u);
+  EXPECT_EQ(config.gads_cem.c, 10);
+  EXPECT_EQ(config.gads_cem.m, 12);  // default kept
+  EXPECT_DOUBLE_EQ(config.gripper.max_opening, 0.1);
+  ASSERT_TRUE(config.scene.table.workspace.has_value());
+  EXPECT_DOUBLE_EQ(config.scene.table.workspace->max_T.z(), 0.4);
+}
+
+TEST(PlannerYaml, AcceptsAPlannerSection) {
+  const auto config = yaml::ReadPlannerConfigFile(WriteFile("s.yaml", "planner:\n  k: 7\n"));
+  EXPECT_EQ(config.k, 7);
+}
+
+TEST(PlannerYaml, UnknownKeysAreErrorsNamingTheKey) {
+  EXPECT_NE(ErrorOf("kk: 3\n").find("unknown key 'kk'"), std::string::npos);
+  EXPECT_NE(ErrorOf("gads_cem: {q: 1}\n").find("'gads_cem.q'"), std::string::npos);
+}
+
+TEST(PlannerYaml, OutOfRangeAndBadTypesNameTheKey) {
+  EXPECT_NE(ErrorOf("k: 0\n").find("k = 0"), std::string::npos) << ErrorOf("k: 0\n");
+  EXPECT_NE(ErrorOf("gads_cem: {p: 1.5}\n").find("gads_cem.p = 1.5"), std::string::npos)
+      << ErrorOf("gads_cem: {p: 1.5}\n");
+  EXPECT_NE(ErrorOf("k: three\n").find("k: expected an integer"), std::string::npos) << ErrorOf("k: three\n");
+  EXPECT_NE(ErrorOf("method: best\n").find("method 'best' is unknown"), std::string::npos);
+  EXPECT_NE(ErrorOf("k: [\n").find("syntax error"), std::string::npos);
+}
+
+TEST(PlannerYaml, DumpRoundTrips) {
+  PlannerConfig original;
+  original.k = 4;
+  original.method = Method::kTopDown;
+  original.scene.table.workspace = WorkspaceBox{};
+  const std::string text = yaml::DumpPlannerConfig(original);
+  EXPECT_NE(text.find("gads_cem:"), std::string::npos);
+  const auto back = yaml::ReadPlannerConfigFile(WriteFile("dump.yaml", text));
+  EXPECT_EQ(back.k, 4);
+  EXPECT_EQ(back.method, Method::kTopDown);
+  EXPECT_TRUE(back.scene.table.workspace.has_value());
+  EXPECT_EQ(yaml::DumpPlannerConfig(back), text);
+}
+
+}  // namespace
+}  // namespace gads
+
+namespace gads {
+namespace {
+
+TEST(PlannerYaml, ShippedDeployConfigsAreValid) {
+  const auto config = yaml::ReadPlannerConfigFile(std::string(GADS_SOURCE_DIR) + "/deploy/primesense.yaml");
+  ASSERT_TRUE(config.scene.table.workspace.has_value());
+  EXPECT_LT(config.scene.table.workspace->min_T.y(), 0.0);
+}
+
+}  // namespace
+}  // namespace gads

@@ -1,0 +1,40 @@
+# Tests of the LCM protocol, the daemon and its clients (issue 4). In-process
+# tests use memq://; multi-process tests run over udpm:// inside a private
+# network namespace each (unshare -n) and skip when that is not possible.
+gads_add_test(lcm_convert_test lcm_convert_test.cc LIBS gads::lcm_convert)
+gads_add_test(mailbox_test mailbox_test.cc LIBS gads::daemon Threads::Threads)
+gads_add_test(daemon_config_test daemon_config_test.cc LIBS gads::daemon)
+gads_add_test(daemon_memq_test daemon_memq_test.cc LIBS gads::daemon Threads::Threads)
+
+find_package(nlohmann_json 3 REQUIRED)
+gads_add_test(daemon_process_test daemon_process_test.cc
+  LIBS gads::daemon gads::lcm_convert nlohmann_json::nlohmann_json)
+add_dependencies(daemon_process_test gadsd gads gads-driver gads_proto_lcm_bindings)
+if(GADS_HAVE_JAVA)
+  add_dependencies(daemon_process_test gads_examples_java)
+  set(have_java 1)
+else()
+  set(have_java 0)
+endif()
+target_compile_definitions(daemon_process_test PRIVATE
+  GADS_GADSD_BIN="$<TARGET_FILE:gadsd>"
+  GADS_CLI_BIN="$<TARGET_FILE:gads>"
+  GADS_DRIVER_BIN="$<TARGET_FILE:gads-driver>"
+  GADS_HAVE_JAVA=${have_java}
+  GADS_LCM_JAVA_JAR="${GADS_LCM_JAVA_JAR}"
+  GADS_LCM_JAR="${GADS_LCM_JAR}"
+  GADS_EXAMPLES_JAR="${GADS_EXAMPLES_JAR}"
+  GADS_LUA_DIR="${GADS_LCM_LUA_DIR}"
+  GADS_LUA_EXAMPLE="${GADS_LUA_EXAMPLE}")
+
+gads_add_test(python_bindings_test python_bindings_test.cc LIBS gads::lcm_convert)
+add_dependencies(python_bindings_test gads_proto_lcm_bindings)
+target_compile_definitions(python_bindings_test PRIVATE
+  GADS_LCM_PYTHON_DIR="${GADS_LCM_PYTHON_DIR}"
+  GADS_PYTHON_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/python_bindings_check.py")
+
+# The daemon benchmark (prints figures; not a ctest test):
+#   sudo build/tests/daemon/gads_bench_daemon [--frames N] [--seconds S]
+add_executable(gads_bench_daemon daemon_bench.cc)
+gads_target_defaults(gads_bench_daemon)
+target_link_libraries(gads_bench_daemon PRIVATE gads::daemon gads::lcm_convert Threads::Threads)

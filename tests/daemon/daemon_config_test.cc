@@ -1,0 +1,97 @@
+// The gadsd YAML config: planner: and daemon: sections, validation naming
+// file and key, dump round trip and digest.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "gads/core/check.h"
+#include "gads/daemon/daemon_config.h"
+#include "test_util.h"
+
+namespace gads {
+namespace {
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    yaml::ReadGadsdConfigFile(Write("bad.yaml", text));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DaemonConfig, DefaultsAreValid) {
+  std::string error;
+  EXPECT_TRUE(DaemonConfig{}.IsValid(&error)) << error;
+  EXPECT_TRUE(GadsdConfig{}.IsValid(&error)) << error;
+  EXPECT_EQ(DaemonConfig{}.depth_channel, "GADS_DEPTH");
+}
+
+TEST(DaemonConfig, ReadsBothSections) {
+  const std::string path = Write("gadsd.yaml",
+                                 "planner:\n  k: 4\n  method: top-down\n  gripper:\n    max_opening: 0.07\n"
+                                 "daemon:\n  lcm_url: memq://\n  planning_threads: 2\n"
+                                 "  max_frame_bytes: 1048576\n  shutdown_grace: 0.25\n");
+  const GadsdConfig c = yaml::ReadGadsdConfigFile(path);
+  EXPECT_EQ(c.planner.k, 4);
+  EXPECT_EQ(c.planner.method, Method::kTopDown);
+  EXPECT_DOUBLE_EQ(c.planner.gripper.max_opening, 0.07);
+  EXPECT_EQ(c.daemon.lcm_url, "memq://");
+  EXPECT_EQ(c.daemon.planning_threads, 2);
+  EXPECT_EQ(c.daemon.max_frame_bytes, 1048576);
+  EXPECT_DOUBLE_EQ(c.daemon.shutdown_grace, 0.25);
+  EXPECT_EQ(c.daemon.heartbeat_period, 1.0);  // default kept
+  EXPECT_EQ(c.daemon.limits().max_frame_bytes, 1048576);
+}
+
+TEST(DaemonConfig, ErrorsNameFileAndKey) {
+  std::string e = ErrorOf("daemon:\n  planing_threads: 2\n");
+  EXPECT_NE(e.find("bad.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("daemon.planing_threads"), std::string::npos) << e;
+  e = ErrorOf("daemon:\n  planning_threads: 0\n");
+  EXPECT_NE(e.find("daemon.planning_threads = 0"), std::string::npos) << e;
+  e = ErrorOf("daemon:\n  shutdown_grace: 2\n");
+  EXPECT_NE(e.find("shutdown_grace"), std::string::npos) << e;
+  e = ErrorOf("daemon:\n  depth_channel: 'A.B'\n");
+  EXPECT_NE(e.find("depth_channel"), std::string::npos) << e;
+  e = ErrorOf("daemon:\n  log_level: loud\n");
+  EXPECT_NE(e.find("log_level"), std::string::npos) << e;
+  e = ErrorOf("daemon:\n  max_frame_bytes: lots\n");
+  EXPECT_NE(e.find("daemon.max_frame_bytes"), std::string::npos) << e;
+  e = ErrorOf("planner:\n  k: 0\n");
+  EXPECT_NE(e.find("planner.k"), std::string::npos) << e;
+  e = ErrorOf("k: 3\n");
+  EXPECT_NE(e.find("unknown key 'k'"), std::string::npos) << e;
+  e = ErrorOf("daemon: [1, 2]\n");
+  EXPECT_NE(e.find("daemon"), std::string::npos) << e;
+}
+
+TEST(DaemonConfig, DumpRoundTripsAndDigestTracksChanges) {
+  GadsdConfig c;
+  c.planner.k = 5;
+  c.daemon.max_robots = 3;
+  const std::string text = yaml::DumpGadsdConfig(c);
+  EXPECT_NE(text.find("max_robots: 3"), std::string::npos) << text;
+  const GadsdConfig back = yaml::ReadGadsdConfigFile(Write("dump.yaml", text));
+  EXPECT_EQ(back.planner.k, 5);
+  EXPECT_EQ(back.daemon.max_robots, 3);
+  EXPECT_EQ(ConfigDigest(back), ConfigDigest(c));
+  EXPECT_EQ(ConfigDigest(c).size(), 16u);
+  GadsdConfig d = c;
+  d.daemon.max_robots = 4;
+  EXPECT_NE(ConfigDigest(d), ConfigDigest(c));
+}
+
+TEST(DaemonConfig, EmptyFileGivesDefaults) {
+  const GadsdConfig c = yaml::ReadGadsdConfigFile(Write("empty.yaml", ""));
+  EXPECT_EQ(ConfigDigest(c), ConfigDigest(GadsdConfig{}));
+}
+
+}  // namespace
+}  // namespace gads

@@ -1,0 +1,18 @@
+# Fails when any file under ${ROOT} includes an LCM or MuJoCo header, or a
+# generated LCM type: core/ must stay free of transport and simulator code.
+file(GLOB_RECURSE files "${ROOT}/*.h" "${ROOT}/*.hpp" "${ROOT}/*.cc" "${ROOT}/*.cpp")
+set(bad "")
+foreach(f ${files})
+  file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](lcm/|mujoco/|mujoco\\.h|gads_lcm/|gads/[a-z_]+_t\\.hpp)")
+  foreach(l ${lines})
+    string(APPEND bad "\n  ${f}: ${l}")
+  endforeach()
+endforeach()
+list(LENGTH files n)
+if(n EQUAL 0)
+  message(FATAL_ERROR "no source files found under ${ROOT}")
+endif()
+if(bad)
+  message(FATAL_ERROR "core/ must not include LCM or MuJoCo headers:${bad}")
+endif()
+message(STATUS "checked ${n} files under ${ROOT}: no LCM/MuJoCo includes")
