@@ -58,14 +58,27 @@ cv::Mat PolarPlot(const std::vector<EvaluatedDirection>& directions, const Appro
     const float r = static_cast<float>(R * v.phi / phi_max);
     return c + cv::Point2f(r * static_cast<float>(std::cos(v.theta)), -r * static_cast<float>(std::sin(v.theta)));
   };
+  // Colours span the qualities seen (blue = lowest, red = highest).
+  double lo = 1.0, hi = 0.0;
   for (const auto& d : directions) {
-    cv::circle(plot, at(d.direction), d.iteration == 0 ? 5 : 4, QualityColor(d.quality), cv::FILLED, cv::LINE_AA);
+    lo = std::min(lo, d.quality);
+    hi = std::max(hi, d.quality);
+  }
+  const double span = hi - lo > 1e-6 ? hi - lo : 1.0;
+  for (const auto& d : directions) {
+    cv::circle(plot, at(d.direction), d.iteration == 0 ? 5 : 4, QualityColor((d.quality - lo) / span),
+               cv::FILLED, cv::LINE_AA);
     if (d.iteration > 0) cv::circle(plot, at(d.direction), 5, kWhite, 1, cv::LINE_AA);
   }
   if (best) cv::drawMarker(plot, at(*best), kWhite, cv::MARKER_CROSS, 18, 2);
   cv::putText(plot, "theta=0", c + cv::Point2f(R + 4, 4), cv::FONT_HERSHEY_SIMPLEX, 0.35, kWhite, 1);
   Label(&plot, "directions (r = phi/phi_max)");
   Label(&plot, "filled: seeds, ringed: CEM", 1);
+  if (!directions.empty()) {
+    char text[96];
+    std::snprintf(text, sizeof(text), "colour: quality %.3f (blue) .. %.3f (red)", lo, hi);
+    Label(&plot, text, 2);
+  }
   return plot;
 }
 

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
     if (!config_path.empty()) config = gads::yaml::ReadGadsdConfigFile(config_path);
     if (!lcm_url.empty()) config.daemon.lcm_url = lcm_url;
     if (!log_level.empty()) config.daemon.log_level = log_level;
-    gads::ThrowIfInvalid(config, "gadsd");
+    gads::ThrowIfInvalid(config, "config");
   } catch (const gads::InputError& e) {
     std::cerr << "gadsd: " << e.what() << "\n";
     return 2;

@@ -90,6 +90,9 @@ class DaemonProcess : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = TempDir();
+    // Start clean: scripts wait for files to become non-empty.
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
     frame_ = testing::TestFrame();
     WriteDepthMap(dir_ + "/depth.npy", frame_.image.depth);
     WriteIntrinsics(dir_ + "/intrinsics.json", frame_.image.intrinsics);

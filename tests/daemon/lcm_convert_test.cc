@@ -87,7 +87,13 @@ INSTANTIATE_TEST_SUITE_P(
                       EncodingCase{depth_frame_t::ENCODING_UINT16, true, false},
                       EncodingCase{depth_frame_t::ENCODING_UINT16, false, true},
                       EncodingCase{depth_frame_t::ENCODING_FLOAT32, false, false},
-                      EncodingCase{depth_frame_t::ENCODING_FLOAT32, true, true}));
+                      EncodingCase{depth_frame_t::ENCODING_FLOAT32, true, true}),
+    [](const ::testing::TestParamInfo<EncodingCase>& info) {
+      std::string name = info.param.encoding == depth_frame_t::ENCODING_UINT16 ? "uint16" : "float32";
+      if (info.param.zlib) name += "_zlib";
+      if (info.param.big_endian) name += "_big_endian";
+      return name;
+    });
 
 TEST(FrameConvert, NonFiniteAndNegativeDepthsBecomeMissing) {
   DepthImage image = TestImage(4, 2);

@@ -1,0 +1,178 @@
+// The `gads` program end to end: synth -> view / seeds / plan / config, and
+// its bad-input contract (exit 2, one line naming file, field, expectation).
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "gads/core/depth_io.h"
+#include "test_util.h"
+
+namespace gads {
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+
+CliRun Gads(const std::string& args) {
+  const std::string command = std::string(GADS_CLI) + " " + args + " 2>&1";
+  CliRun run;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return run;
+  std::array<char, 4096> buffer;
+  size_t n = 0;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) run.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+class GadsCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(testing::TempDir() + "/cli");
+    const CliRun r = Gads("synth --out " + *dir_ + " --objects 6 --seed 4");
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  static std::string In() {
+    return "--depth " + *dir_ + "/depth.npy --intrinsics " + *dir_ + "/intrinsics.json";
+  }
+  static std::string* dir_;
+};
+std::string* GadsCli::dir_ = nullptr;
+
+TEST_F(GadsCli, HelpOnEveryCommand) {
+  for (const std::string cmd : {"", "synth", "view", "seeds", "plan", "config", "send", "watch", "status"}) {
+    const CliRun r = Gads(cmd + " --help");
+    EXPECT_EQ(r.code, 0) << cmd << ": " << r.out;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
+  }
+}
+
+TEST_F(GadsCli, ViewAtTheTopEqualsTheInputForAStraightDownCamera) {
+  const std::string out = *dir_ + "/top.npy";
+  const CliRun r = Gads("view " + In() + " --theta 0 --phi 0 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const cv::Mat input = ReadDepthMap(*dir_ + "/depth.npy", DepthReadOptions{});
+  const cv::Mat view = ReadDepthMap(out, DepthReadOptions{});
+  ASSERT_EQ(view.size(), input.size());
+  int compared = 0;
+  for (int v = 0; v < input.rows; ++v) {
+    for (int u = 0; u < input.cols; ++u) {
+      if (input.at<float>(v, u) <= 0) continue;
+      ASSERT_NEAR(view.at<float>(v, u), input.at<float>(v, u), 1e-5) << u << "," << v;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 300000);
+  const CliRun png = Gads("view " + In() + " --theta 1 --phi 0.3 --size 256x256 --out " + *dir_ + "/v.png");
+  ASSERT_EQ(png.code, 0) << png.out;
+  EXPECT_EQ(ReadDepthMap(*dir_ + "/v.png", DepthReadOptions{}).cols, 256);
+}
+
+TEST_F(GadsCli, SeedsJsonListsDirectionsWithTheirPoints) {
+  const CliRun r = Gads("seeds " + In() + " --m 5 --seed 2 --json - --vis " + *dir_ + "/seeds.png");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_EQ(j["seeds"].size(), 5u);
+  for (const auto& s : j["seeds"]) {
+    EXPECT_LE(s["phi"].get<double>(), M_PI / 7 + 1e-9);
+    EXPECT_EQ(s["pixel"].size(), 2u);
+    EXPECT_EQ(s["point_table"].size(), 3u);
+  }
+  EXPECT_TRUE(std::ifstream(*dir_ + "/seeds.png").good());
+  const CliRun h = Gads("seeds " + In() + " --method normal-histogram --json -");
+  ASSERT_EQ(h.code, 0) << h.out;
+  EXPECT_GE(nlohmann::json::parse(h.out)["seeds"].size(), 1u);
+}
+
+TEST_F(GadsCli, PlanWritesTheDocumentedJson) {
+  const CliRun r = Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json --seed 3 --json - --vis " +
+                     *dir_ + "/plan.png");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["method"], "gads");
+  for (const char* key : {"approach", "viewpoint", "grasp", "grasps", "directions", "timing_ms"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  for (const char* key : {"position_world", "quaternion_world_wxyz", "position_camera", "quaternion_camera_wxyz",
+                          "width", "quality", "input_pixel"}) {
+    EXPECT_TRUE(j["grasp"].contains(key)) << key;
+  }
+  EXPECT_EQ(j["directions"].size(), 28u);
+  EXPECT_EQ(j["viewpoint"]["quaternion_wxyz"].size(), 4u);
+  for (const char* key : {"seeds", "reprojection", "quality", "total"}) EXPECT_TRUE(j["timing_ms"].contains(key));
+  EXPECT_TRUE(std::ifstream(*dir_ + "/plan.png").good());
+  // Same seed: same plan.
+  const CliRun again = Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json --seed 3 --json -");
+  const auto k = nlohmann::json::parse(again.out);
+  EXPECT_EQ(k["grasp"]["position_world"], j["grasp"]["position_world"]);
+  EXPECT_EQ(k["directions"], j["directions"]);
+}
+
+TEST_F(GadsCli, NothingGraspableExitsZeroWithAStatus) {
+  const std::string empty = *dir_ + "/empty";
+  ASSERT_EQ(Gads("synth --out " + empty + " --objects 0").code, 0);
+  const CliRun r = Gads("plan --depth " + empty + "/depth.npy --intrinsics " + empty + "/intrinsics.json --json -");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "no_objects");
+}
+
+TEST_F(GadsCli, ConfigDumpRoundTripsAndBadConfigsNameTheKey) {
+  const CliRun dump = Gads("config --dump");
+  ASSERT_EQ(dump.code, 0);
+  const std::string path = *dir_ + "/defaults.yaml";
+  std::ofstream(path) << dump.out;
+  EXPECT_EQ(Gads("config --config " + path).code, 0);
+  const std::string bad = *dir_ + "/bad.yaml";
+  std::ofstream(bad) << "gads_cem:\n  p: 3\n";
+  const CliRun r = Gads("plan " + In() + " --config " + bad);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("gads_cem.p = 3"), std::string::npos) << r.out;
+  std::ofstream(bad) << "gripper:\n  max_openin: 0.1\n";
+  const CliRun unknown = Gads("plan " + In() + " --config " + bad);
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.out.find("unknown key 'gripper.max_openin'"), std::string::npos) << unknown.out;
+}
+
+TEST_F(GadsCli, BadInputExitsTwoWithOneLineNamingTheProblem) {
+  struct Case {
+    std::string args, expect;
+  };
+  const std::string k = *dir_ + "/intrinsics.json";
+  std::ofstream(*dir_ + "/small.json") << R"({"fx": 500, "fy": 500, "cx": 100, "cy": 100, "width": 200, "height": 200})";
+  std::ofstream(*dir_ + "/nofx.json") << R"({"fy": 500, "cx": 100, "cy": 100, "width": 200, "height": 200})";
+  std::ofstream(*dir_ + "/junk.npy") << "not a numpy file";
+  const std::vector<Case> cases = {
+      {"plan --depth " + *dir_ + "/missing.npy --intrinsics " + k, "missing.npy"},
+      {"plan --depth " + *dir_ + "/junk.npy --intrinsics " + k, "junk.npy"},
+      {"plan --depth " + *dir_ + "/depth.npy --intrinsics " + *dir_ + "/small.json", "does not match"},
+      {"plan --depth " + *dir_ + "/depth.npy --intrinsics " + *dir_ + "/nofx.json", "fx"},
+      {"plan " + In() + " --method best", "method 'best' is unknown"},
+      {"view " + In() + " --theta 0 --phi 0 --out " + *dir_ + "/x.jpg", "expected .npy, .png"},
+      {"view " + In() + " --theta 0 --phi 0 --size 12 --out " + *dir_ + "/x.npy", "--size"},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = Gads(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
+    EXPECT_EQ(Lines(r.out), 1) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
+  }
+}
+
+}  // namespace
+}  // namespace gads
