@@ -45,7 +45,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr float kInfF = std::numeric_limits<float>::infinity();
 // Depth steps steeper than this slope (tan 60 deg) end a surface run along
-// the pad direction (docs/quality-model.md, "Centring along the pads").
+// the pad direction (docs/quality-model.md, term 9, "Centred along the pads").
 constexpr double kRunSlope = 1.7320508075688772;
 
 // Per-worker working memory: the rotated depth map of one angle and its
@@ -78,6 +78,7 @@ struct AngleContext {
   int height = 0;       // Hr
   int hb = 1;           // half band [rows]
   double f = 1.0;       // square-pixel focal length [px]
+  double inv_f = 1.0;   // 1 / f
   double cx = 0.0;      // principal point column of the rotated image
   // Model constants.
   double max_opening = 0.0;
@@ -89,6 +90,7 @@ struct AngleContext {
   double mu = 0.0;
   double min_insertion = 0.0;
   double centre_tolerance = 0.0;
+  double z_near = 1.0;  // nearest valid depth of the view [m]
   const float* offsets = nullptr;
   int num_depths = 0;
 };
@@ -188,7 +190,14 @@ void EvaluateCell(const AngleContext& ctx, double xf, double yf, float* q,
 
   // Shallowest bin with material at the centre, deepest bin enclosed.
   if (!(T + ctx.offsets[0] <= z_enclosed) || !(dc < T + ctx.offsets[K - 1])) return;
-  const double mu2 = ctx.mu * ctx.mu;
+  const double inv_mu2 = 1.0 / (ctx.mu * ctx.mu);
+  const double inv_hb = 1.0 / hb;
+  const double inv_f = ctx.inv_f;
+  const double inv_length = 1.0 / ctx.finger_length;
+  const double inv_width_margin = ctx.width_margin > 0 ? 1.0 / ctx.width_margin : 0.0;
+  const double inv_tolerance = 1.0 / ctx.centre_tolerance;
+  int cot_l_at = -1, cot_r_at = -1;  // contact columns of the cached steepness
+  double cot_l = 0.0, cot_r_val = 0.0;
   const int tilt_cap = FloorToInt(ctx.mu * hb);
   int xl = x0;
   int xr = x0;
@@ -196,8 +205,30 @@ void EvaluateCell(const AngleContext& ctx, double xf, double yf, float* q,
   bool have_y = false;
   double centre_y_score = 1.0;
   float best_q = 0.0f;
-  int fl_lo = 0, fl_hi = -1, fr_lo = 0, fr_hi = -1;  // cached finger columns
-  float fl_min = 0.0f, fr_min = 0.0f;
+  // Does a finger spanning [X_lo, X_hi] along x_G (metres, margins
+  // included), swept from above down to depth z_clear, meet the scene? Exact
+  // perspective: column i holds material from depth D(i) on, at lateral
+  // positions (i -+ 1/2 - cx') D(i) / f. Candidate columns are where the
+  // finger projects for depths in [z_near, z_clear], within the input.
+  auto finger_hits = [&](double X_lo, double X_hi, double z_clear) {
+    const double a = f / ctx.z_near;
+    const double b = f / z_clear;
+    const double p_lo = std::min(X_lo * a, X_lo * b) + ctx.cx;
+    const double p_hi = std::max(X_hi * a, X_hi * b) + ctx.cx;
+    // At the fingertip depth the finger must be inside the input.
+    if (X_lo * b + ctx.cx < span_begin || X_hi * b + ctx.cx > span_end - 1) return true;
+    const int i0 = std::max(span_begin, RoundToInt(p_lo));
+    const int i1 = std::min(span_end - 1, RoundToInt(p_hi));
+    for (int i = i0; i <= i1; ++i) {
+      const double d = D(i);
+      if (!(d < z_clear)) continue;
+      if (!(d > 0.0)) return true;  // unknown
+      const double X_near = (i - 0.5 - ctx.cx) * d * inv_f;
+      const double X_far = (i + 0.5 - ctx.cx) * d * inv_f;
+      if (X_far >= X_lo && X_near <= X_hi) return true;
+    }
+    return false;
+  };
 
   int k_first = 0;  // first bin with material at the centre above the fingertips
   while (k_first < K && !(dc < T + ctx.offsets[k_first])) ++k_first;
@@ -221,19 +252,19 @@ void EvaluateCell(const AngleContext& ctx, double xf, double yf, float* q,
     // Insertion: fingertip depth below the top of the grasped material.
     const double insertion = static_cast<double>(z) - run_min;
     if (insertion < ctx.min_insertion) continue;
-    const double s_ins = std::min(1.0, insertion / ctx.finger_length);
+    const double s_ins = std::min(1.0, insertion * inv_length);
 
     // Contacts (metric, exact perspective at each contact's own depth).
     const double Dl = D(xl);
     const double Dr = D(xr);
-    const double Xl = (xl - 0.5 - ctx.cx) * Dl / f;
-    const double Xr = (xr + 0.5 - ctx.cx) * Dr / f;
-    const double X0 = (xf - ctx.cx) * z / f;
+    const double Xl = (xl - 0.5 - ctx.cx) * Dl * inv_f;
+    const double Xr = (xr + 0.5 - ctx.cx) * Dr * inv_f;
+    const double X0 = (xf - ctx.cx) * z * inv_f;
     const double width = Xr - Xl;
     if (width <= ctx.min_opening) continue;
     double s_width;
     if (ctx.width_margin > 0) {
-      s_width = std::clamp((ctx.max_opening - width) / ctx.width_margin, 0.0, 1.0);
+      s_width = std::clamp((ctx.max_opening - width) * inv_width_margin, 0.0, 1.0);
     } else {
       s_width = width <= ctx.max_opening ? 1.0 : 0.0;
     }
@@ -244,42 +275,23 @@ void EvaluateCell(const AngleContext& ctx, double xf, double yf, float* q,
     const double open = std::min(
         ctx.max_opening, 2.0 * std::max(X0 - Xl, Xr - X0) + 2.0 * ctx.width_margin);
 
-    // Fingers at the commanded opening must clear the scene by the margin.
-    const double s_z = f / z;
-    const double pl = xf - 0.5 * open * s_z;
-    const double pr = xf + 0.5 * open * s_z;
-    const double tp = ctx.finger_thickness * s_z;
-    const double mp = ctx.margin * s_z;
-    const int l_lo = RoundToInt(pl - tp - mp);
-    const int l_hi = RoundToInt(pl + mp);
-    const int r_lo = RoundToInt(pr - mp);
-    const int r_hi = RoundToInt(pr + tp + mp);
-    if (l_lo != fl_lo || l_hi != fl_hi) {
-      fl_lo = l_lo;
-      fl_hi = l_hi;
-      fl_min = kInfF;
-      for (int i = l_lo; i <= l_hi; ++i) fl_min = std::min(fl_min, D(i));
-    }
-    if (r_lo != fr_lo || r_hi != fr_hi) {
-      fr_lo = r_lo;
-      fr_hi = r_hi;
-      fr_min = kInfF;
-      for (int i = r_lo; i <= r_hi; ++i) fr_min = std::min(fr_min, D(i));
-    }
-    const float clear = static_cast<float>(z + ctx.margin);
-    if (fl_min < clear || fr_min < clear) continue;
-
     // Antipodality: each contact normal within the friction cone about the
     // closing axis: tan^2(angle) = cot^2 + t^2 <= mu^2, where cot = dX/dd is
     // the surface steepness across the contact and t the in-plane deviation
     // of the contact face: max(tilt, wedge) (docs/quality-model.md).
     double s_anti;
     {
-      // Left contact: outward normal points to -x.
-      const double Dout = D(xl - 1);
-      const double dd = Dout - Dl;  // > 0 by construction
-      const double dX = (xl - ctx.cx) * Dl / f - (xl - 1 - ctx.cx) * Dout / f;
-      const double cot = dX > 0 ? dX / dd : 0.0;
+      // Left contact: outward normal points to -x. Steepness from the step
+      // between the contact column and its outer neighbour (D(xl - 1) >= z >
+      // D(xl)); it only changes when the contact column does.
+      if (xl != cot_l_at) {
+        cot_l_at = xl;
+        const double Dout = D(xl - 1);
+        const double dd = Dout - Dl;  // > 0 by construction
+        const double dX = ((xl - ctx.cx) * Dl - (xl - 1 - ctx.cx) * Dout) * inv_f;
+        cot_l = dX > 0 ? dX / dd : 0.0;
+      }
+      const double cot = cot_l;
       const int end = std::min(xl + tilt_cap, xr);
       int ia = -1, ib = -1;
       for (int i = xl; i <= end && (ia < 0 || ib < 0); ++i) {
@@ -297,14 +309,18 @@ void EvaluateCell(const AngleContext& ctx, double xf, double yf, float* q,
         if (R_bot[i] < z) eb = i - xl;
       }
       const int wedge_l = (et >= 0 && eb >= 0) ? std::min(et, eb) : 0;
-      const double t_l = static_cast<double>(std::max(tilt_l, wedge_l)) / hb;
-      const double a_l = 1.0 - (cot * cot + t_l * t_l) / mu2;
+      const double t_l = std::max(tilt_l, wedge_l) * inv_hb;
+      const double a_l = 1.0 - (cot * cot + t_l * t_l) * inv_mu2;
       if (a_l <= 0.0) continue;
       // Right contact: outward normal points to +x.
-      const double Dout_r = D(xr + 1);
-      const double dd_r = Dout_r - Dr;
-      const double dX_r = (xr + 1 - ctx.cx) * Dout_r / f - (xr - ctx.cx) * Dr / f;
-      const double cot_r = dX_r > 0 ? dX_r / dd_r : 0.0;
+      if (xr != cot_r_at) {
+        cot_r_at = xr;
+        const double Dout_r = D(xr + 1);
+        const double dd_r = Dout_r - Dr;
+        const double dX_r = ((xr + 1 - ctx.cx) * Dout_r - (xr - ctx.cx) * Dr) * inv_f;
+        cot_r_val = dX_r > 0 ? dX_r / dd_r : 0.0;
+      }
+      const double cot_r = cot_r_val;
       const int start = std::max(xr - tilt_cap, xl);
       ia = -1;
       ib = -1;
@@ -323,15 +339,15 @@ void EvaluateCell(const AngleContext& ctx, double xf, double yf, float* q,
         if (R_bot[i] < z) eb = xr - i;
       }
       const int wedge_r = (et >= 0 && eb >= 0) ? std::min(et, eb) : 0;
-      const double t_r = static_cast<double>(std::max(tilt_r, wedge_r)) / hb;
-      const double a_r = 1.0 - (cot_r * cot_r + t_r * t_r) / mu2;
+      const double t_r = std::max(tilt_r, wedge_r) * inv_hb;
+      const double a_r = 1.0 - (cot_r * cot_r + t_r * t_r) * inv_mu2;
       if (a_r <= 0.0) continue;
       s_anti = std::min(a_l, a_r);
     }
 
     // Centring along the closing axis.
     const double dx = std::abs(0.5 * (Xl + Xr) - X0);
-    const double s_cx = 1.0 - dx / ctx.centre_tolerance;
+    const double s_cx = 1.0 - dx * inv_tolerance;
     if (s_cx <= 0.0) continue;
 
     // Centring along the pads: the depth-continuous surface run through the
@@ -367,6 +383,19 @@ void EvaluateCell(const AngleContext& ctx, double xf, double yf, float* q,
       centre_y_score = 1.0 - 0.5 * std::min(1.0, dy / half);
     }
 
+    // Fingers at the commanded opening must clear the scene by the margin,
+    // sideways and below the fingertips.
+    {
+      const double half = 0.5 * open;
+      const double z_clear = z + ctx.margin;
+      if (finger_hits(X0 - half - ctx.finger_thickness - ctx.margin, X0 - half + ctx.margin,
+                      z_clear) ||
+          finger_hits(X0 + half - ctx.margin, X0 + half + ctx.finger_thickness + ctx.margin,
+                      z_clear)) {
+        continue;
+      }
+    }
+
     const double quality = s_ins * s_width * s_anti * s_cx * centre_y_score;
     const float qf = static_cast<float>(std::clamp(quality, 0.0, 1.0));
     q[k] = qf;
@@ -394,11 +423,13 @@ void Sanitise(const cv::Mat& depth, float* out) {
 // rotated square-pixel frame of one angle: output pixel (x, y) has
 // normalised coordinates ((x - cxr) / f, (y - cyr) / f) along (x_G, y_G).
 // [span_begin[y], span_end[y]) are the columns inside the input; the rest
-// of each row is 0 (unknown).
-// With out == nullptr only the spans are computed.
+// of the region of interest is 0 (unknown).
+// Only the region of interest [x_lo, x_hi] x [y_lo, y_hi] is resampled; rows
+// outside it get empty spans. With out == nullptr only the spans are
+// computed.
 void WarpNearest(const float* src, int W, int H, const CameraIntrinsics& K, double f,
-                 double c, double s, double cxr, double cyr, int Wr, int Hr, float* out,
-                 int* span_begin, int* span_end) {
+                 double c, double s, double cxr, double cyr, int Wr, int Hr, int x_lo,
+                 int x_hi, int y_lo, int y_hi, float* out, int* span_begin, int* span_end) {
   constexpr int kShift = 16;
   constexpr double kOne = 1 << kShift;
   const double du = K.fx * c / f;  // input u per output column
@@ -406,13 +437,18 @@ void WarpNearest(const float* src, int W, int H, const CameraIntrinsics& K, doub
   const std::int64_t DU = static_cast<std::int64_t>(std::llround(du * kOne));
   const std::int64_t DV = static_cast<std::int64_t>(std::llround(dv * kOne));
   for (int y = 0; y < Hr; ++y) {
+    if (y < y_lo || y > y_hi) {
+      span_begin[y] = 0;
+      span_end[y] = 0;
+      continue;
+    }
     const double ay = (y - cyr) / f;
     const double ax0 = -cxr / f;
     // +0.5 so that flooring rounds to the nearest input pixel.
     const double u0 = K.cx + K.fx * (c * ax0 - s * ay) + 0.5;
     const double v0 = K.cy + K.fy * (s * ax0 + c * ay) + 0.5;
     // Columns where 0 <= u0 + x du < W and 0 <= v0 + x dv < H.
-    double xa = 0.0, xb = static_cast<double>(Wr);
+    double xa = x_lo, xb = static_cast<double>(x_hi + 1);
     auto clip = [&](double p0, double dp, double limit) {
       if (std::abs(dp) < 1e-12) {
         if (p0 < 0.0 || p0 >= limit) xb = xa;  // empty
@@ -426,8 +462,11 @@ void WarpNearest(const float* src, int W, int H, const CameraIntrinsics& K, doub
     };
     clip(u0, du, W);
     clip(v0, dv, H);
-    int x_begin = std::max(0, FloorToInt(xa) - 1);
-    int x_end = std::min(Wr, FloorToInt(xb) + 2);
+    // (xa, xb are clamped first: the clip may leave them far outside.)
+    xa = std::min(std::max(xa, static_cast<double>(x_lo)), static_cast<double>(x_hi + 1));
+    xb = std::min(std::max(xb, xa), static_cast<double>(x_hi + 1));
+    int x_begin = std::max(x_lo, FloorToInt(xa) - 1);
+    int x_end = std::max(x_begin, std::min(x_hi + 1, FloorToInt(xb) + 2));
     // Fixed-point stepping along the row. u and v are linear in x, so once
     // the first and the last sample are inside the input, all between are.
     const std::int64_t U0 = static_cast<std::int64_t>(std::floor(u0 * kOne));
@@ -443,26 +482,61 @@ void WarpNearest(const float* src, int W, int H, const CameraIntrinsics& K, doub
     span_end[y] = x_end;
     if (out == nullptr) continue;
     float* row = out + static_cast<std::size_t>(y) * Wr;
-    std::fill(row, row + x_begin, 0.0f);
+    std::fill(row + x_lo, row + x_begin, 0.0f);
     std::int64_t U = U0 + x_begin * DU;
     std::int64_t V = V0 + x_begin * DV;
-    for (int x = x_begin; x < x_end; ++x, U += DU, V += DV) {
+    int x = x_begin;
+#if defined(__SSE2__)
+    if (W < 32768 && H < 32768) {
+      // Four samples at a time in 16.16 int32 lanes; the flat index
+      // iv * W + iu comes from one 16-bit multiply-add of (iv, iu) by (W, 1).
+      const std::int32_t du32 = static_cast<std::int32_t>(DU);
+      const std::int32_t dv32 = static_cast<std::int32_t>(DV);
+      __m128i vu = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(U)),
+                                 _mm_set_epi32(3 * du32, 2 * du32, du32, 0));
+      __m128i vv = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(V)),
+                                 _mm_set_epi32(3 * dv32, 2 * dv32, dv32, 0));
+      const __m128i step_u = _mm_set1_epi32(4 * du32);
+      const __m128i step_v = _mm_set1_epi32(4 * dv32);
+      const __m128i weights = _mm_set1_epi32((1 << 16) | W);
+      alignas(16) std::int32_t index[4];
+      for (; x + 4 <= x_end; x += 4) {
+        const __m128i iu = _mm_srai_epi32(vu, kShift);
+        const __m128i iv = _mm_srai_epi32(vv, kShift);
+        const __m128i packed = _mm_or_si128(iv, _mm_slli_epi32(iu, 16));
+        _mm_store_si128(reinterpret_cast<__m128i*>(index), _mm_madd_epi16(packed, weights));
+        row[x] = src[index[0]];
+        row[x + 1] = src[index[1]];
+        row[x + 2] = src[index[2]];
+        row[x + 3] = src[index[3]];
+        vu = _mm_add_epi32(vu, step_u);
+        vv = _mm_add_epi32(vv, step_v);
+      }
+      U = U0 + x * DU;
+      V = V0 + x * DV;
+    }
+#endif
+    for (; x < x_end; ++x, U += DU, V += DV) {
       row[x] = src[static_cast<std::size_t>(V >> kShift) * W +
                    static_cast<std::size_t>(U >> kShift)];
     }
-    std::fill(row + x_end, row + Wr, 0.0f);
+    std::fill(row + x_end, row + x_hi + 1, 0.0f);
   }
 }
 
 // The quarter turn of a rotated map: T(x'', y'') = R(Wr - 1 - y'', x'') for
-// the angle psi + 90 deg (T has Wr rows of Hr columns). R is 0 outside its
-// spans, so T is 0 outside the input too.
-void TurnQuarter(const float* R, int Wr, int Hr, float* T) {
-  int y0 = 0;
+// the angle psi + 90 deg (T has Wr rows of Hr columns), over the region of
+// interest [x_lo, x_hi] x [y_lo, y_hi] of R. R is 0 there outside its spans,
+// so T is 0 outside the input too.
+void TurnQuarter(const float* R, int Wr, int Hr, int x_lo, int x_hi, int y_lo, int y_hi,
+                 float* T) {
+  const int y_end = y_hi + 1;
+  const int x_end = x_hi + 1;
+  int y0 = y_lo;
 #if defined(__SSE2__)
-  for (; y0 + 4 <= Hr; y0 += 4) {
-    int x0 = 0;
-    for (; x0 + 4 <= Wr; x0 += 4) {
+  for (; y0 + 4 <= y_end; y0 += 4) {
+    int x0 = x_lo;
+    for (; x0 + 4 <= x_end; x0 += 4) {
       __m128 r0 = _mm_loadu_ps(R + static_cast<std::size_t>(y0) * Wr + x0);
       __m128 r1 = _mm_loadu_ps(R + static_cast<std::size_t>(y0 + 1) * Wr + x0);
       __m128 r2 = _mm_loadu_ps(R + static_cast<std::size_t>(y0 + 2) * Wr + x0);
@@ -473,14 +547,14 @@ void TurnQuarter(const float* R, int Wr, int Hr, float* T) {
       _mm_storeu_ps(T + static_cast<std::size_t>(Wr - 3 - x0) * Hr + y0, r2);
       _mm_storeu_ps(T + static_cast<std::size_t>(Wr - 4 - x0) * Hr + y0, r3);
     }
-    for (; x0 < Wr; ++x0) {
+    for (; x0 < x_end; ++x0) {
       float* trow = T + static_cast<std::size_t>(Wr - 1 - x0) * Hr;
       for (int y = y0; y < y0 + 4; ++y) trow[y] = R[static_cast<std::size_t>(y) * Wr + x0];
     }
   }
 #endif
-  for (; y0 < Hr; ++y0) {
-    for (int x = 0; x < Wr; ++x) {
+  for (; y0 < y_end; ++y0) {
+    for (int x = x_lo; x < x_end; ++x) {
       T[static_cast<std::size_t>(Wr - 1 - x) * Hr + y0] = R[static_cast<std::size_t>(y0) * Wr + x];
     }
   }
@@ -614,7 +688,7 @@ void AnalyticQualityModel::Evaluate(const cv::Mat& depth,
   const float* source = work->source.data();
 
   // Reference depth of the view (median of the valid centre depths) for the
-  // finger width in rows; see docs/quality-model.md, "Pixel sizes".
+  // finger width in rows; see docs/quality-model.md, the table of pixel sizes.
   std::vector<float>& samples = work->samples;
   samples.clear();
   samples.reserve(static_cast<std::size_t>(rows) * cols);
@@ -640,9 +714,9 @@ void AnalyticQualityModel::Evaluate(const cv::Mat& depth,
   const int hb = std::max(1, RoundToInt(0.5 * gripper_.finger_width * f / z_view));
   const int pad = hb + 2;
 
-  // Pre-filter ("Flat neighbourhoods"): a centre can only score where the
-  // depth range within reach of its jaws, over all angles, is at least the
-  // shallowest depth offset. Min and max of the valid depths per
+  // Pre-filter (docs/quality-model.md, "Dense computation"): a centre can only
+  // score where the depth range within reach of its jaws, over all angles, is
+  // at least the shallowest depth offset. Min and max of the valid depths per
   // stride x stride block, then over each centre's block neighbourhood.
   const int nbc = (W + stride - 1) / stride;
   const int nbr = (H + stride - 1) / stride;
@@ -722,9 +796,33 @@ void AnalyticQualityModel::Evaluate(const cv::Mat& depth,
     }
   }
 
+  // Region of interest: the non-flat centres (normalised coordinates), and
+  // how far (square px) a cell reads around its centre at the nearest depth.
+  double roi_u[2] = {1e300, -1e300};
+  double roi_v[2] = {1e300, -1e300};
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      if (flat(r, c)) continue;
+      const double au = (c * stride + stride / 2 - intrinsics.cx) / intrinsics.fx;
+      const double av = (r * stride + stride / 2 - intrinsics.cy) / intrinsics.fy;
+      roi_u[0] = std::min(roi_u[0], au);
+      roi_u[1] = std::max(roi_u[1], au);
+      roi_v[0] = std::min(roi_v[0], av);
+      roi_v[1] = std::max(roi_v[1], av);
+    }
+  }
+  if (roi_u[0] > roi_u[1]) return;  // every centre is flat
+  const double scale_near = f / z_min;
+  const int roi_margin =
+      static_cast<int>(std::ceil(std::max(
+          (0.5 * gripper_.max_opening + gripper_.finger_thickness + config_.collision_margin) *
+                  scale_near + 3.0,
+          gripper_.max_opening * scale_near + 2.0 + hb))) + 2;
+
   AngleContext ctx;
   ctx.hb = hb;
   ctx.f = f;
+  ctx.inv_f = 1.0 / f;
   ctx.max_opening = gripper_.max_opening;
   ctx.min_opening = gripper_.min_opening;
   ctx.finger_thickness = gripper_.finger_thickness;
@@ -734,14 +832,17 @@ void AnalyticQualityModel::Evaluate(const cv::Mat& depth,
   ctx.mu = config_.friction;
   ctx.min_insertion = config_.min_insertion;
   ctx.centre_tolerance = 0.5 * gripper_.max_opening;
+  ctx.z_near = z_min;
   ctx.offsets = out->depth_offsets.data();
   ctx.num_depths = K;
 
   // Normalised coordinates of the image border and of the centres.
-  const double nu[2] = {(-0.5 - intrinsics.cx) / intrinsics.fx,
-                        (W - 0.5 - intrinsics.cx) / intrinsics.fx};
-  const double nv[2] = {(-0.5 - intrinsics.cy) / intrinsics.fy,
-                        (H - 0.5 - intrinsics.cy) / intrinsics.fy};
+  // (Pixel centres, not edges: with f = fx = fy the angle-0 frame then puts
+  // every input pixel centre on an integer column, an exact copy.)
+  const double nu[2] = {(0.0 - intrinsics.cx) / intrinsics.fx,
+                        (W - 1.0 - intrinsics.cx) / intrinsics.fx};
+  const double nv[2] = {(0.0 - intrinsics.cy) / intrinsics.fy,
+                        (H - 1.0 - intrinsics.cy) / intrinsics.fy};
 
   // Angle bin a is the image angle psi = a pi / L of the closing axis
   // (docs/frames.md): in the camera frame x_G is along (cos psi / fx,
@@ -827,18 +928,35 @@ void AnalyticQualityModel::Evaluate(const cv::Mat& depth,
         v->resize(lines);
       }
     }
+    // The region of interest in this frame.
+    double rx[2] = {1e300, -1e300}, ry[2] = {1e300, -1e300};
+    for (double u : roi_u) {
+      for (double v : roi_v) {
+        const double x = cxr + f * (c * u + s * v);
+        const double y = cyr + f * (-s * u + c * v);
+        rx[0] = std::min(rx[0], x);
+        rx[1] = std::max(rx[1], x);
+        ry[0] = std::min(ry[0], y);
+        ry[1] = std::max(ry[1], y);
+      }
+    }
+    const int x_lo = std::max(0, FloorToInt(rx[0]) - roi_margin);
+    const int x_hi = std::min(Wr - 1, FloorToInt(rx[1]) + 1 + roi_margin);
+    const int y_lo = std::max(0, FloorToInt(ry[0]) - roi_margin);
+    const int y_hi = std::min(Hr - 1, FloorToInt(ry[1]) + 1 + roi_margin);
     float* R = work->rotated.data();
-    WarpNearest(source, W, H, intrinsics, f, c, s, cxr, cyr, Wr, Hr, R,
+    WarpNearest(source, W, H, intrinsics, f, c, s, cxr, cyr, Wr, Hr, x_lo, x_hi, y_lo, y_hi, R,
                 work->r_begin.data(), work->r_end.data());
     score_angle(a, R, work->r_begin.data(), work->r_end.data(), Wr, Hr, cxr, cyr);
     if (!pairs) continue;
     // T(x'', y'') = R(Wr - 1 - y'', x''): Hr columns, Wr rows.
     float* T = work->turned.data();
-    TurnQuarter(R, Wr, Hr, T);
+    TurnQuarter(R, Wr, Hr, x_lo, x_hi, y_lo, y_hi, T);
     // Its spans, from the same clipping in the turned frame (at most a border
     // pixel differs from R's; R is 0 outside its spans, i.e. unknown).
-    WarpNearest(source, W, H, intrinsics, f, -s, c, cyr, Wr - 1 - cxr, Hr, Wr, nullptr,
-                work->t_begin.data(), work->t_end.data());
+    WarpNearest(source, W, H, intrinsics, f, -s, c, cyr, Wr - 1 - cxr, Hr, Wr, y_lo, y_hi,
+                Wr - 1 - x_hi, Wr - 1 - x_lo, nullptr, work->t_begin.data(),
+                work->t_end.data());
     score_angle(a + L / 2, T, work->t_begin.data(), work->t_end.data(), Hr, Wr, cyr,
                 Wr - 1 - cxr);
   }

@@ -74,14 +74,19 @@ struct Evaluated {
   SyntheticFrame frame;
 };
 
-Evaluated Evaluate(const SyntheticScene& scene,
-                   const CameraIntrinsics& intrinsics = View256()) {
-  AnalyticQualityModel model(GripperConfig{}, AnalyticModelConfig{});
+Evaluated EvaluateFrame(const SyntheticFrame& frame,
+                        const AnalyticModelConfig& config = AnalyticModelConfig{}) {
+  AnalyticQualityModel model(GripperConfig{}, config);
   Evaluated e;
-  e.frame = Render(scene, intrinsics);
+  e.frame = frame;
   auto scratch = model.MakeScratch();
   model.Evaluate(e.frame.image.depth, e.frame.image.intrinsics, scratch.get(), &e.tensor);
   return e;
+}
+
+Evaluated Evaluate(const SyntheticScene& scene,
+                   const AnalyticModelConfig& config = AnalyticModelConfig{}) {
+  return EvaluateFrame(Render(scene), config);
 }
 
 // Lateral distance [m] in the table plane between the grasp centre pixel and
@@ -366,6 +371,23 @@ TEST(AnalyticQualityModelTest, NarrowBoxIsGraspedAcrossItsNarrowSideOnly) {
   EXPECT_LT(best.depth, kCameraHeight - AnalyticModelConfig{}.collision_margin);
 }
 
+// The worked example of docs/quality-model.md, number for number.
+TEST(AnalyticQualityModelTest, WorkedExampleOfTheDocs) {
+  const Evaluated e = Evaluate(SceneOf({MakeBox({0.04, 0.10, 0.05})}));
+  const QualityTensor& t = e.tensor;
+  const std::size_t cell = (31u * 64 + 31) * 16 + 0;  // (r, c) = (31, 31), a = 0
+  EXPECT_NEAR(t.top_depth[cell], 0.55, 1e-6);
+  EXPECT_NEAR(t.depth_offsets[15], 0.043906, 1e-6);
+  EXPECT_NEAR(t.quality[t.Index(31, 31, 0, 15)], 0.8356, 5e-4);
+  EXPECT_NEAR(t.quality[t.Index(31, 31, 0, 0)], 0.212, 1e-3);
+  EXPECT_NEAR(t.opening[cell], 0.070562, 1e-5);
+  for (int k = 0; k < 16; ++k) EXPECT_EQ(t.quality[t.Index(31, 31, 8, k)], 0.0f) << k;
+  const Grasp4 g = DecodeGrasp(t, t.Index(31, 31, 0, 15));
+  EXPECT_DOUBLE_EQ(g.u, 126);
+  EXPECT_DOUBLE_EQ(g.v, 126);
+  EXPECT_NEAR(g.depth, 0.593906, 1e-6);
+}
+
 TEST(AnalyticQualityModelTest, BoxWiderThanTheOpeningScoresZero) {
   const Evaluated e = Evaluate(SceneOf({MakeBox({0.12, 0.12, 0.05})}));
   EXPECT_LT(MaxQuality(e.tensor), 0.05);
@@ -396,30 +418,90 @@ TEST(AnalyticQualityModelTest, FingerIntoNeighbourScoresZero) {
   EXPECT_LT(MaxAtAngle(pair.tensor, along_x), 0.05);
 }
 
-TEST(AnalyticQualityModelTest, UnknownDepthUnderAFingerScoresZero) {
+// Blanks (sets to unknown) the pixels whose table-plane point lies in
+// x0 < x_W < x1, |y_W| < 0.03 (straight-down camera).
+void BlankStrip(SyntheticFrame* frame, double x0, double x1) {
+  const CameraIntrinsics& k = frame->image.intrinsics;
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const double x = (u - k.cx) * kCameraHeight / k.fx;
+      const double y = (v - k.cy) * kCameraHeight / k.fy;
+      if (x > x0 && x < x1 && std::abs(y) < 0.03) frame->image.depth.at<float>(v, u) = 0;
+    }
+  }
+}
+
+TEST(AnalyticQualityModelTest, UnknownDepthUnderAFingerOrBetweenTheJawsScoresZero) {
   const Eigen::Vector3d centre(0.0, 0.0, 0.05);
   const int L = AnalyticModelConfig{}.layout.num_angles;
   const int along_x = AngleBinOfWorldYaw(0.0, L);
   const int along_y = AngleBinOfWorldYaw(M_PI / 2, L);
-  SyntheticFrame frame = Render(SceneOf({MakeBox({0.04, 0.04, 0.05})}));
-  // Blank a strip 2.5 .. 5 cm to the left of the cube's centre (x_W < 0):
-  // where the left finger goes when closing along x_W.
-  const CameraIntrinsics& k = frame.image.intrinsics;
-  const double z_table = kCameraHeight;
-  for (int v = 0; v < k.height; ++v) {
-    for (int u = 0; u < k.width; ++u) {
-      const double x = (u - k.cx) * z_table / k.fx;
-      const double y = (v - k.cy) * z_table / k.fy;
-      if (x < -0.025 && x > -0.05 && std::abs(y) < 0.03) frame.image.depth.at<float>(v, u) = 0;
-    }
-  }
-  AnalyticQualityModel model(GripperConfig{}, AnalyticModelConfig{});
-  auto scratch = model.MakeScratch();
-  Evaluated e;
-  e.frame = frame;
-  model.Evaluate(frame.image.depth, k, scratch.get(), &e.tensor);
-  EXPECT_LT(MaxNear(e, centre, 0.015, along_x), 0.05);
-  EXPECT_GT(MaxNear(e, centre, 0.015, along_y), 0.5);
+  const SyntheticFrame frame = Render(SceneOf({MakeBox({0.04, 0.04, 0.05})}));
+  // Where the left finger goes when closing along x_W (opening ~6 cm).
+  SyntheticFrame finger = frame;
+  BlankStrip(&finger, -0.05, -0.025);
+  const Evaluated under_finger = EvaluateFrame(finger);
+  EXPECT_LT(MaxNear(under_finger, centre, 0.015, along_x), 0.05);
+  EXPECT_GT(MaxNear(under_finger, centre, 0.015, along_y), 0.5);
+  // In the gap between the cube's side (x = 2 cm) and the right finger.
+  SyntheticFrame gap = frame;
+  BlankStrip(&gap, 0.0205, 0.024);
+  const Evaluated in_gap = EvaluateFrame(gap);
+  EXPECT_LT(MaxNear(in_gap, centre, 0.015, along_x), 0.05);
+  EXPECT_GT(MaxNear(in_gap, centre, 0.015, along_y), 0.5);
+}
+
+TEST(AnalyticQualityModelTest, CubeIsGraspedAcrossItsFacesNotAlongItsDiagonal) {
+  // Closing along the diagonal puts the pads on the vertical edges, whose
+  // faces are inclined 45 deg to the closing axis: outside the friction cone.
+  const Evaluated e = Evaluate(SceneOf({MakeBox({0.04, 0.04, 0.05})}));
+  const Eigen::Vector3d centre(0.0, 0.0, 0.05);
+  const int L = e.tensor.num_angles;
+  EXPECT_GT(MaxNear(e, centre, 0.015, AngleBinOfWorldYaw(0.0, L)), 0.5);
+  EXPECT_GT(MaxNear(e, centre, 0.015, AngleBinOfWorldYaw(M_PI / 2, L)), 0.5);
+  EXPECT_LT(MaxNear(e, centre, 0.015, AngleBinOfWorldYaw(M_PI / 4, L)), 0.05);
+  EXPECT_LT(MaxNear(e, centre, 0.015, AngleBinOfWorldYaw(-M_PI / 4, L)), 0.05);
+}
+
+TEST(AnalyticQualityModelTest, FrictionConeRejectsPadsInclinedToTheFaces) {
+  // Camera tilted by 0.9 rad (52 deg) about y_W: its image u axis stays
+  // horizontal (along y_W), its v axis is tilted. Closing along image v
+  // across the box's 4 cm side (x_W) puts pads tilted by 52 deg against its
+  // vertical faces: outside the cone of mu = 0.5 (27 deg), inside mu = 3.
+  const double tilt = 0.9;
+  const Pose X_WC = LookAtCamera(
+      Eigen::Vector3d(kCameraHeight * std::sin(tilt), 0.0, kCameraHeight * std::cos(tilt)),
+      Eigen::Vector3d::Zero());
+  const Eigen::Vector3d centre(0.0, 0.0, 0.05);
+  const int L = AnalyticModelConfig{}.layout.num_angles;
+  const int along_v = L / 2;  // image angle 90 deg
+  const int along_u = 0;      // horizontal closing axis
+  const SyntheticFrame across_x = RenderFrame(SceneOf({MakeBox({0.04, 0.10, 0.05})}), X_WC,
+                                              View256());
+  AnalyticModelConfig slippery;
+  AnalyticModelConfig sticky;
+  sticky.friction = 3.0;
+  EXPECT_LT(MaxNear(EvaluateFrame(across_x, slippery), centre, 0.02, along_v), 0.05);
+  EXPECT_GT(MaxNear(EvaluateFrame(across_x, sticky), centre, 0.02, along_v), 0.15);
+  // The same box turned by 90 deg is grasped with a horizontal closing axis.
+  const SyntheticFrame across_y = RenderFrame(
+      SceneOf({MakeBox({0.04, 0.10, 0.05}, 0.0, 0.0, M_PI / 2)}), X_WC, View256());
+  EXPECT_GT(MaxNear(EvaluateFrame(across_y, slippery), centre, 0.02, along_u), 0.5);
+}
+
+TEST(AnalyticQualityModelTest, WidthBeyondMaxOpeningMinusMarginIsPenalised) {
+  // A 7 cm wide box: with width_margin 1 cm it fits fully (S_width = 1);
+  // with 3 cm, S_width = (8.5 - 7) / 3 = 0.5. The opening is max_opening in
+  // both cases, so nothing else changes.
+  const SyntheticScene scene = SceneOf({MakeBox({0.07, 0.04, 0.05})});
+  const Eigen::Vector3d centre(0.0, 0.0, 0.05);
+  const int across = AngleBinOfWorldYaw(0.0, AnalyticModelConfig{}.layout.num_angles);
+  AnalyticModelConfig wide;
+  wide.width_margin = 0.03;
+  const double q1 = MaxNear(Evaluate(scene), centre, 0.015, across);
+  const double q3 = MaxNear(Evaluate(scene, wide), centre, 0.015, across);
+  ASSERT_GT(q1, 0.4);
+  EXPECT_NEAR(q3 / q1, 0.5, 0.12);
 }
 
 // Best grasp of the whole view: high quality, centred on the object.
@@ -452,6 +534,48 @@ TEST(AnalyticQualityModelTest, LyingCylinderIsGraspedThroughItsCentreAcrossItsAx
   const int across = AngleBinOfWorldYaw(yaw + M_PI / 2, L);
   const int got = AngleBin(best.angle, L);
   EXPECT_LE(BinDistance(got, across, L), 1) << "angle bin " << got << " expected " << across;
+}
+
+TEST(AnalyticQualityModelTest, SquarePixelViewsTurnAnglesByAQuarterConsistently) {
+  // With fx == fy, angles L/2 .. L-1 come from quarter turns of angles
+  // 0 .. L/2-1; a tiny fy change forces resampling every angle instead.
+  const CameraIntrinsics square = DefaultSyntheticIntrinsics().Scaled(256, 192);
+  ASSERT_EQ(square.fx, square.fy);
+  CameraIntrinsics nearly = square;
+  nearly.fy *= 1.0 + 1e-12;
+  const SyntheticFrame frame =
+      RenderFrame(MakeClutterScene(8, 0.15, 3), StraightDownCamera(kCameraHeight), square);
+  SyntheticFrame frame_nearly = frame;
+  frame_nearly.image.intrinsics = nearly;
+  const Evaluated turned = EvaluateFrame(frame);
+  const Evaluated resampled = EvaluateFrame(frame_nearly);
+  const QualityTensor& a = turned.tensor;
+  const QualityTensor& b = resampled.tensor;
+  ASSERT_EQ(a.size(), b.size());
+  const int L = a.num_angles;
+  double max_diff_resampled_in_both = 0.0;
+  for (int r = 0; r < a.rows; ++r)
+    for (int c = 0; c < a.cols; ++c)
+      for (int ai = 0; ai <= L / 2; ++ai)
+        for (int k = 0; k < a.num_depths; ++k) {
+          const std::size_t i = a.Index(r, c, ai, k);
+          max_diff_resampled_in_both =
+              std::max(max_diff_resampled_in_both,
+                       static_cast<double>(std::abs(a.quality[i] - b.quality[i])));
+        }
+  EXPECT_LT(max_diff_resampled_in_both, 1e-5);
+  // The turned angles are another valid discretisation of the same view:
+  // the view's top-k means agree.
+  std::vector<float> buffer;
+  EXPECT_NEAR(TopKMean(a, 10, &buffer), TopKMean(b, 10, &buffer), 0.02);
+  EXPECT_NEAR(TopKMean(a, 100, &buffer), TopKMean(b, 100, &buffer), 0.02);
+  // And a narrow box across y_W is grasped at a turned angle (psi = 90 deg).
+  const Evaluated box = EvaluateFrame(
+      RenderFrame(SceneOf({MakeBox({0.10, 0.04, 0.05})}), StraightDownCamera(kCameraHeight),
+                  square));
+  const Grasp4 best = DecodeGrasp(box.tensor, ArgMax(box.tensor));
+  EXPECT_GT(best.quality, 0.5);
+  EXPECT_LE(BinDistance(AngleBin(best.angle, L), L / 2, L), 1);
 }
 
 TEST(AnalyticQualityModelTest, QualitiesStayInUnitIntervalOnClutter) {

@@ -1,0 +1,122 @@
+#pragma once
+/// @file
+/// One grasp attempt, the same code in every mode (in-process planner or a
+/// daemon over LCM): top-view capture, plan, optional second sight,
+/// pre-grasp, approach, close, lift, success check, clean-up.
+
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "gads/core/planner.h"
+#include "gads/sim/renderer.h"
+#include "gads/sim/world.h"
+
+namespace gads::sim {
+
+/// Where plans come from. Implementations: InProcessBackend (a Planner in
+/// this process) and the LCM client of gads-sim (a running gadsd).
+class PlannerBackend {
+ public:
+  virtual ~PlannerBackend() = default;
+  /// Plans on an overview frame taken at X_WC.
+  virtual PlanResult Plan(const DepthImage& image, const Pose& X_WC,
+                          const PlanOptions& options) = 0;
+  /// Second sight on a frame taken at X_WV for `direction`.
+  virtual PlanResult PlanSecondSight(const DepthImage& image, const Pose& X_WV,
+                                     const ApproachDirection& direction,
+                                     const PlanOptions& options) = 0;
+};
+
+/// A Planner in this process (not owned; must outlive the backend).
+class InProcessBackend : public PlannerBackend {
+ public:
+  /// `planner` is borrowed.
+  explicit InProcessBackend(const Planner* planner) : planner_(planner) {}
+  PlanResult Plan(const DepthImage& image, const Pose& X_WC, const PlanOptions& options) override;
+  PlanResult PlanSecondSight(const DepthImage& image, const Pose& X_WV,
+                             const ApproachDirection& direction,
+                             const PlanOptions& options) override;
+
+ private:
+  const Planner* planner_;
+};
+
+/// How an attempt ended.
+enum class Outcome {
+  kSuccess,            ///< an object held >= success_height above where it lay
+  kPlanFailed,         ///< the planner returned no grasp (its status recorded)
+  kPregraspCollision,  ///< the gripper collided at the pre-grasp pose
+  kNothingHeld,        ///< closed and lifted, nothing came along
+};
+/// "success", "plan_failed", "pregrasp_collision", "nothing_held".
+const char* ToString(Outcome outcome);
+
+/// A grasp to execute (what the planner returned, or a hand-placed one).
+struct GraspCommand {
+  Pose X_WG = Pose::Identity();  ///< gripper frame G at the grasp
+  double width = 0.0;            ///< planned jaw opening [m]
+};
+
+/// What happened in one attempt.
+struct AttemptRecord {
+  Outcome outcome = Outcome::kPlanFailed;  ///< result
+  std::string plan_status;        ///< first plan's status
+  std::string plan_message;       ///< first plan's status detail
+  std::string second_status;      ///< second sight's status ("" when not used)
+  bool used_second_sight = false; ///< the executed grasp came from the second sight
+  ApproachDirection direction;    ///< chosen approach direction
+  double direction_quality = 0.0; ///< its top-k mean
+  std::optional<GraspCommand> grasp;  ///< executed grasp
+  double grasp_quality = 0.0;     ///< model quality of the executed grasp
+  std::vector<int> held;          ///< objects lifted (removed to the drop zone)
+  std::vector<int> fallen;        ///< objects that left the table (removed)
+  bool approach_blocked = false;  ///< the approach stopped on contact
+  double approach_depth = 0.0;    ///< how far the approach got [m] (pregrasp_distance: all the way)
+  double closed_width = 0.0;      ///< finger opening after closing [m] (~min_opening: closed on nothing)
+  double lifted_width = 0.0;      ///< finger opening after the lift [m]
+  double selection_ms = 0.0;      ///< first plan: direction selection time [ms]
+  double plan_ms = 0.0;           ///< first plan: total [ms]
+  double second_ms = 0.0;         ///< second sight plan: total [ms]
+  double sim_wall_ms = 0.0;       ///< simulation + rendering wall time [ms]
+  int objects_before = 0;         ///< objects on the table before
+  int objects_after = 0;          ///< objects on the table after
+  cv::Mat picture;                ///< overview picture with the planned grasp (when asked)
+};
+
+/// Per-attempt options.
+struct AttemptOptions {
+  PlanOptions plan;             ///< method, k, seed overrides
+  bool second_sight = true;     ///< re-capture at the chosen viewpoint
+  std::uint64_t noise_seed = 0; ///< seed of the depth noise of this attempt
+  bool picture = false;         ///< render AttemptRecord::picture
+};
+
+/// The top-view camera pose: `view_height` above the table centre, looking
+/// straight down (x_C = x_W, y_C = -y_W, z_C = -z_W).
+Pose TopViewCameraPose(const AttemptConfig& config);
+
+/// Moves the wrist camera to X_WC (the gripper goes to X_WC X_GC^-1) and
+/// renders a depth frame (noise applied when enabled). `X_WC_actual`
+/// receives where the camera really is.
+DepthImage Capture(World* world, Renderer* renderer, const Pose& X_WC, std::mt19937_64* noise_rng,
+                   Pose* X_WC_actual);
+
+/// Executes `grasp` (pre-grasp check, approach, close, lift, success check,
+/// clean-up: held and fallen objects to the drop zone, gripper home, settle)
+/// and fills the execution fields of `record`.
+void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record);
+
+/// One full attempt with plans from `backend`.
+AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backend,
+                         const AttemptOptions& options);
+
+/// The picture of an attempt: the overview camera with the translucent
+/// gripper at `grasp` (nullptr: none), and the wrist depth frame inset.
+cv::Mat AttemptPicture(World* world, Renderer* renderer, const GraspCommand* grasp,
+                       const DepthImage* depth);
+
+}  // namespace gads::sim

@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// Headless rendering of a World on the CPU: an EGL surfaceless context
+/// (Mesa llvmpipe; or OSMesa when built with -DGADS_SIM_GL=OSMesa),
+/// MuJoCo's offscreen buffer with MSAA off, the depth
+/// buffer linearised to metres (docs/simulation.md). One Renderer per
+/// thread: the GL context is current on the thread that created it.
+
+#include <cstdint>
+#include <memory>
+#include <random>
+
+#include <opencv2/core.hpp>
+
+#include "gads/core/depth_image.h"
+#include "gads/sim/sim_config.h"
+#include "gads/sim/world.h"
+
+namespace gads::sim {
+
+/// Renders depth and colour images of one World.
+class Renderer {
+ public:
+  /// Creates (once per thread) the EGL context and uploads `world`'s model.
+  /// `world` must outlive the renderer. Throws InputError when no headless
+  /// GL context can be created (the EGL/Mesa error named).
+  explicit Renderer(const World* world);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Depth seen by the wrist camera at its current pose: CV_32FC1 metres
+  /// along the optical axis, 0 = nothing (or outside [min_depth,
+  /// max_depth]); objects and tables only (the gripper is not rendered).
+  DepthImage RenderDepth();
+
+  /// Colour picture (CV_8UC3, BGR) from camera `cam_id` at `size` x `size`
+  /// (gripper and the ghost gripper visible).
+  cv::Mat RenderColor(int cam_id, int size);
+
+  /// The wrist camera's intrinsics (from the config).
+  const CameraIntrinsics& intrinsics() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Applies the depth-noise model in place (see DepthNoiseConfig). `rng`
+/// drives every random choice.
+void ApplyDepthNoise(const DepthNoiseConfig& config, std::mt19937_64* rng, cv::Mat* depth);
+
+/// Reference depth by ray casting (mj_ray) through pixel (u, v) of the wrist
+/// camera: depth along the optical axis [m], 0 when the ray hits nothing.
+double RayDepth(const World& world, double u, double v);
+
+}  // namespace gads::sim

@@ -1,0 +1,115 @@
+#pragma once
+/// @file
+/// Configuration of the MuJoCo clutter simulator (docs/simulation.md). The
+/// gripper geometry is NOT here: the simulator builds its gripper from the
+/// planner's GripperConfig (one source of truth). YAML: the `sim:` key of a
+/// file whose `planner:` key holds the PlannerConfig.
+
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "gads/core/camera.h"
+
+namespace gads::sim {
+
+/// The wrist depth camera. Its frame C is OpenCV (x right, y down, z
+/// forward) and is rigidly mounted on the gripper with R_GC = identity (the
+/// optical axis is the approach axis z_G), at p_GC.
+struct CameraConfig {
+  /// Depth intrinsics: a RealSense D435 depth stream (640 x 480, f = 383 px)
+  /// downscaled to 320 x 240. MuJoCo 2.2 cameras render a symmetric frustum
+  /// with square pixels: fx == fy and (cx, cy) at the image centre required.
+  CameraIntrinsics intrinsics{191.5, 191.5, 159.5, 119.5, 320, 240};
+  double z_near = 0.05;  ///< OpenGL near plane [m], > 0
+  double z_far = 4.0;    ///< OpenGL far plane [m], > z_near
+  double min_depth = 0.1;  ///< depths nearer are reported missing (0) [m], >= 0
+  double max_depth = 3.0;  ///< depths farther are reported missing [m], > min_depth
+  Eigen::Vector3d p_GC{0.0, 0.0, -0.12};  ///< camera origin in G [m]
+
+  /// Checks intrinsics (and the MuJoCo frustum constraints) and the ranges.
+  bool IsValid(std::string* error) const;
+};
+
+/// Optional depth-noise model of a structured-light / stereo sensor:
+/// z-dependent Gaussian noise sigma(z) = sigma_0 + sigma_2 z^2, dropout of
+/// pixels at depth edges, and random dropout. Off by default (paper protocol).
+struct DepthNoiseConfig {
+  bool enabled = false;         ///< apply the model
+  double sigma_0 = 0.0005;      ///< constant noise [m], >= 0
+  double sigma_2 = 0.0020;      ///< quadratic coefficient [1/m], >= 0
+  double edge_threshold = 0.01; ///< depth jump that marks an edge [m], > 0
+  double edge_dropout = 0.5;    ///< probability an edge pixel goes missing, [0, 1]
+  double random_dropout = 0.002;  ///< probability any pixel goes missing, [0, 1]
+  std::uint64_t seed = 7;       ///< noise seed (mixed with scene and attempt)
+
+  /// Checks every bound above; names the violated field.
+  bool IsValid(std::string* error) const;
+};
+
+/// The static world and the physics settings.
+struct WorldConfig {
+  double timestep = 0.004;        ///< physics step [s], (0, 0.01]
+  Eigen::Vector2d table_size{1.2, 1.0};   ///< table top x, y extent [m], > 0 (fills the top view)
+  double table_friction = 0.6;    ///< sliding friction of the table, > 0
+  double finger_friction = 1.0;   ///< sliding friction of the finger pads, > 0
+  double drop_zone_x = 2.0;       ///< x of the second (drop-zone) table [m], > table
+  double finger_kp = 5000.0;      ///< finger position gain [N/m], > 0
+  double finger_damping = 40.0;   ///< finger joint damping [N s/m], >= 0
+  int solver_iterations = 30;     ///< MuJoCo solver iterations, >= 1
+
+  /// Checks every bound above; names the violated field.
+  bool IsValid(std::string* error) const;
+};
+
+/// How scenes are dropped and settled.
+struct SceneGenConfig {
+  int light_objects = 10;       ///< objects in a light-clutter scene, >= 1
+  int dense_objects = 20;       ///< objects in a dense-clutter scene, >= 1
+  double light_radius = 0.13;   ///< drop disk radius, light [m], > 0
+  double dense_radius = 0.10;   ///< drop disk radius, dense [m], > 0
+  double drop_height = 0.05;    ///< drop height above the pile [m], > 0
+  double drop_interval = 0.15;  ///< time between drops [s], > 0
+  double settle_speed = 0.01;   ///< at rest: every object slower [m/s], > 0
+  double max_settle_time = 3.0; ///< settling gives up after this [s], > 0
+
+  /// Checks every bound above; names the violated field.
+  bool IsValid(std::string* error) const;
+};
+
+/// One grasp attempt (Section V-A's protocol).
+struct AttemptConfig {
+  double view_height = 0.55;     ///< top-view camera above the table top [m], > 0
+  double pregrasp_distance = 0.10;  ///< pre-grasp back along z_G [m], > 0
+  double approach_speed = 0.25;  ///< approach speed [m/s], > 0
+  double approach_force = 20.0;  ///< approach stops above this contact force [N], > 0
+  double opening_margin = 0.01;  ///< pre-grasp opening = planned width + this [m], >= 0
+  double close_time = 0.35;      ///< closing duration [s], > 0
+  double lift_height = 0.20;     ///< lift straight up [m], > success_height
+  double lift_speed = 0.40;      ///< peak lift speed [m/s] (smooth profile), > 0
+  double hold_time = 0.25;       ///< wait after the lift [s], >= 0
+  double success_height = 0.10;  ///< held this far above where it lay [m], > 0
+  double settle_time = 0.4;      ///< max settling after an attempt [s], >= 0
+  bool second_sight = true;      ///< re-capture at the chosen viewpoint
+
+  /// Checks every bound above; names the violated field.
+  bool IsValid(std::string* error) const;
+};
+
+/// Everything the simulator reads from `sim:`.
+struct SimConfig {
+  WorldConfig world;          ///< physics and static world
+  CameraConfig camera;        ///< wrist depth camera
+  DepthNoiseConfig noise;     ///< sensor noise (off by default)
+  SceneGenConfig scenes;      ///< scene generation
+  AttemptConfig attempt;      ///< attempt mechanics
+  double object_size = 0.10;  ///< user meshes (--objects): largest extent [m], > 0
+  double object_density = 400.0;  ///< user meshes: density [kg/m^3], > 0
+  int picture_size = 480;     ///< picture width/height [px], >= 64
+
+  /// Checks all members; names the violated field ("camera.z_near = ...").
+  bool IsValid(std::string* error) const;
+};
+
+}  // namespace gads::sim

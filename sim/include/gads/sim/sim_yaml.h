@@ -1,0 +1,97 @@
+#pragma once
+/// @file
+/// YAML for the simulator: Serialize() overloads of the sim config structs
+/// (gads/yaml/yaml_io.h) and a file with top-level `planner:` and `sim:`
+/// keys (docs/simulation.md).
+
+#include <string>
+
+#include "gads/core/planner.h"
+#include "gads/sim/sim_config.h"
+#include "gads/yaml/config_yaml.h"
+
+namespace gads::sim {
+
+/// Camera keys are flat (width, height, fx, fy, cx, cy, z_near, ...).
+template <class A> void Serialize(A* a, CameraConfig* c) {
+  a->Visit("width", &c->intrinsics.width);
+  a->Visit("height", &c->intrinsics.height);
+  a->Visit("fx", &c->intrinsics.fx);
+  a->Visit("fy", &c->intrinsics.fy);
+  a->Visit("cx", &c->intrinsics.cx);
+  a->Visit("cy", &c->intrinsics.cy);
+  a->Visit("z_near", &c->z_near);
+  a->Visit("z_far", &c->z_far);
+  a->Visit("min_depth", &c->min_depth);
+  a->Visit("max_depth", &c->max_depth);
+  a->Visit("p_GC", &c->p_GC);
+}
+template <class A> void Serialize(A* a, DepthNoiseConfig* c) {
+  a->Visit("enabled", &c->enabled);
+  a->Visit("sigma_0", &c->sigma_0);
+  a->Visit("sigma_2", &c->sigma_2);
+  a->Visit("edge_threshold", &c->edge_threshold);
+  a->Visit("edge_dropout", &c->edge_dropout);
+  a->Visit("random_dropout", &c->random_dropout);
+  a->Visit("seed", &c->seed);
+}
+template <class A> void Serialize(A* a, WorldConfig* c) {
+  a->Visit("timestep", &c->timestep);
+  a->Visit("table_size", &c->table_size);
+  a->Visit("table_friction", &c->table_friction);
+  a->Visit("finger_friction", &c->finger_friction);
+  a->Visit("drop_zone_x", &c->drop_zone_x);
+  a->Visit("finger_kp", &c->finger_kp);
+  a->Visit("finger_damping", &c->finger_damping);
+  a->Visit("solver_iterations", &c->solver_iterations);
+}
+template <class A> void Serialize(A* a, SceneGenConfig* c) {
+  a->Visit("light_objects", &c->light_objects);
+  a->Visit("dense_objects", &c->dense_objects);
+  a->Visit("light_radius", &c->light_radius);
+  a->Visit("dense_radius", &c->dense_radius);
+  a->Visit("drop_height", &c->drop_height);
+  a->Visit("drop_interval", &c->drop_interval);
+  a->Visit("settle_speed", &c->settle_speed);
+  a->Visit("max_settle_time", &c->max_settle_time);
+}
+template <class A> void Serialize(A* a, AttemptConfig* c) {
+  a->Visit("view_height", &c->view_height);
+  a->Visit("pregrasp_distance", &c->pregrasp_distance);
+  a->Visit("approach_speed", &c->approach_speed);
+  a->Visit("approach_force", &c->approach_force);
+  a->Visit("opening_margin", &c->opening_margin);
+  a->Visit("close_time", &c->close_time);
+  a->Visit("lift_height", &c->lift_height);
+  a->Visit("lift_speed", &c->lift_speed);
+  a->Visit("hold_time", &c->hold_time);
+  a->Visit("success_height", &c->success_height);
+  a->Visit("settle_time", &c->settle_time);
+  a->Visit("second_sight", &c->second_sight);
+}
+template <class A> void Serialize(A* a, SimConfig* c) {
+  a->Visit("world", &c->world);
+  a->Visit("camera", &c->camera);
+  a->Visit("noise", &c->noise);
+  a->Visit("scenes", &c->scenes);
+  a->Visit("attempt", &c->attempt);
+  a->Visit("object_size", &c->object_size);
+  a->Visit("object_density", &c->object_density);
+  a->Visit("picture_size", &c->picture_size);
+}
+
+/// Both configurations of a simulator run.
+struct SimFileConfig {
+  PlannerConfig planner;  ///< `planner:` (defaults when absent)
+  SimConfig sim;          ///< `sim:` (defaults when absent)
+};
+
+/// Reads a YAML file with optional top-level `planner:` and `sim:` keys
+/// (other top-level keys, e.g. `daemon:`, are ignored), starting from the
+/// defaults; validates both. Throws InputError naming the file and key.
+SimFileConfig ReadSimConfigFile(const std::string& path);
+
+/// Both configurations as YAML text (`planner:` and `sim:`).
+std::string DumpSimConfig(const SimFileConfig& config);
+
+}  // namespace gads::sim

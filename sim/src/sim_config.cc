@@ -1,0 +1,135 @@
+#include "gads/sim/sim_config.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace gads::sim {
+namespace {
+
+/// Collects the first violated bound's message.
+class Checker {
+ public:
+  explicit Checker(std::string* error) : error_(error) {}
+  bool ok() const { return ok_; }
+  void Positive(const char* name, double v) {
+    Require(std::isfinite(v) && v > 0, name, v, "must be finite and > 0");
+  }
+  void NonNegative(const char* name, double v) {
+    Require(std::isfinite(v) && v >= 0, name, v, "must be finite and >= 0");
+  }
+  void Probability(const char* name, double v) {
+    Require(std::isfinite(v) && v >= 0 && v <= 1, name, v, "must be in [0, 1]");
+  }
+  void Require(bool cond, const char* name, double v, const char* what) {
+    if (!ok_ || cond) return;
+    ok_ = false;
+    if (error_) {
+      std::ostringstream s;
+      s << name << " = " << v << ": " << what;
+      *error_ = s.str();
+    }
+  }
+  void Nested(const char* prefix, bool valid, const std::string& why) {
+    if (!ok_ || valid) return;
+    ok_ = false;
+    if (error_) *error_ = std::string(prefix) + why;
+  }
+
+ private:
+  std::string* error_;
+  bool ok_ = true;
+};
+
+}  // namespace
+
+bool CameraConfig::IsValid(std::string* error) const {
+  std::string why;
+  Checker c(error);
+  c.Nested("intrinsics.", intrinsics.IsValid(&why), why);
+  c.Require(intrinsics.fx == intrinsics.fy, "intrinsics.fx", intrinsics.fx,
+            "must equal fy (MuJoCo 2.2 renders square pixels)");
+  c.Require(std::abs(intrinsics.cx - (intrinsics.width - 1) / 2.0) < 1e-6, "intrinsics.cx",
+            intrinsics.cx, "must be (width - 1) / 2 (MuJoCo 2.2 renders a centred frustum)");
+  c.Require(std::abs(intrinsics.cy - (intrinsics.height - 1) / 2.0) < 1e-6, "intrinsics.cy",
+            intrinsics.cy, "must be (height - 1) / 2 (MuJoCo 2.2 renders a centred frustum)");
+  c.Positive("z_near", z_near);
+  c.Require(std::isfinite(z_far) && z_far > z_near, "z_far", z_far, "must be > z_near");
+  c.NonNegative("min_depth", min_depth);
+  c.Require(std::isfinite(max_depth) && max_depth > min_depth && max_depth <= z_far, "max_depth",
+            max_depth, "must be > min_depth and <= z_far");
+  c.Require(p_GC.allFinite(), "p_GC", p_GC.norm(), "must be finite");
+  return c.ok();
+}
+
+bool DepthNoiseConfig::IsValid(std::string* error) const {
+  Checker c(error);
+  c.NonNegative("sigma_0", sigma_0);
+  c.NonNegative("sigma_2", sigma_2);
+  c.Positive("edge_threshold", edge_threshold);
+  c.Probability("edge_dropout", edge_dropout);
+  c.Probability("random_dropout", random_dropout);
+  return c.ok();
+}
+
+bool WorldConfig::IsValid(std::string* error) const {
+  Checker c(error);
+  c.Require(std::isfinite(timestep) && timestep > 0 && timestep <= 0.01, "timestep", timestep,
+            "must be in (0, 0.01]");
+  c.Positive("table_size.x", table_size.x());
+  c.Positive("table_size.y", table_size.y());
+  c.Positive("table_friction", table_friction);
+  c.Positive("finger_friction", finger_friction);
+  c.Require(std::isfinite(drop_zone_x) && drop_zone_x > table_size.x() / 2 + 0.6, "drop_zone_x",
+            drop_zone_x, "must be > table_size.x / 2 + 0.6 (out of the camera's view)");
+  c.Positive("finger_kp", finger_kp);
+  c.NonNegative("finger_damping", finger_damping);
+  c.Require(solver_iterations >= 1, "solver_iterations", solver_iterations, "must be >= 1");
+  return c.ok();
+}
+
+bool SceneGenConfig::IsValid(std::string* error) const {
+  Checker c(error);
+  c.Require(light_objects >= 1, "light_objects", light_objects, "must be >= 1");
+  c.Require(dense_objects >= 1, "dense_objects", dense_objects, "must be >= 1");
+  c.Positive("light_radius", light_radius);
+  c.Positive("dense_radius", dense_radius);
+  c.Positive("drop_height", drop_height);
+  c.Positive("drop_interval", drop_interval);
+  c.Positive("settle_speed", settle_speed);
+  c.Positive("max_settle_time", max_settle_time);
+  return c.ok();
+}
+
+bool AttemptConfig::IsValid(std::string* error) const {
+  Checker c(error);
+  c.Positive("view_height", view_height);
+  c.Positive("pregrasp_distance", pregrasp_distance);
+  c.Positive("approach_speed", approach_speed);
+  c.Positive("approach_force", approach_force);
+  c.NonNegative("opening_margin", opening_margin);
+  c.Positive("close_time", close_time);
+  c.Positive("success_height", success_height);
+  c.Require(std::isfinite(lift_height) && lift_height > success_height, "lift_height", lift_height,
+            "must be > success_height");
+  c.Positive("lift_speed", lift_speed);
+  c.NonNegative("hold_time", hold_time);
+  c.NonNegative("settle_time", settle_time);
+  return c.ok();
+}
+
+bool SimConfig::IsValid(std::string* error) const {
+  std::string why;
+  Checker c(error);
+  c.Nested("world.", world.IsValid(&why), why);
+  c.Nested("camera.", camera.IsValid(&why), why);
+  c.Nested("noise.", noise.IsValid(&why), why);
+  c.Nested("scenes.", scenes.IsValid(&why), why);
+  c.Nested("attempt.", attempt.IsValid(&why), why);
+  c.Positive("object_size", object_size);
+  c.Positive("object_density", object_density);
+  c.Require(picture_size >= 64 && picture_size <= 2048, "picture_size", picture_size,
+            "must be in [64, 2048]");
+  return c.ok();
+}
+
+}  // namespace gads::sim

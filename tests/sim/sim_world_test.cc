@@ -1,0 +1,314 @@
+// World, rendering and attempt mechanics of the MuJoCo simulator.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "gads/core/check.h"
+#include "gads/sim/attempt.h"
+#include "gads/sim/objects.h"
+#include "gads/sim/renderer.h"
+#include "gads/sim/scene_gen.h"
+#include "gads/sim/sim_yaml.h"
+#include "gads/sim/world.h"
+#include "test_util.h"
+
+namespace gads::sim {
+namespace {
+
+const ObjectSpec& Builtin(const std::string& name) {
+  for (const auto& o : BuiltinObjects())
+    if (o.name == name) return o;
+  throw std::runtime_error("no object " + name);
+}
+
+/// A vertical top-down grasp at (x, y) with the fingertips at height z,
+/// closing along x_W.
+GraspCommand TopDownGrasp(double x, double y, double z, double width) {
+  GraspCommand g;
+  g.X_WG.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();  // z_G down, x_G = x_W
+  g.X_WG.translation() = Eigen::Vector3d(x, y, z);
+  g.width = width;
+  return g;
+}
+
+TEST(SimObjects, BuiltinSetHasAtLeastFifteenValidObjects) {
+  const auto& set = BuiltinObjects();
+  EXPECT_GE(set.size(), 15u);
+  for (const auto& o : set) {
+    EXPECT_NO_THROW(CheckObjectSpec(o)) << o.name;
+    EXPECT_GT(o.bounding_radius, 0.01) << o.name;
+    EXPECT_LT(o.bounding_radius, 0.2) << o.name;
+  }
+}
+
+/// Writes an axis-aligned box as an OBJ file.
+void WriteBoxObj(const std::string& path, Eigen::Vector3d lo, Eigen::Vector3d hi) {
+  std::ofstream f(path);
+  for (int i = 0; i < 8; ++i)
+    f << "v " << (i & 1 ? hi.x() : lo.x()) << ' ' << (i & 2 ? hi.y() : lo.y()) << ' '
+      << (i & 4 ? hi.z() : lo.z()) << "\n";
+  const int faces[12][3] = {{1, 3, 2}, {2, 3, 4}, {5, 6, 7}, {6, 8, 7}, {1, 2, 5}, {2, 6, 5},
+                            {3, 7, 4}, {4, 7, 8}, {1, 5, 3}, {3, 5, 7}, {2, 4, 6}, {4, 8, 6}};
+  for (const auto& t : faces) f << "f " << t[0] << ' ' << t[1] << ' ' << t[2] << "\n";
+}
+
+TEST(SimObjects, LoadsUserMeshesScaledAndTheySettle) {
+  namespace fs = std::filesystem;
+  const std::string dir = testing::TempDir() + "/meshes";
+  fs::create_directories(dir + "/l_shape");
+  // A 2 x 1 x 1 box in arbitrary units, and an L made of two convex pieces.
+  WriteBoxObj(dir + "/block.obj", {10, 10, 10}, {12, 11, 11});
+  WriteBoxObj(dir + "/l_shape/a.obj", {0, 0, 0}, {4, 1, 1});
+  WriteBoxObj(dir + "/l_shape/b.obj", {0, 0, 1}, {1, 1, 3});
+  const auto objects = LoadMeshObjects(dir, 0.08, 400.0);
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(objects[0].name, "user_block");
+  EXPECT_EQ(objects[1].name, "user_l_shape");
+  EXPECT_EQ(objects[1].pieces.size(), 2u);
+  EXPECT_NEAR(objects[0].pieces[0].mesh_scale, 0.04, 1e-12);  // largest extent 2 -> 8 cm
+  EXPECT_NEAR(objects[1].pieces[0].mesh_scale, 0.02, 1e-12);  // largest extent 4 -> 8 cm
+  World world(SimConfig{}, GripperConfig{}, objects);
+  world.SetObjectPose(0, MakePose({0.1, 0, 0.05}, Eigen::Quaterniond::Identity()));
+  world.SetObjectPose(1, MakePose({-0.1, 0, 0.08}, Eigen::Quaterniond::Identity()));
+  world.Settle(0.005, 2.0);
+  EXPECT_TRUE(world.OnTable(0));
+  EXPECT_TRUE(world.OnTable(1));
+  // The block (8 x 4 x 4 cm) lies flat: centre 2 cm above the table.
+  EXPECT_NEAR(world.ObjectPose(0).translation().z(), 0.02, 0.003);
+  EXPECT_THROW(LoadMeshObjects(dir + "/missing", 0.08, 400.0), InputError);
+  fs::create_directories(dir + "/empty_dir_only");
+  EXPECT_THROW(LoadMeshObjects(dir + "/empty_dir_only", 0.08, 400.0), InputError);
+}
+
+TEST(SimWorld, CompilesAllBuiltinObjectsWithTheirMasses) {
+  SimConfig config;
+  World world(config, GripperConfig{}, BuiltinObjects());
+  for (int i = 0; i < world.num_objects(); ++i) {
+    const int b = mj_name2id(world.model(), mjOBJ_BODY, ("obj_" + std::to_string(i)).c_str());
+    EXPECT_NEAR(world.model()->body_mass[b], world.objects()[i].mass, 1e-9);
+  }
+}
+
+TEST(SimWorld, InvalidConfigNamesTheField) {
+  SimConfig config;
+  config.world.timestep = 0.5;
+  try {
+    World world(config, GripperConfig{}, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("world.timestep"), std::string::npos) << e.what();
+  }
+  SimConfig camera;
+  camera.camera.intrinsics.fx = 200;  // fx != fy
+  std::string why;
+  EXPECT_FALSE(camera.IsValid(&why));
+  EXPECT_NE(why.find("camera.intrinsics.fx"), std::string::npos) << why;
+}
+
+TEST(SimWorld, GripperGeometryComesFromGripperConfig) {
+  GripperConfig g;
+  g.max_opening = 0.07;
+  g.palm_width = 0.1;
+  g.finger_length = 0.05;
+  World world(SimConfig{}, g, {});
+  const int palm = mj_name2id(world.model(), mjOBJ_GEOM, "gripper_palm");
+  EXPECT_NEAR(world.model()->geom_size[3 * palm], g.palm_width / 2, 1e-12);
+  EXPECT_NEAR(world.model()->geom_pos[3 * palm + 2], -g.finger_length - g.palm_height / 2, 1e-12);
+  EXPECT_NEAR(world.Opening(), g.max_opening, 1e-9);
+}
+
+TEST(SimWorld, GripperReachesCommandedPose) {
+  World world(SimConfig{}, GripperConfig{}, {});
+  Pose target = TopDownGrasp(0.1, -0.05, 0.3, 0.05).X_WG;
+  target.linear() = target.linear() *
+                    Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                    Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  world.CommandGripper(target);
+  world.StepFor(1.0);
+  const Pose X = world.GripperPose();
+  EXPECT_LT((X.translation() - target.translation()).norm(), 2e-3);
+  EXPECT_LT(Eigen::AngleAxisd(X.linear().transpose() * target.linear()).angle(), 0.01);
+  world.CommandOpening(0.03);
+  world.StepFor(0.5);
+  EXPECT_NEAR(world.Opening(), 0.03, 1e-3);
+}
+
+TEST(SimScene, GenerationIsDeterministicAndObjectsSettle) {
+  SimConfig config;
+  SceneRequest req;
+  req.clutter = Clutter::kLight;
+  req.index = 3;
+  req.seed = 11;
+  req.num_objects = 6;
+  SceneSpec a, b;
+  auto wa = GenerateScene(config, GripperConfig{}, BuiltinObjects(), req, &a);
+  auto wb = GenerateScene(config, GripperConfig{}, BuiltinObjects(), req, &b);
+  ASSERT_EQ(a.objects, b.objects);
+  ASSERT_EQ(a.poses.size(), 6u);
+  int on_table = 0;
+  for (size_t i = 0; i < a.poses.size(); ++i) {
+    ASSERT_EQ(a.poses[i].has_value(), b.poses[i].has_value());
+    if (!a.poses[i]) continue;
+    ++on_table;
+    EXPECT_EQ(a.poses[i]->position, b.poses[i]->position);
+    EXPECT_EQ(a.poses[i]->quaternion_wxyz, b.poses[i]->quaternion_wxyz);
+  }
+  EXPECT_GE(on_table, 5);
+  // Settled: stepping another 0.5 s barely moves anything.
+  std::vector<Eigen::Vector3d> before;
+  for (int i = 0; i < wa->num_objects(); ++i) before.push_back(wa->ObjectPose(i).translation());
+  wa->StepFor(0.5);
+  for (int i = 0; i < wa->num_objects(); ++i) {
+    if (!wa->OnTable(i)) continue;
+    EXPECT_LT((wa->ObjectPose(i).translation() - before[i]).norm(), 0.005) << a.objects[i];
+    EXPECT_LT(wa->ObjectSpeed(i), 0.02) << a.objects[i];
+  }
+  // Another index gives another scene.
+  SceneSpec c;
+  req.index = 4;
+  GenerateScene(config, GripperConfig{}, BuiltinObjects(), req, &c);
+  EXPECT_NE(a.objects, c.objects);
+}
+
+TEST(SimScene, SavedSceneReloadsIdentically) {
+  SimConfig config;
+  SceneRequest req;
+  req.clutter = Clutter::kDense;
+  req.num_objects = 5;
+  req.seed = 5;
+  SceneSpec spec;
+  auto world = GenerateScene(config, GripperConfig{}, BuiltinObjects(), req, &spec);
+  const std::string path = testing::TempDir() + "/scene.yaml";
+  SaveSceneFile(spec, path);
+  const SceneSpec loaded = LoadSceneFile(path);
+  EXPECT_EQ(loaded.objects, spec.objects);
+  EXPECT_EQ(loaded.request.clutter, Clutter::kDense);
+  auto reloaded = LoadScene(config, GripperConfig{}, BuiltinObjects(), loaded);
+  world->StepFor(0.2);
+  reloaded->StepFor(0.2);
+  for (int i = 0; i < world->num_objects(); ++i)
+    EXPECT_EQ(world->ObjectPose(i).translation(), reloaded->ObjectPose(i).translation());
+}
+
+TEST(SimAttempt, HandPlacedGraspLiftsABox) {
+  SimConfig config;
+  World world(config, GripperConfig{}, {Builtin("brick")});
+  // Brick 8 x 5 x 5 cm lying flat at the origin; grasp across its 5 cm.
+  world.SetObjectPose(0, MakePose({0, 0, 0.025}, Eigen::Quaterniond::Identity()));
+  world.Settle(0.01, 1.0);
+  GraspCommand g = TopDownGrasp(0, 0, 0.025 - 0.01, 0.05);
+  g.X_WG.linear() = g.X_WG.linear() * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  AttemptRecord rec;
+  const double z0 = world.ObjectPose(0).translation().z();
+  ExecuteGrasp(&world, g, &rec);
+  EXPECT_EQ(rec.outcome, Outcome::kSuccess) << ToString(rec.outcome);
+  ASSERT_EQ(rec.held.size(), 1u);
+  EXPECT_TRUE(world.Removed(0));
+  EXPECT_EQ(rec.objects_after, 0);
+  (void)z0;
+}
+
+TEST(SimAttempt, GraspInEmptyAirFails) {
+  World world(SimConfig{}, GripperConfig{}, {Builtin("brick")});
+  world.SetObjectPose(0, MakePose({0.2, 0.2, 0.025}, Eigen::Quaterniond::Identity()));
+  world.Settle(0.01, 1.0);
+  AttemptRecord rec;
+  ExecuteGrasp(&world, TopDownGrasp(-0.15, -0.1, 0.03, 0.05), &rec);
+  EXPECT_EQ(rec.outcome, Outcome::kNothingHeld);
+  EXPECT_TRUE(rec.held.empty());
+  EXPECT_TRUE(world.OnTable(0));
+}
+
+TEST(SimAttempt, PregraspInCollisionFails) {
+  World world(SimConfig{}, GripperConfig{}, {Builtin("cracker_box")});
+  world.SetObjectPose(0, MakePose({0, 0, 0.095}, Eigen::Quaterniond::Identity()));
+  world.Settle(0.01, 1.0);
+  AttemptRecord rec;
+  // The box stands 19 cm tall: a grasp at 5 cm has its pre-grasp inside it.
+  ExecuteGrasp(&world, TopDownGrasp(0, 0, 0.05, 0.06), &rec);
+  EXPECT_EQ(rec.outcome, Outcome::kPregraspCollision);
+}
+
+TEST(SimRender, DepthMatchesRayCasting) {
+  SimConfig config;
+  SceneRequest req;
+  req.num_objects = 6;
+  req.seed = 2;
+  SceneSpec spec;
+  auto world = GenerateScene(config, GripperConfig{}, BuiltinObjects(), req, &spec);
+  Renderer renderer(world.get());
+  Pose X_WC;
+  const DepthImage image = Capture(world.get(), &renderer, TopViewCameraPose(config.attempt),
+                                   nullptr, &X_WC);
+  EXPECT_NEAR(X_WC.translation().z(), config.attempt.view_height, 2e-3);
+  EXPECT_NEAR(X_WC.linear()(2, 2), -1.0, 1e-3);  // looking straight down
+  ASSERT_EQ(image.depth.cols, config.camera.intrinsics.width);
+  ASSERT_EQ(image.depth.rows, config.camera.intrinsics.height);
+  int compared = 0, close = 0, objects = 0;
+  for (int v = 2; v < image.depth.rows; v += 7)
+    for (int u = 3; u < image.depth.cols; u += 7) {
+      const double ray = RayDepth(*world, u, v);
+      const double z = image.depth.at<float>(v, u);
+      if (ray <= 0) {
+        EXPECT_EQ(z, 0.0f);
+        continue;
+      }
+      ++compared;
+      if (ray < config.attempt.view_height - 0.01) ++objects;
+      if (std::abs(z - ray) < 1e-3) ++close;
+    }
+  ASSERT_GT(compared, 1000);
+  EXPECT_GT(objects, 20);
+  // Pixels on depth edges may differ; everything else agrees within 1 mm.
+  EXPECT_GT(close, 0.98 * compared) << close << " of " << compared;
+  // The table centre is view_height away.
+  const int cu = image.depth.cols / 2, cv_ = image.depth.rows / 2;
+  EXPECT_NEAR(RayDepth(*world, cu, cv_), image.depth.at<float>(cv_, cu), 1e-3);
+}
+
+TEST(SimRender, DepthNoiseIsSeededAndOffByDefault) {
+  SimConfig config;
+  EXPECT_FALSE(config.noise.enabled);
+  cv::Mat depth(40, 40, CV_32FC1, cv::Scalar(0.5f));
+  depth(cv::Rect(10, 10, 10, 10)).setTo(0.4f);
+  cv::Mat a = depth.clone(), b = depth.clone(), off = depth.clone();
+  DepthNoiseConfig noise;
+  std::mt19937_64 r0(1);
+  ApplyDepthNoise(noise, &r0, &off);
+  EXPECT_EQ(cv::norm(off, depth, cv::NORM_INF), 0.0);
+  noise.enabled = true;
+  std::mt19937_64 r1(3), r2(3);
+  ApplyDepthNoise(noise, &r1, &a);
+  ApplyDepthNoise(noise, &r2, &b);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a, depth, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::countNonZero(depth) - cv::countNonZero(a), 5);  // edge dropout
+}
+
+TEST(SimConfigYaml, ReadsPlannerAndSimKeys) {
+  const std::string path = testing::TempDir() + "/sim.yaml";
+  {
+    std::ofstream f(path);
+    f << "planner:\n  k: 3\nsim:\n  attempt:\n    lift_height: 0.3\n  camera:\n    width: 160\n"
+         "    height: 120\n    fx: 95.75\n    fy: 95.75\n    cx: 79.5\n    cy: 59.5\n";
+  }
+  const SimFileConfig c = ReadSimConfigFile(path);
+  EXPECT_EQ(c.planner.k, 3);
+  EXPECT_DOUBLE_EQ(c.sim.attempt.lift_height, 0.3);
+  EXPECT_EQ(c.sim.camera.intrinsics.width, 160);
+  {
+    std::ofstream f(path);
+    f << "sim:\n  attempt:\n    lift_hieght: 0.3\n";
+  }
+  try {
+    ReadSimConfigFile(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lift_hieght"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace gads::sim
