@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The main job on built-in defaults: install what is needed, build, render a
-# synthetic clutter scene, write a virtual view and the seed directions, and
-# plan a 6-DoF grasp on it. Prints where every output went.
+# synthetic clutter scene, write a virtual view and the seed directions, plan
+# a 6-DoF grasp on it, then run a few simulated grasp attempts with gadsd and
+# gads-sim talking LCM (deploy/run-sim-demo.sh). Prints where every output went.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
 cmake --preset release > /dev/null
-cmake --build --preset release --target gads
+cmake --build --preset release --target gads gadsd gads-sim
 GADS=./build/client/gads
 OUT=${GADS_DEMO_OUT:-out/demo}
 mkdir -p "$OUT"
@@ -25,10 +26,9 @@ $GADS seeds "${IN[@]}" --seed 1 --json "$OUT/seeds.json" --vis "$OUT/seeds.png"
 echo "== gads plan (GADS: smoothed-normal seeds + CEM)"
 $GADS plan "${IN[@]}" --method gads --seed 1 --json "$OUT/plan.json" --vis "$OUT/plan.png"
 
-if [ -x ./build/sim/gads-bench ] && [ -f deploy/run-sim-demo.sh ]; then
-  bash deploy/run-sim-demo.sh "$OUT"
-fi
+bash deploy/run-sim-demo.sh "$OUT"
 
 echo
 echo "outputs in $OUT/: scene/ (depth.npy, depth.png, intrinsics.json, camera_pose.json),"
-echo "  view.png (16-bit mm virtual depth), seeds.json, seeds.png, plan.json, plan.png"
+echo "  view.png (16-bit mm virtual depth), seeds.json, seeds.png, plan.json, plan.png,"
+echo "  sim/ (attempts.json and a picture of every attempt)"

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -130,6 +131,34 @@ TEST(Planner, SameSeedSameResultBitForBitRegardlessOfWorkers) {
   other_seed.seed = 99;
   const PlanResult d = three.Plan(frame.image, &frame.X_WC, other_seed);
   EXPECT_NE(d.directions[0].direction.theta, a.directions[0].direction.theta);
+}
+
+TEST(Planner, OnePlannerServesSeveralThreadsAtOnce) {
+  Planner planner(FastConfig(2));
+  std::vector<testing::SyntheticFrame> frames;
+  for (std::uint64_t seed = 21; seed < 24; ++seed) {
+    frames.push_back(RenderFrame(Clutter(seed, 5), StraightDownCamera(0.65)));
+  }
+  PlanOptions fast;
+  fast.method = Method::kSmoothedNormals;
+  std::vector<PlanResult> sequential;
+  for (const auto& f : frames) sequential.push_back(planner.Plan(f.image, &f.X_WC, fast));
+  std::vector<PlanResult> concurrent(frames.size());
+  std::vector<std::thread> threads;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    threads.emplace_back([&, i] { concurrent[i] = planner.Plan(frames[i].image, &frames[i].X_WC, fast); });
+  }
+  for (auto& t : threads) t.join();
+  for (size_t i = 0; i < frames.size(); ++i) {
+    ASSERT_EQ(concurrent[i].status, sequential[i].status);
+    ASSERT_EQ(concurrent[i].directions.size(), sequential[i].directions.size());
+    for (size_t j = 0; j < sequential[i].directions.size(); ++j) {
+      EXPECT_EQ(concurrent[i].directions[j].quality, sequential[i].directions[j].quality);
+    }
+    if (sequential[i].grasp) {
+      EXPECT_TRUE(concurrent[i].grasp->X_WG.isApprox(sequential[i].grasp->X_WG, 0.0));
+    }
+  }
 }
 
 TEST(Planner, EmptyTableAndGarbageAreStatuses) {
