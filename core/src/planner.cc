@@ -237,6 +237,31 @@ void KeepObjectCentres(const cv::Mat& view, const CameraIntrinsics& k, const Pos
   }
 }
 
+// A result with the method, k and seed of `options` over the config.
+PlanResult NewResult(const PlannerConfig& config, const PlanOptions& options) {
+  PlanResult result;
+  result.method = options.method.value_or(config.method);
+  result.k = options.k.value_or(config.k);
+  result.seed = options.seed.value_or(config.seed);
+  GADS_THROW_UNLESS(result.k >= 1 && result.k <= 1000000, "k = " << result.k << ": must be in [1, 1000000]");
+  return result;
+}
+
+// Sets the status from the grasps found: ok with the best one, or no_grasp.
+void SetGraspStatus(double min_quality, const std::string& stage, PlanResult* result) {
+  if (!result->grasps.empty() && result->grasps.front().quality >= min_quality) {
+    result->status = PlanStatus::kOk;
+    result->grasp = result->grasps.front();
+    result->message = "ok";
+    return;
+  }
+  result->status = PlanStatus::kNoGrasp;
+  std::ostringstream why;
+  why << stage << "best grasp quality " << (result->grasps.empty() ? 0.0 : result->grasps.front().quality)
+      << " is below min_quality " << min_quality;
+  result->message = why.str();
+}
+
 cv::Mat MaxQualityMap(const QualityTensor& t) {
   cv::Mat map(t.rows, t.cols, CV_32FC1, cv::Scalar(0));
   const size_t per_centre = static_cast<size_t>(t.num_angles) * t.num_depths;
@@ -270,11 +295,7 @@ double Planner::EvaluateDirection(const Scene& scene, const ApproachDirection& v
 PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC,
                          const PlanOptions& options) const {
   const auto start = Clock::now();
-  PlanResult result;
-  result.method = options.method.value_or(config_.method);
-  result.k = options.k.value_or(config_.k);
-  result.seed = options.seed.value_or(config_.seed);
-  GADS_THROW_UNLESS(result.k >= 1 && result.k <= 1000000, "k = " << result.k << ": must be in [1, 1000000]");
+  PlanResult result = NewResult(config_, options);
   std::mt19937_64 rng(result.seed);
 
   const auto scene_start = Clock::now();
@@ -398,17 +419,7 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC,
   for (const auto& g : grasps) {
     result.grasps.push_back(ToGrasp6(g, view_k, X_TV_best, scene, result.direction));
   }
-  if (!result.grasps.empty() && result.grasps.front().quality >= config_.min_quality) {
-    result.status = PlanStatus::kOk;
-    result.grasp = result.grasps.front();
-    result.message = "ok";
-  } else {
-    result.status = PlanStatus::kNoGrasp;
-    std::ostringstream why;
-    why << "best grasp quality " << (result.grasps.empty() ? 0.0 : result.grasps.front().quality)
-        << " is below min_quality " << config_.min_quality;
-    result.message = why.str();
-  }
+  SetGraspStatus(config_.min_quality, "", &result);
   result.timing_ms.total = MillisecondsSince(start);
   return result;
 }
@@ -417,13 +428,9 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
                                     const ApproachDirection& direction,
                                     const PlanOptions& options) const {
   const auto start = Clock::now();
-  PlanResult result;
-  result.method = options.method.value_or(config_.method);
-  result.k = options.k.value_or(config_.k);
-  result.seed = options.seed.value_or(config_.seed);
+  PlanResult result = NewResult(config_, options);
   result.direction = direction;
   result.X_WV = X_WV;
-  GADS_THROW_UNLESS(result.k >= 1, "k = " << result.k << ": must be >= 1");
 
   const auto scene_start = Clock::now();
   const Scene scene = AnalyzeScene(image, &X_WV, config_.scene);
@@ -459,14 +466,7 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   result.view_intrinsics = view_k;
   result.directions.push_back({direction, result.direction_quality, 0});
   for (const auto& g : grasps) result.grasps.push_back(ToGrasp6(g, view_k, X_TV, scene, direction));
-  if (!result.grasps.empty() && result.grasps.front().quality >= config_.min_quality) {
-    result.status = PlanStatus::kOk;
-    result.grasp = result.grasps.front();
-    result.message = "ok";
-  } else {
-    result.status = PlanStatus::kNoGrasp;
-    result.message = "second sight: no grasp above min_quality";
-  }
+  SetGraspStatus(config_.min_quality, "second sight: ", &result);
   result.timing_ms.total = MillisecondsSince(start);
   return result;
 }

@@ -8,25 +8,16 @@
 #include "gads/core/scene.h"
 #include "gads/core/seeds.h"
 #include "gads/core/synthetic_scene.h"
+#include "bench_scenes.h"
 #include "gads/core/thread_pool.h"
 
 namespace gads {
 namespace {
 
-DepthImage ClutterFrame() {
-  static const DepthImage image = [] {
-    const SyntheticScene scene = MakeClutterScene(10, 0.13, 3);
-    const Pose X_WC = LookAtCamera({0.0, -0.15, 0.62}, {0, 0, 0});
-    DepthImage d;
-    d.intrinsics = DefaultSyntheticIntrinsics();
-    d.depth = RenderSyntheticScene(scene, d.intrinsics, X_WC).depth;
-    return d;
-  }();
-  return image;
-}
+using bench::ClutterFrame;
 
 void BM_CloudTableNormals(benchmark::State& state) {
-  const DepthImage image = ClutterFrame();
+  const DepthImage& image = ClutterFrame();
   for (auto _ : state) {
     Scene scene = AnalyzeScene(image, nullptr, SceneConfig{});
     benchmark::DoNotOptimize(scene.object_indices.data());
@@ -50,7 +41,7 @@ void BM_Reprojection256(benchmark::State& state) {
 BENCHMARK(BM_Reprojection256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FrontEndWith28Reprojections(benchmark::State& state) {
-  const DepthImage image = ClutterFrame();
+  const DepthImage& image = ClutterFrame();
   ReprojectionScratch scratch;
   cv::Mat out;
   for (auto _ : state) {
@@ -70,7 +61,7 @@ BENCHMARK(BM_FrontEndWith28Reprojections)->Unit(benchmark::kMillisecond)->UseRea
 // The same front end with the 28 re-projections spread over the worker pool
 // (hardware threads), as the planner runs them.
 void BM_FrontEndWith28ReprojectionsOnPool(benchmark::State& state) {
-  const DepthImage image = ClutterFrame();
+  const DepthImage& image = ClutterFrame();
   ThreadPool pool(0);
   std::vector<ReprojectionScratch> scratch(pool.size());
   std::vector<cv::Mat> out(pool.size());

@@ -4,21 +4,12 @@
 
 #include "gads/core/planner.h"
 #include "gads/core/synthetic_scene.h"
+#include "bench_scenes.h"
 
 namespace gads {
 namespace {
 
-DepthImage ClutterFrame() {
-  static const DepthImage image = [] {
-    const SyntheticScene scene = MakeClutterScene(10, 0.13, 3);
-    const Pose X_WC = LookAtCamera({0.0, -0.15, 0.62}, {0, 0, 0});
-    DepthImage d;
-    d.intrinsics = DefaultSyntheticIntrinsics();
-    d.depth = RenderSyntheticScene(scene, d.intrinsics, X_WC).depth;
-    return d;
-  }();
-  return image;
-}
+using bench::ClutterFrame;
 
 void BM_QualityTensor256(benchmark::State& state) {
   const AnalyticQualityModel model(GripperConfig{}, AnalyticModelConfig{});
@@ -39,7 +30,7 @@ void BM_PlanMethod(benchmark::State& state) {
   const Method method = AllMethods()[state.range(0)];
   static Planner shared(PlannerConfig{});  // one long-lived planner and pool
   Planner* planner = &shared;
-  const DepthImage image = ClutterFrame();
+  const DepthImage& image = ClutterFrame();
   PlanOptions options;
   options.method = method;
   double reprojection = 0, quality = 0, views = 0;
