@@ -4,9 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
+#include <pcl/console/print.h>
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -249,6 +251,10 @@ OrganizedCloud DepthToOrganizedCloud(const cv::Mat& depth,
 }
 
 Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config) {
+  // RANSAC's rejected degenerate samples are expected here; PCL would print
+  // each one to stderr (flooding daemon and benchmark logs).
+  static std::once_flag quiet_pcl;
+  std::call_once(quiet_pcl, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
   ThrowIfInvalid(config, "scene config");
   std::string error;
   GADS_THROW_UNLESS(image.intrinsics.IsValid(&error), "AnalyzeScene: intrinsics: " << error);
