@@ -650,7 +650,8 @@ std::unique_ptr<QualityScratch> AnalyticQualityModel::MakeScratch() const {
 
 void AnalyticQualityModel::Evaluate(const cv::Mat& depth,
                                     const CameraIntrinsics& intrinsics,
-                                    QualityScratch* scratch, QualityTensor* out) const {
+                                    QualityScratch* scratch, QualityTensor* out,
+                                    const cv::Mat* centre_mask) const {
   GADS_THROW_UNLESS(out != nullptr, "AnalyticQualityModel::Evaluate: out must not be null");
   auto* work = dynamic_cast<AnalyticScratch*>(scratch);
   GADS_THROW_UNLESS(work != nullptr,
@@ -672,6 +673,11 @@ void AnalyticQualityModel::Evaluate(const cv::Mat& depth,
                     "AnalyticQualityModel::Evaluate: depth map " << depth.cols << "x"
                         << depth.rows << " is smaller than layout.stride = " << stride);
 
+  GADS_THROW_UNLESS(centre_mask == nullptr ||
+                        (centre_mask->type() == CV_8UC1 && centre_mask->rows == rows &&
+                         centre_mask->cols == cols),
+                    "AnalyticQualityModel::Evaluate: centre_mask must be CV_8UC1 of the grid's "
+                        << cols << "x" << rows << " centres");
   out->Resize(rows, cols, L, K, stride);
   // Depth bins: insertions spread over [min_insertion, finger_length].
   const double span = gripper_.finger_length - config_.min_insertion;
@@ -779,7 +785,9 @@ void AnalyticQualityModel::Evaluate(const cv::Mat& depth,
   // Flat centres get zero quality at every angle and, as their top depth, the
   // nearest surface within reach (within one depth offset of the exact one).
   const float min_range = out->depth_offsets[0];
+  // Centres the caller masked out are treated as flat (quality 0).
   auto flat = [&](int r, int c) {
+    if (centre_mask != nullptr && centre_mask->at<uchar>(r, c) == 0) return true;
     const std::size_t b = static_cast<std::size_t>(r) * nbc + c;
     return !(work->near_max[b] - work->near_min[b] >= min_range);
   };

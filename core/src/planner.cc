@@ -117,6 +117,7 @@ struct WorkerScratch {
   std::unique_ptr<QualityScratch> quality;
   QualityTensor tensor;
   cv::Mat view;
+  cv::Mat object_centres;  // CV_8UC1 grid mask passed to the model
   std::vector<float> top_k;
 };
 
@@ -206,33 +207,30 @@ std::vector<Grasp4> TopDistinctGrasps(const QualityTensor& tensor, const CameraI
   return picked;
 }
 
-// Zeroes the qualities of grasp centres that do not see an object point of
-// the scene (a surface higher than object_margin above the table, inside
-// the workspace box, below max_object_height): grasps go to objects, not to
-// the table, the robot itself or clutter outside the workspace.
-void KeepObjectCentres(const cv::Mat& view, const CameraIntrinsics& k, const Pose& X_TV,
-                       const TableConfig& table, QualityTensor* tensor) {
-  const size_t per_centre = static_cast<size_t>(tensor->num_angles) * tensor->num_depths;
-  for (int r = 0; r < tensor->rows; ++r) {
-    for (int c = 0; c < tensor->cols; ++c) {
-      const int u = c * tensor->stride + tensor->stride / 2;
-      const int v = r * tensor->stride + tensor->stride / 2;
+// Marks the grasp centres that see an object point of the scene (a surface
+// higher than object_margin above the table, inside the workspace box, below
+// max_object_height): grasps go to objects, not to the table, the robot
+// itself or clutter outside the workspace. The model scores only these.
+void ObjectCentreMask(const cv::Mat& view, const CameraIntrinsics& k, const Pose& X_TV,
+                      const TableConfig& table, int stride, cv::Mat* mask) {
+  const int rows = view.rows / stride, cols = view.cols / stride;
+  mask->create(rows, cols, CV_8UC1);
+  for (int r = 0; r < rows; ++r) {
+    uchar* out = mask->ptr<uchar>(r);
+    for (int c = 0; c < cols; ++c) {
+      const int u = c * stride + stride / 2;
+      const int v = r * stride + stride / 2;
       bool object = false;
-      if (u < view.cols && v < view.rows) {
-        const float z = view.at<float>(v, u);
-        if (z > 0) {
-          const Eigen::Vector3d p_T = X_TV * k.Backproject(u, v, z);
-          object = p_T.z() > table.object_margin && p_T.z() < table.max_object_height;
-          if (object && table.workspace) {
-            object = (p_T.array() >= table.workspace->min_T.array()).all() &&
-                     (p_T.array() <= table.workspace->max_T.array()).all();
-          }
+      const float z = view.at<float>(v, u);
+      if (z > 0) {
+        const Eigen::Vector3d p_T = X_TV * k.Backproject(u, v, z);
+        object = p_T.z() > table.object_margin && p_T.z() < table.max_object_height;
+        if (object && table.workspace) {
+          object = (p_T.array() >= table.workspace->min_T.array()).all() &&
+                   (p_T.array() <= table.workspace->max_T.array()).all();
         }
       }
-      if (!object) {
-        float* q = tensor->quality.data() + (static_cast<size_t>(r) * tensor->cols + c) * per_centre;
-        std::fill(q, q + per_centre, 0.0f);
-      }
+      out[c] = object ? 255 : 0;
     }
   }
 }
@@ -285,8 +283,8 @@ double Planner::EvaluateDirection(const Scene& scene, const ApproachDirection& v
     WorkerScratch& s = impl_->scratch[worker];
     const Pose X_TV = hemisphere.CameraPose(v);
     reprojector.Render(X_TV, &s.reprojection, &s.view);
-    model_->Evaluate(s.view, reprojector.intrinsics(), s.quality.get(), &s.tensor);
-    KeepObjectCentres(s.view, reprojector.intrinsics(), X_TV, config_.scene.table, &s.tensor);
+    ObjectCentreMask(s.view, reprojector.intrinsics(), X_TV, config_.scene.table, model_->layout().stride, &s.object_centres);
+    model_->Evaluate(s.view, reprojector.intrinsics(), s.quality.get(), &s.tensor, &s.object_centres);
     quality = TopKMean(s.tensor, k, &s.top_k);
   });
   return quality;
@@ -322,8 +320,8 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC,
       const auto t0 = Clock::now();
       reprojector.Render(poses[task], &s.reprojection, &s.view);
       const auto t1 = Clock::now();
-      model_->Evaluate(s.view, view_k, s.quality.get(), &s.tensor);
-      KeepObjectCentres(s.view, view_k, poses[task], config_.scene.table, &s.tensor);
+      ObjectCentreMask(s.view, view_k, poses[task], config_.scene.table, model_->layout().stride, &s.object_centres);
+      model_->Evaluate(s.view, view_k, s.quality.get(), &s.tensor, &s.object_centres);
       scores[task].quality = TopKMean(s.tensor, result.k, &s.top_k);
       scores[task].reprojection_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
       scores[task].quality_ms = MillisecondsSince(t1);
@@ -409,8 +407,8 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC,
   impl_->pool.ParallelFor(1, [&](int, int worker) {
     WorkerScratch& s = impl_->scratch[worker];
     reprojector.Render(X_TV_best, &s.reprojection, &s.view);
-    model_->Evaluate(s.view, view_k, s.quality.get(), &s.tensor);
-    KeepObjectCentres(s.view, view_k, X_TV_best, config_.scene.table, &s.tensor);
+    ObjectCentreMask(s.view, view_k, X_TV_best, config_.scene.table, model_->layout().stride, &s.object_centres);
+    model_->Evaluate(s.view, view_k, s.quality.get(), &s.tensor, &s.object_centres);
     grasps = TopDistinctGrasps(s.tensor, view_k, config_.top_n, config_.min_grasp_separation, 0.0);
     result.view_depth = s.view.clone();
     result.view_quality = MaxQualityMap(s.tensor);
@@ -454,8 +452,8 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
     const auto t0 = Clock::now();
     reprojector.Render(X_TV, &s.reprojection, &s.view);
     const auto t1 = Clock::now();
-    model_->Evaluate(s.view, view_k, s.quality.get(), &s.tensor);
-    KeepObjectCentres(s.view, view_k, X_TV, config_.scene.table, &s.tensor);
+    ObjectCentreMask(s.view, view_k, X_TV, config_.scene.table, model_->layout().stride, &s.object_centres);
+    model_->Evaluate(s.view, view_k, s.quality.get(), &s.tensor, &s.object_centres);
     result.direction_quality = TopKMean(s.tensor, result.k, &s.top_k);
     grasps = TopDistinctGrasps(s.tensor, view_k, config_.top_n, config_.min_grasp_separation, 0.0);
     result.timing_ms.reprojection = std::chrono::duration<double, std::milli>(t1 - t0).count();

@@ -636,3 +636,41 @@ TEST(AnalyticQualityModelTest, ReportsEvaluateTime) {
 
 }  // namespace
 }  // namespace gads
+
+namespace gads {
+namespace {
+
+// Centres masked out score 0; every other centre scores exactly as unmasked.
+TEST(AnalyticQualityModelMask, MaskedCentresAreZeroAndOthersUnchanged) {
+  const AnalyticQualityModel model(GripperConfig{}, AnalyticModelConfig{});
+  const CameraIntrinsics k = DefaultSyntheticIntrinsics().Scaled(256, 256);
+  const cv::Mat depth =
+      RenderSyntheticScene(MakeClutterScene(6, 0.12, 4), k, StraightDownCamera(0.6)).depth;
+  auto scratch = model.MakeScratch();
+  QualityTensor full, masked;
+  model.Evaluate(depth, k, scratch.get(), &full);
+  cv::Mat mask(full.rows, full.cols, CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(0, 0, full.cols / 2, full.rows)).setTo(255);  // left half only
+  model.Evaluate(depth, k, scratch.get(), &masked, &mask);
+  const size_t per_centre = static_cast<size_t>(full.num_angles) * full.num_depths;
+  int scored_left = 0;
+  for (int r = 0; r < full.rows; ++r) {
+    for (int c = 0; c < full.cols; ++c) {
+      for (size_t i = 0; i < per_centre; ++i) {
+        const size_t idx = (static_cast<size_t>(r) * full.cols + c) * per_centre + i;
+        if (c < full.cols / 2) {
+          ASSERT_EQ(masked.quality[idx], full.quality[idx]) << r << "," << c;
+          scored_left += full.quality[idx] > 0;
+        } else {
+          ASSERT_EQ(masked.quality[idx], 0.0f) << r << "," << c;
+        }
+      }
+    }
+  }
+  EXPECT_GT(scored_left, 0);
+  cv::Mat wrong(3, 3, CV_8UC1, cv::Scalar(255));
+  EXPECT_THROW(model.Evaluate(depth, k, scratch.get(), &masked, &wrong), InputError);
+}
+
+}  // namespace
+}  // namespace gads

@@ -31,12 +31,12 @@ class HeldModel : public QualityModel {
   const QualityLayout& layout() const override { return inner_.layout(); }
   std::unique_ptr<QualityScratch> MakeScratch() const override { return inner_.MakeScratch(); }
   void Evaluate(const cv::Mat& depth, const CameraIntrinsics& intrinsics, QualityScratch* scratch,
-                QualityTensor* out) const override {
+                QualityTensor* out, const cv::Mat* centre_mask) const override {
     const auto deadline = Clock::now() + std::chrono::seconds(10);
     while (hold_->load() && Clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    inner_.Evaluate(depth, intrinsics, scratch, out);
+    inner_.Evaluate(depth, intrinsics, scratch, out, centre_mask);
   }
 
  private:

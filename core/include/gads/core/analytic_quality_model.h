@@ -35,7 +35,8 @@ class AnalyticQualityModel : public QualityModel {
   const QualityLayout& layout() const override { return config_.layout; }
   std::unique_ptr<QualityScratch> MakeScratch() const override;
   void Evaluate(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
-                QualityScratch* scratch, QualityTensor* out) const override;
+                QualityScratch* scratch, QualityTensor* out,
+                const cv::Mat* centre_mask = nullptr) const override;
 
   /// The gripper this model was built for.
   const GripperConfig& gripper() const { return gripper_; }

@@ -87,9 +87,13 @@ class QualityModel {
   virtual std::unique_ptr<QualityScratch> MakeScratch() const = 0;
   /// Fills `out` with the qualities of `depth` (CV_32FC1 metres, 0 =
   /// unknown) seen through `intrinsics`. `scratch` comes from MakeScratch()
-  /// of this model and is used by one thread at a time.
+  /// of this model and is used by one thread at a time. `centre_mask`
+  /// (optional, owned by the caller): CV_8UC1 of the grid's rows x cols;
+  /// centres where it is 0 must get quality 0 and need not be evaluated (the
+  /// planner masks centres that see no object).
   virtual void Evaluate(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
-                        QualityScratch* scratch, QualityTensor* out) const = 0;
+                        QualityScratch* scratch, QualityTensor* out,
+                        const cv::Mat* centre_mask = nullptr) const = 0;
 };
 
 /// Mean of the k largest qualities of `tensor` (std::nth_element on a copy
