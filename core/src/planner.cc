@@ -184,25 +184,33 @@ std::vector<Grasp4> TopDistinctGrasps(const QualityTensor& tensor, const CameraI
   for (size_t i = 0; i < tensor.size(); ++i) {
     if (tensor.quality[i] > min_quality) candidates.push_back(i);
   }
-  std::stable_sort(candidates.begin(), candidates.end(), [&](size_t a, size_t b) {
-    return tensor.quality[a] > tensor.quality[b];
-  });
+  // Best first, ties by index: a total order, so partial sorting in chunks
+  // gives exactly the order of a full sort.
+  const auto better = [&](size_t a, size_t b) {
+    return tensor.quality[a] > tensor.quality[b] || (tensor.quality[a] == tensor.quality[b] && a < b);
+  };
   std::vector<Grasp4> picked;
   std::vector<Eigen::Vector3d> points;
-  for (size_t i : candidates) {
-    const Grasp4 g = DecodeGrasp(tensor, i);
-    const Eigen::Vector3d p = k.Backproject(g.u, g.v, g.depth);
-    bool distinct = true;
-    for (const auto& q : points) {
-      if ((p - q).norm() < separation) {
-        distinct = false;
-        break;
+  constexpr size_t kChunk = 2048;  // the greedy pick rarely looks further
+  for (size_t begin = 0; begin < candidates.size() && static_cast<int>(picked.size()) < top_n;
+       begin += kChunk) {
+    const size_t end = std::min(candidates.size(), begin + kChunk);
+    std::partial_sort(candidates.begin() + begin, candidates.begin() + end, candidates.end(), better);
+    for (size_t c = begin; c < end; ++c) {
+      const Grasp4 g = DecodeGrasp(tensor, candidates[c]);
+      const Eigen::Vector3d p = k.Backproject(g.u, g.v, g.depth);
+      bool distinct = true;
+      for (const auto& q : points) {
+        if ((p - q).norm() < separation) {
+          distinct = false;
+          break;
+        }
       }
+      if (!distinct) continue;
+      picked.push_back(g);
+      points.push_back(p);
+      if (static_cast<int>(picked.size()) >= top_n) break;
     }
-    if (!distinct) continue;
-    picked.push_back(g);
-    points.push_back(p);
-    if (static_cast<int>(picked.size()) >= top_n) break;
   }
   return picked;
 }
