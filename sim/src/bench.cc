@@ -21,17 +21,12 @@
 #include "gads/core/check.h"
 #include "gads/core/validate.h"
 #include "gads/sim/renderer.h"
+#include "gads/sim/scene_gen.h"
 #include "gads/sim/sim_yaml.h"
 
 namespace gads::sim {
 namespace {
 
-std::uint64_t Mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -215,9 +210,9 @@ BenchResult RunBench(const PlannerConfig& planner_config, const SimConfig& sim_c
               AttemptOptions ao;
               ao.plan.method = method;
               ao.plan.k = variant.k;
-              ao.plan.seed = Mix(SceneSeed(req) ^ Mix(static_cast<std::uint64_t>(a) + 1));
+              ao.plan.seed = SplitMix64(SceneSeed(req) ^ SplitMix64(static_cast<std::uint64_t>(a) + 1));
               ao.second_sight = variant.second_sight && sim_config.attempt.second_sight;
-              ao.noise_seed = Mix(*ao.plan.seed ^ 0x5eedull);
+              ao.noise_seed = SplitMix64(*ao.plan.seed ^ 0x5eedull);
               ao.picture = item.index < options.pictures && vi == 0 && a == 0;
               BenchAttempt ba;
               ba.condition = ToString(item.clutter);

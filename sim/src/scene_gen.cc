@@ -12,12 +12,6 @@
 namespace gads::sim {
 namespace {
 
-std::uint64_t SplitMix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 const ObjectSpec& Lookup(const std::vector<ObjectSpec>& catalogue, const std::string& name) {
   for (const auto& o : catalogue)
@@ -47,11 +41,18 @@ Clutter ParseClutter(const std::string& name) {
   GADS_THROW("clutter '" << name << "': expected light, dense or pile");
 }
 
+std::uint64_t SplitMix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
 std::uint64_t SceneSeed(const SceneRequest& r) {
-  std::uint64_t h = SplitMix(r.seed);
-  for (char c : r.protocol) h = SplitMix(h ^ static_cast<unsigned char>(c));
-  h = SplitMix(h ^ (static_cast<std::uint64_t>(r.clutter) + 1));
-  return SplitMix(h ^ static_cast<std::uint64_t>(r.index));
+  std::uint64_t h = SplitMix64(r.seed);
+  for (char c : r.protocol) h = SplitMix64(h ^ static_cast<unsigned char>(c));
+  h = SplitMix64(h ^ (static_cast<std::uint64_t>(r.clutter) + 1));
+  return SplitMix64(h ^ static_cast<std::uint64_t>(r.index));
 }
 
 std::unique_ptr<World> GenerateScene(const SimConfig& config, const GripperConfig& gripper,

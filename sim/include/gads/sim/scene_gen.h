@@ -56,6 +56,9 @@ struct SceneSpec {
 /// Seed of scene `request` (SplitMix64 of seed, protocol, clutter, index).
 std::uint64_t SceneSeed(const SceneRequest& request);
 
+/// SplitMix64 finaliser: mixes seeds into well-spread, independent streams.
+std::uint64_t SplitMix64(std::uint64_t x);
+
 /// Generates and settles a scene: picks the objects (with replacement) from
 /// `catalogue`, builds the world and drops them one by one. Returns the
 /// world in the settled state; `spec` receives the scene.
