@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -41,7 +43,9 @@ int Lines(const std::string& s) {
 class GadsCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new std::string(testing::TempDir() + "/cli");
+    // One folder per process: ctest runs each case as its own process, in
+    // parallel, and each one writes the scene here.
+    dir_ = new std::string(testing::TempDir() + "/cli_" + std::to_string(getpid()));
     const CliRun r = Gads("synth --out " + *dir_ + " --objects 6 --seed 4");
     ASSERT_EQ(r.code, 0) << r.out;
   }
