@@ -13,6 +13,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   default-jdk-headless iproute2 util-linux python3
+  slurm-wlm munge   # deploy/slurm/ + tests/sim/slurm_array_test.sh (Slurm job arrays)
 )
 
 missing=()

@@ -31,6 +31,8 @@ add_library(gads_sim
   src/scene_gen.cc
   src/attempt.cc
   src/bench.cc
+  src/bench_report.cc
+  src/stats.cc
 )
 add_library(gads::sim ALIAS gads_sim)
 if(GADS_SIM_GL STREQUAL "OSMesa")

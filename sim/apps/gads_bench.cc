@@ -1,5 +1,6 @@
 // gads-bench: the simulation benchmark (paper Section V-A, Table I) run in
-// process. See docs/simulation.md and docs/results.md.
+// process, optionally one shard of it (--shard I/N), and `gads-bench merge`
+// of the shards. See docs/simulation.md and docs/results.md.
 #include <iostream>
 #include <sstream>
 
@@ -7,6 +8,7 @@
 
 #include "gads/core/check.h"
 #include "gads/sim/bench.h"
+#include "gads/sim/bench_report.h"
 #include "gads/sim/sim_yaml.h"
 
 namespace {
@@ -20,6 +22,44 @@ std::vector<std::string> SplitList(const std::vector<std::string>& items) {
       if (!word.empty()) out.push_back(word);
   }
   return out;
+}
+
+/// The command as recorded in the results: argv without --shard and --out
+/// (and their values), so that every shard of a run records the same one.
+std::string CanonicalCommand(int argc, char** argv) {
+  std::string command = "gads-bench";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--shard" || a == "--out") {
+      ++i;
+      continue;
+    }
+    if (a.rfind("--shard=", 0) == 0 || a.rfind("--out=", 0) == 0) continue;
+    command += " " + a;
+  }
+  return command;
+}
+
+/// Prints the one-line summary and the success rate of every cell.
+void PrintSummary(const gads::sim::BenchResult& result, const std::string& out_dir) {
+  std::cout << "gads-bench: " << result.attempts.size() << " attempts in " << result.wall_s
+            << " s; results in " << out_dir << "/results.md\n";
+  for (const auto& c : result.cells)
+    std::cout << "  " << gads::ToString(c.method) << " " << c.variant << " " << c.condition
+              << ": " << c.successes << "/" << c.attempts << " = " << 100.0 * c.rate() << " %"
+              << " [" << 100.0 * c.rate_ci.lo << ", " << 100.0 * c.rate_ci.hi << "]"
+              << ", selection " << c.mean_selection_s << " s\n";
+}
+
+/// `gads-bench merge --out DIR SHARD_DIR...`.
+int RunMerge(const std::string& out_dir, const std::vector<std::string>& shard_dirs) {
+  try {
+    PrintSummary(gads::sim::MergeBenchShards(shard_dirs, out_dir), out_dir);
+    return 0;
+  } catch (const gads::InputError& e) {
+    std::cerr << "gads-bench: " << e.what() << "\n";
+    return 2;
+  }
 }
 
 }  // namespace
@@ -38,18 +78,43 @@ int main(int argc, char** argv) {
   app.add_option("--scenes", options.scenes, "scenes per condition (rounds for clutter-removal)")
       ->capture_default_str();
   app.add_option("--seed", options.seed, "base seed of scenes and plans")->capture_default_str();
-  app.add_option("--objects", objects_dir, "folder of OBJ/STL meshes to use instead of the built-in set");
+  app.add_option("--objects", objects_dir,
+                 "object sets, comma-separated: 'builtin' and/or folders of meshes (default builtin)");
   app.add_option("--jobs", options.jobs, "scenes simulated in parallel")->capture_default_str();
   app.add_option("--planner-workers", workers, "planner worker threads (default: config)");
   app.add_option("--pictures", options.pictures, "scenes per condition with pictures")
       ->capture_default_str();
   app.add_option("--config", config_path, "YAML file with planner: and sim: keys");
-  app.add_option("--out", options.out_dir, "results folder")->required();
-  app.add_flag("!--no-progress", options.progress, "no progress bar");
+  app.add_option("--light-attempts", options.light_attempts, "attempt budget per light scene")
+      ->capture_default_str();
+  app.add_option("--dense-attempts", options.dense_attempts, "attempt budget per dense scene")
+      ->capture_default_str();
+  app.add_option("--max-round-attempts", options.max_round_attempts,
+                 "clutter-removal: attempt cap per round")
+      ->capture_default_str();
+  std::string shard;
+  app.add_option("--shard", shard,
+                 "I/N: run only the work units u (one scene of one condition) with u % N == I, "
+                 "0 <= I < N; combine the shards with `gads-bench merge`");
+  app.add_option("--out", options.out_dir, "results folder (required)");
+  app.add_flag("!--no-progress", options.progress,
+               "no progress bar (there is none either when stderr is not a terminal)");
+  std::string merge_out;
+  std::vector<std::string> shard_dirs;
+  CLI::App* merge = app.add_subcommand(
+      "merge", "merge the results folders of `--shard I/N` runs into what one unsharded run "
+               "writes");
+  merge->add_option("--out", merge_out, "merged results folder")->required();
+  merge->add_option("shard_dirs", shard_dirs, "the shard results folders")->required();
   CLI11_PARSE(app, argc, argv);
-  std::string command = "gads-bench";
-  for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+  if (merge->parsed()) return RunMerge(merge_out, shard_dirs);
+  if (options.out_dir.empty()) {
+    std::cerr << "gads-bench: --out is required\n" << app.help();
+    return 2;
+  }
+  const std::string command = CanonicalCommand(argc, argv);
   try {
+    if (!shard.empty()) options.shard = gads::sim::ParseShard(shard);
     gads::sim::SimFileConfig config;
     if (!config_path.empty()) config = gads::sim::ReadSimConfigFile(config_path);
     if (workers >= 0) config.planner.num_workers = workers;
@@ -63,16 +128,11 @@ int main(int argc, char** argv) {
     }
     std::vector<gads::sim::ObjectSpec> objects;
     if (!objects_dir.empty())
-      objects = gads::sim::LoadMeshObjects(objects_dir, config.sim.object_size,
-                                           config.sim.object_density);
+      objects = gads::sim::LoadObjectSets(
+          objects_dir, {config.sim.object_density, config.sim.object_rescale_to});
     const auto result =
         gads::sim::RunBench(config.planner, config.sim, objects, options, command);
-    std::cout << "gads-bench: " << result.attempts.size() << " attempts in " << result.wall_s
-              << " s; results in " << options.out_dir << "/results.md\n";
-    for (const auto& c : result.cells)
-      std::cout << "  " << gads::ToString(c.method) << " " << c.variant << " " << c.condition
-                << ": " << c.successes << "/" << c.attempts << " = " << 100.0 * c.rate() << " %"
-                << ", selection " << c.mean_selection_s << " s\n";
+    PrintSummary(result, options.out_dir);
     return 0;
   } catch (const gads::InputError& e) {
     std::cerr << "gads-bench: " << e.what() << "\n";

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   app.add_option("--method", method, "planner method override");
   app.add_option("--k", k, "top-k override (0: configured)");
   app.add_flag("--no-second-sight", no_second_sight, "execute the overview plan's grasp");
-  app.add_option("--objects", objects_dir, "folder of OBJ/STL meshes instead of the built-in set");
+  app.add_option("--objects", objects_dir,
+                 "object sets, comma-separated: 'builtin' and/or folders of meshes (default builtin)");
   app.add_option("--scene-file", scene_file, "load this saved scene instead of generating");
   app.add_option("--out", out_dir, "folder for pictures, scenes and attempts.json")
       ->capture_default_str();
@@ -58,7 +59,7 @@ int main(int argc, char** argv) {
     }
     std::vector<ObjectSpec> objects = BuiltinObjects();
     if (!objects_dir.empty())
-      objects = LoadMeshObjects(objects_dir, config.sim.object_size, config.sim.object_density);
+      objects = LoadObjectSets(objects_dir, {config.sim.object_density, config.sim.object_rescale_to});
     std::unique_ptr<gads::Planner> planner;
     std::unique_ptr<PlannerBackend> backend;
     if (lcm_url.empty()) {
@@ -124,6 +125,15 @@ int main(int argc, char** argv) {
         std::vector<std::string> held;
         for (int i : r.held) held.push_back(world->objects()[i].name);
         j["held"] = held;
+        j["failure"] = ToString(r.failure);
+        j["target"] = r.target >= 0 ? world->objects()[r.target].name : std::string();
+        if (r.blocked)
+          j["blocked"] = {{"part", r.blocked->part}, {"obstacle", r.blocked->obstacle},
+                          {"object", r.blocked->object}, {"shortfall", r.blocked->shortfall}};
+        j["slip"] = r.slip;
+        j["phase_ms"] = {{"render", r.phase_ms.render}, {"plan", r.phase_ms.plan},
+                         {"approach", r.phase_ms.approach}, {"close", r.phase_ms.close},
+                         {"lift", r.phase_ms.lift}, {"settle", r.phase_ms.settle}};
         if (r.grasp) {
           const auto& X = r.grasp->X_WG;
           j["grasp_position"] = {X.translation().x(), X.translation().y(), X.translation().z()};

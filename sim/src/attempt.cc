@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -46,6 +47,18 @@ const char* ToString(Outcome o) {
   return "?";
 }
 
+const char* ToString(Failure f) {
+  switch (f) {
+    case Failure::kNone: return "none";
+    case Failure::kPlanFailed: return "plan_failed";
+    case Failure::kPregraspCollision: return "pregrasp_collision";
+    case Failure::kClosedOnNothing: return "closed_on_nothing";
+    case Failure::kSlippedInLift: return "slipped_in_lift";
+    case Failure::kNotLifted: return "not_lifted";
+  }
+  return "?";
+}
+
 Pose TopViewCameraPose(const AttemptConfig& config) {
   Pose X = Pose::Identity();
   X.translation() = Eigen::Vector3d(0, 0, config.view_height);
@@ -82,81 +95,210 @@ void CleanUp(World* world, AttemptRecord* record) {
 
 }  // namespace
 
-void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record) {
-  GADS_THROW_UNLESS(world && record, "ExecuteGrasp: world and record must not be null");
-  GADS_THROW_UNLESS(IsRigid(grasp.X_WG, 1e-4), "ExecuteGrasp: X_WG is not a rigid transform");
-  const auto& ac = world->config().attempt;
-  const auto& g = world->gripper();
-  const double dt = world->model()->opt.timestep;
-  record->grasp = grasp;
-  record->objects_before = static_cast<int>(world->ObjectsOnTable().size());
-  std::vector<double> z0(world->num_objects());
-  for (int i = 0; i < world->num_objects(); ++i) z0[i] = world->ObjectPose(i).translation().z();
+namespace {
 
-  // Pre-grasp: back along the approach axis, fingers open to the width.
-  const Pose X_WP = Translate(grasp.X_WG, {0, 0, -ac.pregrasp_distance});
-  world->TeleportGripper(X_WP);
-  world->SetOpening(std::clamp(grasp.width + ac.opening_margin, g.min_opening, g.max_opening));
-  world->Forward();
-  if (world->GripperContacts() > 0) {
-    record->outcome = Outcome::kPregraspCollision;
-    CleanUp(world, record);
-    return;
+/// The object a grasp aims at: the first object hit by a ray from the
+/// pre-grasp TCP along z_G, else the on-table object nearest the grasp
+/// centre; -1 when the table is empty.
+int FindTarget(const World& world, const Pose& X_WP, const Pose& X_WG) {
+  const Eigen::Vector3d p = X_WP.translation();
+  const Eigen::Vector3d z = X_WG.linear().col(2);
+  const mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 0, 0};  // scene and objects, not the gripper
+  int geom = -1;
+  const mjtNum dist = mj_ray(world.model(), world.data(), p.data(), z.data(), groups, 1, -1, &geom);
+  if (dist >= 0 && geom >= 0) {
+    const int i = world.ObjectOfBody(world.model()->geom_bodyid[geom]);
+    if (i >= 0) return i;
   }
-  // Approach along z_G, guarded by the contact force.
-  const int approach_steps =
+  int best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int i : world.ObjectsOnTable()) {
+    const double d = (world.ObjectPose(i).translation() - X_WG.translation()).norm();
+    if (d < best_d) best_d = d, best = i;
+  }
+  return best;
+}
+
+/// What stopped the approach: the gripper contact with the largest normal
+/// force, by gripper part (palm or finger) and obstacle.
+Blockage DescribeBlockage(const World& world, int target, double shortfall) {
+  const mjModel* m = world.model();
+  const mjData* d = world.data();
+  Blockage b;
+  b.shortfall = shortfall;
+  double best = -1;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    const bool g1 = world.IsGripperGeom(con.geom1), g2 = world.IsGripperGeom(con.geom2);
+    if (g1 == g2) continue;
+    mjtNum f[6];
+    mj_contactForce(m, d, c, f);
+    if (std::abs(f[0]) <= best) continue;
+    best = std::abs(f[0]);
+    const int mine = g1 ? con.geom1 : con.geom2, other = g1 ? con.geom2 : con.geom1;
+    b.part = world.IsFingerBody(m->geom_bodyid[mine]) ? "finger" : "palm";
+    const int obj = world.ObjectOfBody(m->geom_bodyid[other]);
+    b.obstacle = obj < 0 ? "table" : obj == target ? "target" : "neighbour";
+    b.object = obj < 0 ? "" : world.objects()[obj].name;
+  }
+  return b;
+}
+
+/// The object between the pads after closing: touching a finger, the one
+/// nearest the gripper's centre; -1 when none.
+int ObjectBetweenPads(const World& world) {
+  int best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < world.num_objects(); ++i) {
+    if (world.Removed(i) || !world.TouchesFingers(i)) continue;
+    const double d = world.ObjectInGripper(i).translation().norm();
+    if (d < best_d) best_d = d, best = i;
+  }
+  return best;
+}
+
+/// Moves the pre-grasp pose X_WP along z_G until the approach is done or
+/// the contact force exceeds approach_force; fills the approach fields.
+void Approach(World* world, const Pose& X_WP, AttemptRecord* record) {
+  const auto& ac = world->config().attempt;
+  const double dt = world->model()->opt.timestep;
+  const int steps =
       std::max(1, static_cast<int>(std::ceil(ac.pregrasp_distance / (ac.approach_speed * dt))));
-  for (int s = 1; s <= approach_steps; ++s) {
-    record->approach_depth = ac.pregrasp_distance * s / static_cast<double>(approach_steps);
+  for (int s = 1; s <= steps; ++s) {
+    record->approach_depth = ac.pregrasp_distance * s / static_cast<double>(steps);
     world->CommandGripper(Translate(X_WP, {0, 0, record->approach_depth}));
     world->Step();
     if (world->GripperContactForce() > ac.approach_force) {
       record->approach_blocked = true;
+      record->blocked = DescribeBlockage(*world, record->target,
+                                         ac.pregrasp_distance - record->approach_depth);
       world->CommandGripper(world->GripperPose());
       break;
     }
   }
-  // Close with the force limit, then lift straight up.
-  world->CommandOpening(g.min_opening);
-  world->StepFor(ac.close_time);
-  record->closed_width = world->Opening();
+}
+
+/// Closes the fingers with the force limit: at least close_min_time, then
+/// until the opening has changed by < 0.1 mm over two 10 ms checks in a row
+/// (the jaw is stopped: by the object, or closed), at most close_time.
+void Close(World* world) {
+  const auto& ac = world->config().attempt;
+  world->CommandOpening(world->gripper().min_opening);
+  const double dt = world->model()->opt.timestep;
+  const int chunk = std::max(1, static_cast<int>(std::lround(0.01 / dt)));
+  const double t0 = world->time();
+  double last = world->Opening();
+  int still = 0;
+  while (world->time() - t0 < ac.close_time - 0.5 * dt) {
+    world->Step(chunk);
+    const double now = world->Opening();
+    still = std::abs(now - last) < 1e-4 ? still + 1 : 0;
+    last = now;
+    if (still >= 2 && world->time() - t0 >= ac.close_min_time) break;
+  }
+}
+
+/// Lifts straight up with a smooth (C1) profile, then holds.
+void Lift(World* world) {
+  const auto& ac = world->config().attempt;
+  const double dt = world->model()->opt.timestep;
   const Pose X_start = world->CommandedGripperPose();
-  const int lift_steps =
+  const int steps =
       std::max(1, static_cast<int>(std::ceil(1.5 * ac.lift_height / (ac.lift_speed * dt))));
-  for (int s = 1; s <= lift_steps; ++s) {
+  for (int s = 1; s <= steps; ++s) {
     Pose X = X_start;
-    // Smooth start and stop (no velocity step that would shake the object loose).
-    const double tau = s / static_cast<double>(lift_steps);
+    const double tau = s / static_cast<double>(steps);
     X.translation().z() += ac.lift_height * tau * tau * (3 - 2 * tau);
     world->CommandGripper(X);
     world->Step();
   }
   world->StepFor(ac.hold_time);
   world->Forward();
+}
+
+/// The failure kind of a finished execution (kNone when something is held).
+Failure ClassifyExecution(const World& world, const AttemptRecord& r, int pinched,
+                          bool still_pinched) {
+  if (!r.held.empty()) return Failure::kNone;
+  if (pinched < 0 || r.closed_width <= world.gripper().min_opening + 0.002)
+    return Failure::kClosedOnNothing;
+  return still_pinched ? Failure::kNotLifted : Failure::kSlippedInLift;
+}
+
+}  // namespace
+
+void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record) {
+  GADS_THROW_UNLESS(world && record, "ExecuteGrasp: world and record must not be null");
+  GADS_THROW_UNLESS(IsRigid(grasp.X_WG, 1e-4), "ExecuteGrasp: X_WG is not a rigid transform");
+  const auto& ac = world->config().attempt;
+  const auto& g = world->gripper();
+  record->grasp = grasp;
+  record->objects_before = static_cast<int>(world->ObjectsOnTable().size());
+  std::vector<double> z0(world->num_objects());
+  for (int i = 0; i < world->num_objects(); ++i) z0[i] = world->ObjectPose(i).translation().z();
+
+  // Pre-grasp: back along the approach axis, fingers open to the width.
+  double t = NowMs();
+  const Pose X_WP = Translate(grasp.X_WG, {0, 0, -ac.pregrasp_distance});
+  world->TeleportGripper(X_WP);
+  world->SetOpening(std::clamp(grasp.width + ac.opening_margin, g.min_opening, g.max_opening));
+  world->Forward();
+  record->target = FindTarget(*world, X_WP, grasp.X_WG);
+  if (world->GripperContacts() > 0) {
+    record->outcome = Outcome::kPregraspCollision;
+    record->failure = Failure::kPregraspCollision;
+    record->phase_ms.approach += NowMs() - t;
+    t = NowMs();
+    CleanUp(world, record);
+    record->phase_ms.settle += NowMs() - t;
+    return;
+  }
+  Approach(world, X_WP, record);
+  record->phase_ms.approach += NowMs() - t;
+
+  // Close with the force limit; remember where the pinched object sits.
+  t = NowMs();
+  Close(world);
+  world->Forward();
+  record->closed_width = world->Opening();
+  const int pinched = ObjectBetweenPads(*world);
+  const Pose X_GO_closed = pinched >= 0 ? world->ObjectInGripper(pinched) : Pose::Identity();
+  record->phase_ms.close += NowMs() - t;
+
+  t = NowMs();
+  Lift(world);
   record->lifted_width = world->Opening();
   for (int i = 0; i < world->num_objects(); ++i) {
     if (world->Removed(i)) continue;
     const double rise = world->ObjectPose(i).translation().z() - z0[i];
     if (rise >= ac.success_height && world->TouchesFingers(i)) record->held.push_back(i);
   }
+  const bool still_pinched = pinched >= 0 && world->TouchesFingers(pinched);
+  if (still_pinched)
+    record->slip = (world->ObjectInGripper(pinched).translation() - X_GO_closed.translation()).norm();
   record->outcome = record->held.empty() ? Outcome::kNothingHeld : Outcome::kSuccess;
+  record->failure = ClassifyExecution(*world, *record, pinched, still_pinched);
+  record->phase_ms.lift += NowMs() - t;
+  t = NowMs();
   CleanUp(world, record);
+  record->phase_ms.settle += NowMs() - t;
 }
 
 AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backend,
                          const AttemptOptions& options) {
   GADS_THROW_UNLESS(world && renderer && backend, "RunAttempt: null world, renderer or backend");
   const double t_begin = NowMs();
-  double t_plan = 0;
   AttemptRecord rec;
   rec.objects_before = static_cast<int>(world->ObjectsOnTable().size());
   std::mt19937_64 rng(options.noise_seed ^ world->config().noise.seed);
   Pose X_WC;
+  double t0 = NowMs();
   const DepthImage image = Capture(world, renderer, TopViewCameraPose(world->config().attempt),
                                    &rng, &X_WC);
-  double t0 = NowMs();
+  rec.phase_ms.render += NowMs() - t0;
+  t0 = NowMs();
   const PlanResult first = backend->Plan(image, X_WC, options.plan);
-  t_plan += NowMs() - t0;
+  rec.phase_ms.plan += NowMs() - t0;
   rec.plan_status = ToString(first.status);
   rec.plan_message = first.message;
   rec.selection_ms = first.timing_ms.selection;
@@ -165,18 +307,23 @@ AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backe
   rec.direction_quality = first.direction_quality;
   if (first.status != PlanStatus::kOk || !first.grasp) {
     rec.outcome = Outcome::kPlanFailed;
+    rec.failure = Failure::kPlanFailed;
     rec.objects_after = rec.objects_before;
+    t0 = NowMs();
     if (options.picture) rec.picture = AttemptPicture(world, renderer, nullptr, &image);
-    rec.sim_wall_ms = NowMs() - t_begin - t_plan;
+    rec.phase_ms.render += NowMs() - t0;
+    rec.sim_wall_ms = NowMs() - t_begin - rec.phase_ms.plan;
     return rec;
   }
   Grasp6 chosen = *first.grasp;
   if (options.second_sight) {
     Pose X_WV;
+    t0 = NowMs();
     const DepthImage second = Capture(world, renderer, first.X_WV, &rng, &X_WV);
+    rec.phase_ms.render += NowMs() - t0;
     t0 = NowMs();
     const PlanResult r2 = backend->PlanSecondSight(second, X_WV, first.direction, options.plan);
-    t_plan += NowMs() - t0;
+    rec.phase_ms.plan += NowMs() - t0;
     rec.second_status = ToString(r2.status);
     rec.second_ms = r2.timing_ms.total;
     if (r2.status == PlanStatus::kOk && r2.grasp) {
@@ -186,11 +333,13 @@ AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backe
   }
   rec.grasp_quality = chosen.quality;
   const GraspCommand command{chosen.X_WG, chosen.width};
+  t0 = NowMs();
   if (options.picture) rec.picture = AttemptPicture(world, renderer, &command, &image);
+  rec.phase_ms.render += NowMs() - t0;
   const int before = rec.objects_before;
   ExecuteGrasp(world, command, &rec);
   rec.objects_before = before;
-  rec.sim_wall_ms = NowMs() - t_begin - t_plan;
+  rec.sim_wall_ms = NowMs() - t_begin - rec.phase_ms.plan;
   return rec;
 }
 

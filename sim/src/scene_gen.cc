@@ -80,6 +80,7 @@ std::unique_ptr<World> GenerateScene(const SimConfig& config, const GripperConfi
                         : request.clutter == Clutter::kDense ? sc.dense_radius
                                                              : 0.5 * sc.dense_radius;
   const double t0 = world->time();
+  if (sc.fast_settle) world->UseSettlingPhysics(true);
   // The gripper waits far above while the objects drop.
   Pose away = world->GripperPose();
   away.translation().z() += 3.0;
@@ -99,6 +100,11 @@ std::unique_ptr<World> GenerateScene(const SimConfig& config, const GripperConfi
     world->StepFor(sc.drop_interval);
   }
   world->Settle(sc.settle_speed, sc.max_settle_time);
+  if (sc.fast_settle) {
+    // Settle again with the grasp physics: the saved poses rest under it.
+    world->UseSettlingPhysics(false);
+    world->Settle(sc.settle_speed, 0.2 * sc.max_settle_time);
+  }
   world->RemoveFallenObjects();
   out.settle_time = world->time() - t0;
   for (int i = 0; i < n; ++i)

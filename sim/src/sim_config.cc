@@ -1,6 +1,7 @@
 #include "gads/sim/sim_config.h"
 
 #include <cmath>
+#include <initializer_list>
 #include <sstream>
 
 namespace gads::sim {
@@ -28,6 +29,16 @@ class Checker {
       s << name << " = " << v << ": " << what;
       *error_ = s.str();
     }
+  }
+  void OneOf(const char* name, const std::string& v, std::initializer_list<const char*> choices) {
+    if (!ok_) return;
+    std::string list;
+    for (const char* c : choices) {
+      if (v == c) return;
+      list += (list.empty() ? "" : ", ") + std::string(c);
+    }
+    ok_ = false;
+    if (error_) *error_ = std::string(name) + " = '" + v + "': expected one of " + list;
   }
   void Nested(const char* prefix, bool valid, const std::string& why) {
     if (!ok_ || valid) return;
@@ -81,9 +92,20 @@ bool WorldConfig::IsValid(std::string* error) const {
   c.Positive("finger_friction", finger_friction);
   c.Require(std::isfinite(drop_zone_x) && drop_zone_x > table_size.x() / 2 + 0.6, "drop_zone_x",
             drop_zone_x, "must be > table_size.x / 2 + 0.6 (out of the camera's view)");
+  c.OneOf("integrator", integrator, {"implicit", "Euler", "RK4"});
+  c.OneOf("cone", cone, {"elliptic", "pyramidal"});
+  c.Require(std::isfinite(impratio) && impratio >= 1, "impratio", impratio, "must be >= 1");
   c.Positive("finger_kp", finger_kp);
   c.NonNegative("finger_damping", finger_damping);
   c.Require(solver_iterations >= 1, "solver_iterations", solver_iterations, "must be >= 1");
+  c.Positive("solver_tolerance", solver_tolerance);
+  c.Require(noslip_iterations >= 0, "noslip_iterations", noslip_iterations, "must be >= 0");
+  c.Require(pad_rows >= 1 && pad_rows <= 8, "pad_rows", pad_rows, "must be in [1, 8]");
+  c.Require(pad_columns >= 1 && pad_columns <= 8, "pad_columns", pad_columns, "must be in [1, 8]");
+  c.Positive("pad_thickness", pad_thickness);
+  c.Require(std::isfinite(pad_timeconst) && pad_timeconst >= 2 * timestep, "pad_timeconst",
+            pad_timeconst, "must be >= 2 timestep (MuJoCo: slower than the step)");
+  c.Require(pad_priority >= 0, "pad_priority", pad_priority, "must be >= 0");
   return c.ok();
 }
 
@@ -107,7 +129,9 @@ bool AttemptConfig::IsValid(std::string* error) const {
   c.Positive("approach_speed", approach_speed);
   c.Positive("approach_force", approach_force);
   c.NonNegative("opening_margin", opening_margin);
-  c.Positive("close_time", close_time);
+  c.Positive("close_min_time", close_min_time);
+  c.Require(std::isfinite(close_time) && close_time >= close_min_time, "close_time", close_time,
+            "must be >= close_min_time");
   c.Positive("success_height", success_height);
   c.Require(std::isfinite(lift_height) && lift_height > success_height, "lift_height", lift_height,
             "must be > success_height");
@@ -125,7 +149,7 @@ bool SimConfig::IsValid(std::string* error) const {
   c.Nested("noise.", noise.IsValid(&why), why);
   c.Nested("scenes.", scenes.IsValid(&why), why);
   c.Nested("attempt.", attempt.IsValid(&why), why);
-  c.Positive("object_size", object_size);
+  c.NonNegative("object_rescale_to", object_rescale_to);
   c.Positive("object_density", object_density);
   c.Require(picture_size >= 64 && picture_size <= 2048, "picture_size", picture_size,
             "must be in [64, 2048]");

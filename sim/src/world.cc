@@ -39,6 +39,54 @@ std::string Rgba(const Eigen::Vector4f& c) {
   return s.str();
 }
 
+/// The <mesh> asset `name` of a kMesh piece (inline vertices or a file).
+void AppendMeshAsset(std::ostringstream& x, const std::string& name, const ObjectPiece& p) {
+  x << "    <mesh name=\"" << name << "\"";
+  if (!p.mesh_file.empty()) {
+    x << " file=\"" << p.mesh_file << "\" scale=\"" << p.mesh_scale << ' ' << p.mesh_scale << ' '
+      << p.mesh_scale << "\"";
+  } else {
+    x << " vertex=\"";
+    for (const auto& v : p.vertices) x << Vec(p.mesh_scale * v) << ' ';
+    x << "\"";
+    if (!p.faces.empty()) {
+      x << " face=\"";
+      for (const auto& f : p.faces) x << f[0] << ' ' << f[1] << ' ' << f[2] << ' ';
+      x << "\"";
+    }
+  }
+  x << "/>\n";
+}
+
+/// One geom of object `o`: a piece of class `cls` ("object": collides and is
+/// seen; "object_collision": collides, unseen; "object_visual": seen only,
+/// massless); `mesh`: its asset name when a mesh.
+void AppendObjectGeom(std::ostringstream& x, const ObjectSpec& o, const ObjectPiece& p,
+                      const char* cls, const std::string& mesh) {
+  x << "      <geom class=\"" << cls << "\" rgba=\"" << Rgba(o.rgba) << "\" friction=\"" << o.friction
+    << " 0.005 0.0001\" pos=\"" << Vec(p.pos) << "\" quat=\"" << Quat(p.quat) << "\" ";
+  if (std::string(cls) == "object_visual") x << "mass=\"0\" ";
+  switch (p.type) {
+    case ObjectPiece::Type::kBox: x << "type=\"box\" size=\"" << Vec(p.size) << "\""; break;
+    case ObjectPiece::Type::kCylinder:
+      x << "type=\"cylinder\" size=\"" << p.size.x() << ' ' << p.size.y() << "\""; break;
+    case ObjectPiece::Type::kCapsule:
+      x << "type=\"capsule\" size=\"" << p.size.x() << ' ' << p.size.y() << "\""; break;
+    case ObjectPiece::Type::kSphere: x << "type=\"sphere\" size=\"" << p.size.x() << "\""; break;
+    case ObjectPiece::Type::kMesh: x << "type=\"mesh\" mesh=\"" << mesh << "\""; break;
+  }
+  x << "/>\n";
+}
+
+/// Asset names of object i's pieces ("m") and visual pieces ("v").
+std::string MeshName(char kind, int i, size_t k) {
+  return kind + std::to_string(i) + "_" + std::to_string(k);
+}
+
+int IntegratorOf(const std::string& name) {
+  return name == "implicit" ? mjINT_IMPLICIT : name == "RK4" ? mjINT_RK4 : mjINT_EULER;
+}
+
 int SlotColumns(int n) { return std::max(1, static_cast<int>(std::ceil(std::sqrt(double(n))))); }
 
 Eigen::Vector2d DropTableSize(int n) {
@@ -47,9 +95,37 @@ Eigen::Vector2d DropTableSize(int n) {
   return {cols * kSlotSpacing + 0.2, std::max(1, rows) * kSlotSpacing + 0.2};
 }
 
+/// The pads of one finger, in the finger body's frame (centred on the finger
+/// box): pad_rows x pad_columns boxes of pad_thickness on the inner face, so
+/// that a face contact has several contact points (MuJoCo's convex-convex
+/// collisions give one point per geom pair). The rest of the finger is a
+/// structural box on the outer side. `inward` is the direction of the inner
+/// face along x_G (+1 for the left finger at -x_G).
+void AppendFingerGeoms(std::ostringstream& x, const std::string& name, const GripperConfig& g,
+                       const WorldConfig& w, double inward) {
+  const double t_pad = std::min(w.pad_thickness, g.finger_thickness);
+  const double t_body = g.finger_thickness - t_pad;
+  const int npads = w.pad_rows * w.pad_columns;
+  const bool has_body = t_body > 1e-9;
+  const double pad_mass = (has_body ? 0.1 : 1.0) * kFingerMass / npads;
+  if (has_body) {
+    x << "        <geom name=\"" << name << "_body\" class=\"gripper\" type=\"box\" size=\""
+      << t_body / 2 << ' ' << g.finger_width / 2 << ' ' << g.finger_length / 2 << "\" pos=\""
+      << -inward * t_pad / 2 << " 0 0\" mass=\"" << 0.9 * kFingerMass << "\"/>\n";
+  }
+  const double dy = g.finger_width / w.pad_columns, dz = g.finger_length / w.pad_rows;
+  for (int r = 0; r < w.pad_rows; ++r)
+    for (int col = 0; col < w.pad_columns; ++col) {
+      x << "        <geom name=\"" << name << "_pad" << r << col << "\" class=\"pad\" type=\"box\" size=\""
+        << t_pad / 2 << ' ' << dy / 2 << ' ' << dz / 2 << "\" pos=\""
+        << inward * (g.finger_thickness - t_pad) / 2 << ' ' << -g.finger_width / 2 + (col + 0.5) * dy
+        << ' ' << -g.finger_length / 2 + (r + 0.5) * dz << "\" mass=\"" << pad_mass << "\"/>\n";
+    }
+}
+
 /// Gripper geometry as MJCF (body "gripper" or the picture-only ghost).
-void AppendGripper(std::ostringstream& x, const GripperConfig& g, const CameraConfig& cam,
-                   bool ghost) {
+void AppendGripper(std::ostringstream& x, const GripperConfig& g, const SimConfig& c, bool ghost) {
+  const CameraConfig& cam = c.camera;
   const std::string pre = ghost ? "ghost" : "gripper";
   const double half_travel = (g.max_opening - g.min_opening) / 2;
   const std::string cls = ghost ? "class=\"ghost\" " : "class=\"gripper\" ";
@@ -69,16 +145,52 @@ void AppendGripper(std::ostringstream& x, const GripperConfig& g, const CameraCo
     x << "      <body name=\"" << name << "\" pos=\""
       << sign * (g.max_opening / 2 + g.finger_thickness / 2) << " 0 " << -g.finger_length / 2
       << "\">\n";
-    if (!ghost) {
+    if (ghost) {
+      x << "        <geom name=\"" << name << "\" " << cls << "type=\"box\" size=\""
+        << g.finger_thickness / 2 << ' ' << g.finger_width / 2 << ' ' << g.finger_length / 2
+        << "\"/>\n";
+    } else {
       x << "        <joint name=\"" << name << "_joint\" type=\"slide\" axis=\"" << -sign
         << " 0 0\" limited=\"true\" range=\"0 " << half_travel << "\" damping=\"0\"/>\n";
+      AppendFingerGeoms(x, name, g, c.world, -sign);
     }
-    x << "        <geom name=\"" << name << "\" " << (ghost ? cls : "class=\"pad\" ") << "type=\"box\" size=\"" << g.finger_thickness / 2
-      << ' ' << g.finger_width / 2 << ' ' << g.finger_length / 2 << "\" mass=\"" << kFingerMass
-      << "\"/>\n";
     x << "      </body>\n";
   }
   x << "    </body>\n";
+}
+
+/// Coupled fingers: the joint equality q_l = q_r that keeps the jaw
+/// symmetric about the gripper's centre (nothing when uncoupled).
+void AppendFingerEquality(std::ostringstream& x, const WorldConfig& w) {
+  if (!w.finger_coupling) return;
+  x << "    <joint joint1=\"gripper_finger_l_joint\" joint2=\"gripper_finger_r_joint\" "
+       "polycoef=\"0 1 0 0 0\" solref=\""
+    << std::max(0.005, 2 * w.timestep) << " 1\" solimp=\"0.95 0.99 0.001\"/>\n";
+}
+
+/// The finger drive: coupled, one position actuator on the tendon q_l + q_r
+/// (the closing travel, max_opening - opening); uncoupled, one actuator per
+/// finger. Either way each pad squeezes with at most max_force.
+void AppendFingerDrive(std::ostringstream& x, const GripperConfig& g, const WorldConfig& w) {
+  const double travel = g.max_opening - g.min_opening;
+  const char* joints[2] = {"gripper_finger_l_joint", "gripper_finger_r_joint"};
+  if (w.finger_coupling) {
+    x << "  <tendon>\n    <fixed name=\"grip\">\n";
+    for (const char* j : joints) x << "      <joint joint=\"" << j << "\" coef=\"1\"/>\n";
+    x << "    </fixed>\n  </tendon>\n";
+    x << "  <actuator>\n    <position name=\"grip\" tendon=\"grip\" kp=\"" << w.finger_kp
+      << "\" ctrllimited=\"true\" ctrlrange=\"0 " << travel
+      << "\" forcelimited=\"true\" forcerange=\"" << -g.max_force << ' ' << g.max_force
+      << "\"/>\n  </actuator>\n";
+    return;
+  }
+  x << "  <actuator>\n";
+  for (const char* j : joints)
+    x << "    <position joint=\"" << j << "\" kp=\"" << w.finger_kp
+      << "\" ctrllimited=\"true\" ctrlrange=\"0 " << travel / 2
+      << "\" forcelimited=\"true\" forcerange=\"" << -g.max_force << ' ' << g.max_force
+      << "\"/>\n";
+  x << "  </actuator>\n";
 }
 
 }  // namespace
@@ -93,7 +205,10 @@ std::string BuildMjcf(const SimConfig& c, const GripperConfig& g,
   x << "<mujoco model=\"gads_clutter\">\n"
     << "  <compiler angle=\"radian\" inertiafromgeom=\"true\" boundmass=\"1e-4\" boundinertia=\"1e-8\"/>\n"
     << "  <option timestep=\"" << w.timestep << "\" iterations=\"" << w.solver_iterations
-    << "\" tolerance=\"1e-6\" integrator=\"Euler\" cone=\"pyramidal\" impratio=\"1\"/>\n"
+    << "\" tolerance=\"" << w.solver_tolerance << "\" solver=\"Newton\" integrator=\""
+    << w.integrator << "\" cone=\"" << w.cone << "\" impratio=\"" << w.impratio
+    << "\" noslip_iterations=\"" << w.noslip_iterations << "\">\n"
+    << "    <flag multiccd=\"" << (w.multiccd ? "enable" : "disable") << "\"/>\n  </option>\n"
     << "  <size njmax=\"" << 600 + 120 * n << "\" nconmax=\"" << 200 + 40 * n << "\"/>\n"
     << "  <statistic extent=\"1\" center=\"0 0 0\"/>\n"
     << "  <visual>\n    <global offwidth=\"" << off << "\" offheight=\"" << off << "\"/>\n"
@@ -104,27 +219,23 @@ std::string BuildMjcf(const SimConfig& c, const GripperConfig& g,
     << "    <geom condim=\"3\" solref=\"0.01 1\" solimp=\"0.95 0.99 0.001\" margin=\"0\"/>\n"
     << "    <default class=\"gripper\"><geom group=\"3\" rgba=\"0.25 0.25 0.28 1\" friction=\"0.5 0.005 0.0001\"/>\n"
     << "      <default class=\"pad\"><geom condim=\"4\" friction=\"" << w.finger_friction
-    << " 0.01 0.0001\" rgba=\"0.15 0.15 0.15 1\"/></default>\n    </default>\n"
+    << " 0.01 0.0001\" solref=\"" << w.pad_timeconst << " 1\" priority=\"" << w.pad_priority
+    << "\" rgba=\"0.15 0.15 0.15 1\"/></default>\n    </default>\n"
     << "    <default class=\"ghost\"><geom group=\"4\" contype=\"0\" conaffinity=\"0\" rgba=\"0.1 0.9 0.2 0.55\"/></default>\n"
     << "    <default class=\"object\"><geom group=\"1\"/></default>\n"
+    << "    <default class=\"object_collision\"><geom group=\"2\"/></default>\n"
+    << "    <default class=\"object_visual\"><geom group=\"1\" contype=\"0\" conaffinity=\"0\"/></default>\n"
     << "  </default>\n";
   // Meshes: generated convex pieces inline, user meshes from files.
   x << "  <asset>\n";
-  for (int i = 0; i < n; ++i)
-    for (size_t k = 0; k < objects[i].pieces.size(); ++k) {
-      const auto& p = objects[i].pieces[k];
-      if (p.type != ObjectPiece::Type::kMesh) continue;
-      x << "    <mesh name=\"m" << i << "_" << k << "\"";
-      if (!p.mesh_file.empty()) {
-        x << " file=\"" << p.mesh_file << "\" scale=\"" << p.mesh_scale << ' ' << p.mesh_scale
-          << ' ' << p.mesh_scale << "\"";
-      } else {
-        x << " vertex=\"";
-        for (const auto& v : p.vertices) x << Vec(p.mesh_scale * v) << ' ';
-        x << "\"";
-      }
-      x << "/>\n";
-    }
+  for (int i = 0; i < n; ++i) {
+    for (size_t k = 0; k < objects[i].pieces.size(); ++k)
+      if (objects[i].pieces[k].type == ObjectPiece::Type::kMesh)
+        AppendMeshAsset(x, MeshName('m', i, k), objects[i].pieces[k]);
+    for (size_t k = 0; k < objects[i].visual.size(); ++k)
+      if (objects[i].visual[k].type == ObjectPiece::Type::kMesh)
+        AppendMeshAsset(x, MeshName('v', i, k), objects[i].visual[k]);
+  }
   x << "  </asset>\n";
   x << "  <worldbody>\n"
     << "    <light directional=\"true\" pos=\"0 0 3\" dir=\"0.2 0.3 -1\" castshadow=\"false\" diffuse=\"0.6 0.6 0.6\"/>\n"
@@ -145,40 +256,28 @@ std::string BuildMjcf(const SimConfig& c, const GripperConfig& g,
     x << "    <camera name=\"overview\" pos=\"" << Vec(eye) << "\" xyaxes=\"" << Vec(x_cam) << ' '
       << Vec(y_cam) << "\" fovy=\"50\"/>\n";
   }
-  AppendGripper(x, g, c.camera, false);
+  AppendGripper(x, g, c, false);
   x << "    <body name=\"gripper_mocap\" mocap=\"true\" pos=\"0 0 1\"/>\n";
-  AppendGripper(x, g, c.camera, true);
+  AppendGripper(x, g, c, true);
   for (int i = 0; i < n; ++i) {
     const auto& o = objects[i];
     x << "    <body name=\"obj_" << i << "\" pos=\"" << w.drop_zone_x << " 0 1\">\n"
       << "      <joint type=\"free\" damping=\"" << kObjectDamping << "\"/>\n";
-    for (size_t k = 0; k < o.pieces.size(); ++k) {
-      const auto& p = o.pieces[k];
-      x << "      <geom class=\"object\" rgba=\"" << Rgba(o.rgba) << "\" friction=\"" << o.friction
-        << " 0.005 0.0001\" pos=\"" << Vec(p.pos) << "\" quat=\"" << Quat(p.quat) << "\" ";
-      switch (p.type) {
-        case ObjectPiece::Type::kBox: x << "type=\"box\" size=\"" << Vec(p.size) << "\""; break;
-        case ObjectPiece::Type::kCylinder:
-          x << "type=\"cylinder\" size=\"" << p.size.x() << ' ' << p.size.y() << "\""; break;
-        case ObjectPiece::Type::kCapsule:
-          x << "type=\"capsule\" size=\"" << p.size.x() << ' ' << p.size.y() << "\""; break;
-        case ObjectPiece::Type::kSphere: x << "type=\"sphere\" size=\"" << p.size.x() << "\""; break;
-        case ObjectPiece::Type::kMesh: x << "type=\"mesh\" mesh=\"m" << i << "_" << k << "\""; break;
-      }
-      x << "/>\n";
-    }
+    // With a visual mesh the pieces only collide (group 2, not rendered).
+    const char* cls = o.visual.empty() ? "object" : "object_collision";
+    for (size_t k = 0; k < o.pieces.size(); ++k)
+      AppendObjectGeom(x, o, o.pieces[k], cls, MeshName('m', i, k));
+    for (size_t k = 0; k < o.visual.size(); ++k)
+      AppendObjectGeom(x, o, o.visual[k], "object_visual", MeshName('v', i, k));
     x << "    </body>\n";
   }
   x << "  </worldbody>\n";
-  x << "  <equality>\n    <weld body1=\"gripper\" body2=\"gripper_mocap\" solref=\"0.01 1\" solimp=\"0.95 0.99 0.001\"/>\n  </equality>\n";
+  x << "  <equality>\n    <weld body1=\"gripper\" body2=\"gripper_mocap\" solref=\"0.01 1\" solimp=\"0.95 0.99 0.001\"/>\n";
+  AppendFingerEquality(x, w);
+  x << "  </equality>\n";
   x << "  <contact>\n    <exclude body1=\"gripper_finger_l\" body2=\"gripper_finger_r\"/>\n  </contact>\n";
-  const double half_travel = (g.max_opening - g.min_opening) / 2;
-  x << "  <actuator>\n";
-  for (const char* f : {"gripper_finger_l_joint", "gripper_finger_r_joint"})
-    x << "    <position joint=\"" << f << "\" kp=\"" << w.finger_kp << "\" ctrllimited=\"true\" ctrlrange=\"0 "
-      << half_travel << "\" forcelimited=\"true\" forcerange=\"" << -g.max_force << ' ' << g.max_force
-      << "\"/>\n";
-  x << "  </actuator>\n</mujoco>\n";
+  AppendFingerDrive(x, g, w);
+  x << "</mujoco>\n";
   return x.str();
 }
 
@@ -187,6 +286,10 @@ World::World(const SimConfig& config, const GripperConfig& gripper, std::vector<
   ThrowIfInvalid(config_, "sim");
   ThrowIfInvalid(gripper_, "planner.gripper");
   for (const auto& o : objects_) CheckObjectSpec(o);
+  GADS_THROW_UNLESS(config_.world.pad_thickness <= gripper_.finger_thickness,
+                    "sim.world.pad_thickness = " << config_.world.pad_thickness
+                        << ": must be <= planner.gripper.finger_thickness = "
+                        << gripper_.finger_thickness);
   const std::string xml = BuildMjcf(config_, gripper_, objects_);
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
@@ -229,6 +332,11 @@ World::World(const SimConfig& config, const GripperConfig& gripper, std::vector<
     obj_qvel_.push_back(model_->jnt_dofadr[j]);
   }
   removed_.assign(num_objects(), true);
+  obj_geom_collision_.resize(num_objects());
+  for (int gi = 0; gi < model_->ngeom; ++gi) {
+    const int i = ObjectOfBody(model_->geom_bodyid[gi]);
+    if (i >= 0) obj_geom_collision_[i].push_back({gi, model_->geom_contype[gi], model_->geom_conaffinity[gi]});
+  }
   gripper_body_ = body("gripper");
   gripper_qpos_ = model_->jnt_qposadr[model_->body_jntadr[gripper_body_]];
   gripper_qvel_ = model_->jnt_dofadr[model_->body_jntadr[gripper_body_]];
@@ -239,14 +347,18 @@ World::World(const SimConfig& config, const GripperConfig& gripper, std::vector<
     const int j = mj_name2id(model_, mjOBJ_JOINT, (std::string(fingers[s]) + "_joint").c_str());
     finger_qpos_[s] = model_->jnt_qposadr[j];
     finger_qvel_[s] = model_->jnt_dofadr[j];
-    finger_act_[s] = s;
-    finger_geom_[s] = mj_name2id(model_, mjOBJ_GEOM, fingers[s]);
+    finger_act_[s] = config_.world.finger_coupling ? 0 : s;
+    finger_body_[s] = body(fingers[s]);
     ghost_finger_geom_[s] =
         mj_name2id(model_, mjOBJ_GEOM, s == 0 ? "ghost_finger_l" : "ghost_finger_r");
     model_->dof_damping[finger_qvel_[s]] = config_.world.finger_damping;
   }
   gripper_geom_begin_ = mj_name2id(model_, mjOBJ_GEOM, "gripper_palm");
-  gripper_geom_end_ = finger_geom_[1] + 1;
+  gripper_geom_end_ = gripper_geom_begin_ + 1;
+  while (gripper_geom_end_ < model_->ngeom &&
+         (model_->geom_bodyid[gripper_geom_end_] == finger_body_[0] ||
+          model_->geom_bodyid[gripper_geom_end_] == finger_body_[1]))
+    ++gripper_geom_end_;
   wrist_cam_ = mj_name2id(model_, mjOBJ_CAMERA, "wrist");
   overview_cam_ = mj_name2id(model_, mjOBJ_CAMERA, "overview");
   Reset();
@@ -295,7 +407,18 @@ void World::SetObjectPose(int i, const Pose& X) {
   q[0] = X.translation().x(); q[1] = X.translation().y(); q[2] = X.translation().z();
   q[3] = r.w(); q[4] = r.x(); q[5] = r.y(); q[6] = r.z();
   std::fill(data_->qvel + obj_qvel_[i], data_->qvel + obj_qvel_[i] + 6, 0.0);
-  removed_[i] = false;
+  SetParked(i, false);
+}
+
+void World::SetParked(int i, bool parked) {
+  removed_[i] = parked;
+  for (const auto& g : obj_geom_collision_[i]) {
+    model_->geom_contype[g.geom] = parked ? 0 : g.contype;
+    model_->geom_conaffinity[g.geom] = parked ? 0 : g.conaffinity;
+  }
+  // A parked object floats at rest in its slot: gravity cancelled, no contacts.
+  const int b = obj_body_[i];
+  data_->xfrc_applied[6 * b + 2] = parked ? -model_->opt.gravity[2] * model_->body_mass[b] : 0.0;
 }
 
 void World::GetObjectQpos(int i, Eigen::Vector3d* p, Eigen::Vector4d* q) const {
@@ -309,7 +432,7 @@ void World::SetObjectQpos(int i, const Eigen::Vector3d& p, const Eigen::Vector4d
   for (int k = 0; k < 3; ++k) x[k] = p[k];
   for (int k = 0; k < 4; ++k) x[3 + k] = q[k];
   std::fill(data_->qvel + obj_qvel_[i], data_->qvel + obj_qvel_[i] + 6, 0.0);
-  removed_[i] = false;
+  SetParked(i, false);
 }
 
 double World::ObjectSpeed(int i) const {
@@ -343,7 +466,7 @@ Pose World::ParkingPose(int i) const {
 
 void World::RemoveObject(int i) {
   SetObjectPose(i, ParkingPose(i));
-  removed_[i] = true;
+  SetParked(i, true);
 }
 
 std::vector<int> World::RemoveFallenObjects() {
@@ -385,13 +508,19 @@ Pose World::GripperPose() const {
 
 void World::CommandOpening(double width) {
   const double w = std::clamp(width, gripper_.min_opening, gripper_.max_opening);
-  for (int s = 0; s < 2; ++s) data_->ctrl[finger_act_[s]] = (gripper_.max_opening - w) / 2;
+  const double travel = gripper_.max_opening - w;  // q_l + q_r
+  if (config_.world.finger_coupling) {
+    data_->ctrl[finger_act_[0]] = travel;
+  } else {
+    for (int s = 0; s < 2; ++s) data_->ctrl[finger_act_[s]] = travel / 2;
+  }
 }
 
 void World::SetOpening(double width) {
   CommandOpening(width);
+  const double w = std::clamp(width, gripper_.min_opening, gripper_.max_opening);
   for (int s = 0; s < 2; ++s) {
-    data_->qpos[finger_qpos_[s]] = data_->ctrl[finger_act_[s]];
+    data_->qpos[finger_qpos_[s]] = (gripper_.max_opening - w) / 2;
     data_->qvel[finger_qvel_[s]] = 0;
   }
 }
@@ -431,11 +560,16 @@ bool World::TouchesFingers(int i) const {
   for (int c = 0; c < data_->ncon; ++c) {
     const mjContact& con = data_->contact[c];
     const int b1 = model_->geom_bodyid[con.geom1], b2 = model_->geom_bodyid[con.geom2];
-    const bool f1 = con.geom1 == finger_geom_[0] || con.geom1 == finger_geom_[1];
-    const bool f2 = con.geom2 == finger_geom_[0] || con.geom2 == finger_geom_[1];
+    const bool f1 = IsFingerBody(b1), f2 = IsFingerBody(b2);
     if ((f1 && b2 == obj_body_[i]) || (f2 && b1 == obj_body_[i])) return true;
   }
   return false;
+}
+
+int World::ObjectOfBody(int b) const {
+  for (int i = 0; i < num_objects(); ++i)
+    if (obj_body_[i] == b) return i;
+  return -1;
 }
 
 void World::ShowGhost(const Pose* X_WG, double width) {
@@ -471,6 +605,16 @@ Pose World::X_GC() const {
 }
 
 Pose World::GripperPoseForCamera(const Pose& X_WC) const { return X_WC * X_GC().inverse(); }
+
+void World::UseSettlingPhysics(bool on) {
+  const WorldConfig& w = config_.world;
+  mjOption& opt = model_->opt;
+  opt.integrator = on ? mjINT_EULER : IntegratorOf(w.integrator);
+  opt.cone = on || w.cone == "pyramidal" ? mjCONE_PYRAMIDAL : mjCONE_ELLIPTIC;
+  opt.impratio = on ? 1.0 : w.impratio;
+  opt.timestep = on ? std::max(w.timestep, 0.004) : w.timestep;
+  opt.tolerance = on ? std::max(w.solver_tolerance, 1e-6) : w.solver_tolerance;
+}
 
 void World::Forward() { mj_forward(model_, data_); }
 

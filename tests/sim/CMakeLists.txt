@@ -4,7 +4,14 @@ if(NOT TARGET gads::sim)
 endif()
 find_package(nlohmann_json 3 REQUIRED)
 gads_add_test(sim_world_test sim_world_test.cc LIBS gads::sim)
+# Mesh objects; the ycb-dev cases read ../shared/data/objects/ycb-dev (skipped
+# when absent; env GADS_YCB_DEV_DIR overrides the path).
+gads_add_test(sim_objects_test sim_objects_test.cc LIBS gads::sim)
+target_compile_definitions(sim_objects_test PRIVATE
+  GADS_YCB_DEV_DIR="${CMAKE_SOURCE_DIR}/../shared/data/objects/ycb-dev")
+gads_add_test(sim_physics_test sim_physics_test.cc LIBS gads::sim)
 gads_add_test(sim_bench_test sim_bench_test.cc LIBS gads::sim nlohmann_json::nlohmann_json)
+gads_add_test(sim_stats_test sim_stats_test.cc LIBS gads::sim)
 
 # The LCM mode end to end: gadsd + gads-sim as separate processes over
 # udpm:// in a private network namespace (skipped without `unshare -n`).
@@ -21,4 +28,20 @@ if(TARGET gads-bench)
             --pictures 0 --out ${CMAKE_CURRENT_BINARY_DIR}/bench_cli)
   set_tests_properties(sim.gads_bench_cli PROPERTIES TIMEOUT 180
     PASS_REGULAR_EXPRESSION "gads k10 light: [1-9]")
+  # Sharding end to end: two --shard runs, `gads-bench merge`, the same reports
+  # as the unsharded run (wall times masked), and the merge's errors.
+  add_test(NAME sim.gads_bench_merge_cli
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_bench_merge.sh $<TARGET_FILE:gads-bench>
+            ${CMAKE_CURRENT_BINARY_DIR}/bench_merge_cli)
+  set_tests_properties(sim.gads_bench_merge_cli PROPERTIES TIMEOUT 300)
+endif()
+# deploy/slurm/ end to end: a private single-node Slurm (own munged, conf,
+# ports on 127.0.0.1, state in a temp dir) runs submit.sh's 2-shard gads-bench
+# job array and the afterok merge job; the merge must equal an unsharded run.
+# Skipped (77) without root or without the slurm-wlm/munge packages.
+if(TARGET gads-bench)
+  add_test(NAME sim.slurm_array
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_array_test.sh $<TARGET_FILE:gads-bench>
+            ${CMAKE_CURRENT_BINARY_DIR}/slurm_array)
+  set_tests_properties(sim.slurm_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 PROCESSORS 2)
 endif()

@@ -1,17 +1,103 @@
 // A CI-sized in-process benchmark run: attempts execute, every results file
-// is written, and GADS succeeds on easy (light clutter) scenes.
+// is written, and GADS succeeds on easy (light clutter) scenes. The report
+// writers and the merge of shards on synthetic results; a tiny run sharded
+// in two and merged writes what the unsharded run writes.
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "gads/core/check.h"
 #include "gads/sim/bench.h"
+#include "gads/sim/bench_report.h"
 #include "test_util.h"
 
 namespace gads::sim {
 namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+bool IsTimeKey(const std::string& key) {
+  auto ends = [&](const std::string& tail) {
+    return key.size() >= tail.size() &&
+           key.compare(key.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  return ends("_s") || ends("_ms");
+}
+
+/// results.json without its wall times: every key ending in _s or _ms.
+nlohmann::json MaskJson(nlohmann::json j) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end();) {
+      if (IsTimeKey(it.key())) {
+        it = j.erase(it);
+      } else {
+        *it = MaskJson(*it);
+        ++it;
+      }
+    }
+  } else if (j.is_array()) {
+    for (auto& x : j) x = MaskJson(x);
+  }
+  return j;
+}
+
+/// results.csv without its wall-time columns (headers ending in _s).
+std::string MaskCsv(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, out;
+  std::vector<bool> keep;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    std::string field;
+    for (std::size_t i = 0; std::getline(fields, field, ','); ++i) {
+      if (keep.size() <= i) keep.push_back(!IsTimeKey(field));
+      if (keep[i]) out += field + ",";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+/// results.md up to its last section, "## Wall time".
+std::string MaskMarkdown(const std::string& text) {
+  const auto cut = text.find("\n## Wall time\n");
+  EXPECT_NE(cut, std::string::npos) << "no wall time section";
+  return text.substr(0, cut);
+}
+
+/// The reports of two folders agree byte for byte apart from the wall times.
+void ExpectSameReports(const fs::path& a, const fs::path& b) {
+  const auto ja = nlohmann::json::parse(ReadFile(a / "results.json"));
+  const auto jb = nlohmann::json::parse(ReadFile(b / "results.json"));
+  EXPECT_EQ(MaskJson(ja).dump(1), MaskJson(jb).dump(1));
+  EXPECT_EQ(MaskCsv(ReadFile(a / "results.csv")), MaskCsv(ReadFile(b / "results.csv")));
+  EXPECT_EQ(MaskMarkdown(ReadFile(a / "results.md")), MaskMarkdown(ReadFile(b / "results.md")));
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 TEST(SimBench, ShortPaperRunWritesResultsAndGadsGrasps) {
   BenchOptions options;
@@ -49,10 +135,27 @@ TEST(SimBench, ShortPaperRunWritesResultsAndGadsGrasps) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["attempts"].size(), 10u);
   EXPECT_EQ(j["command"], "sim_bench_test");
+  for (const char* key : {"failure", "target", "target_index", "blocked", "slip", "phase_ms",
+                          "held_indices", "times_ms", "grasp"})
+    EXPECT_TRUE(j["attempts"][0].contains(key)) << key;
+  ASSERT_EQ(j["units"].size(), 2u);
+  EXPECT_GT(j["units"][0]["generation_ms"].get<double>(), 0.0);
+  EXPECT_EQ(j["cells"][0]["success_rate_ci95"].size(), 2u);
+  EXPECT_FALSE(j["cells"][0]["difference_vs_top_down"].is_null());  // gads vs top-down
   std::ifstream md(fs::path(options.out_dir) / "results.md");
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("| gads |"), std::string::npos);
   EXPECT_NE(text.find("[90.8 %]"), std::string::npos);  // the paper's number beside ours
+  EXPECT_NE(text.find("gads − top-down, k10, light: "), std::string::npos);
+  EXPECT_NE(text.find("significant at 95 %"), std::string::npos);
+  EXPECT_NE(text.find("| scene_generation |"), std::string::npos);
+  EXPECT_NE(ReadFile(fs::path(options.out_dir) / "results.csv").find("success_rate_lo95"),
+            std::string::npos);
+  // Written through the same code as a merge: reading the JSON back and
+  // writing again gives the same bytes.
+  const BenchResult back = ReadBenchResult((fs::path(options.out_dir) / "results.json").string());
+  EXPECT_EQ(BenchResultJson(back), ReadFile(fs::path(options.out_dir) / "results.json"));
+  EXPECT_EQ(BenchResultMarkdown(back), text);
 }
 
 TEST(SimBench, ClutterRemovalStopsWhenClearOrAfterTwoFailures) {
@@ -95,6 +198,236 @@ TEST(SimBench, InvalidOptionsNameTheField) {
   EXPECT_THROW(RunBench(PlannerConfig{}, SimConfig{}, {}, options, ""), InputError);
   EXPECT_THROW(ParseVariant("k5"), InputError);
   EXPECT_EQ(ParseVariant("no-second-sight").second_sight, false);
+}
+
+TEST(SimBench, ShardsAreParsedAndValidated) {
+  EXPECT_EQ(ParseShard("1/3").index, 1);
+  EXPECT_EQ(ParseShard("1/3").count, 3);
+  for (const char* bad : {"2/2", "-1/2", "1/0", "a/b", "1/2x", "12", ""})
+    EXPECT_NE(ErrorOf([&] { ParseShard(bad); }).find("--shard"), std::string::npos) << bad;
+  BenchOptions options;
+  options.out_dir = testing::TempDir();
+  options.scenes = 1;  // 2 units: light_0, dense_0
+  options.shard = {0, 3};
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("--shard"), std::string::npos) << why;
+  EXPECT_NE(why.find("2 work units"), std::string::npos) << why;
+  options.shard = {1, 2};
+  EXPECT_TRUE(options.IsValid(&why)) << why;
+  options.scenes = 2;
+  std::vector<std::string> names;
+  for (const auto& u : BenchUnits(options)) names.push_back(u.name());
+  EXPECT_EQ(names, (std::vector<std::string>{"light_0", "light_1", "dense_0", "dense_1"}));
+}
+
+/// A hand-made result: gads and top-down on 4 light and 4 dense scenes, 3
+/// attempts each. Light: gads 3/3, top-down 1/3 in every scene; dense: gads
+/// 0, 1, 2, 0 of 3, top-down 1/3. Attempt 2 is blocked by the palm on a
+/// neighbour (12.5 mm short); failures: attempt 1 closed on nothing, 2 slipped.
+BenchResult SyntheticResult() {
+  BenchResult r;
+  r.command = "gads-bench synthetic";
+  r.options.methods = {Method::kGads, Method::kTopDown};
+  r.options.scenes = 4;
+  r.options.seed = 9;
+  r.options.light_attempts = 3;
+  r.options.dense_attempts = 3;
+  r.options.pictures = 1;
+  r.options.progress = false;
+  r.config_yaml = "sim: {}\n";
+  r.wall_s = 12.5;
+  for (const auto& u : BenchUnits(r.options)) {
+    const bool light = u.clutter == Clutter::kLight;
+    r.scenes.push_back(
+        {ToString(u.clutter), u.scene, "scenes/" + u.name() + ".yaml", 100.25 + u.scene});
+    for (const Method m : r.options.methods)
+      for (int a = 0; a < 3; ++a) {
+        BenchAttempt x;
+        x.condition = ToString(u.clutter);
+        x.scene = u.scene;
+        x.method = m;
+        x.variant = "k10";
+        x.attempt = a;
+        const bool ok = m == Method::kTopDown ? a == 0 : light || a < u.scene % 3;
+        AttemptRecord& rec = x.record;
+        rec.outcome = ok ? Outcome::kSuccess : Outcome::kNothingHeld;
+        rec.failure = ok       ? Failure::kNone
+                      : a == 2 ? Failure::kSlippedInLift
+                               : Failure::kClosedOnNothing;
+        rec.plan_status = "ok";
+        rec.direction = {1.25 + a, 0.1 / 3};
+        rec.direction_quality = 0.6 + 0.01 * a;
+        Pose X = Pose::Identity();
+        X.linear() =
+            Eigen::AngleAxisd(0.3 + a, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+        X.translation() = Eigen::Vector3d(0.01 * u.scene, -0.02, 0.1 / 7);
+        rec.grasp = GraspCommand{X, 0.05 + 0.001 * a};
+        rec.grasp_quality = 0.7;
+        rec.target = ok ? 2 : -1;
+        x.target = ok ? "mug" : "";
+        if (ok) {
+          rec.held = {2};
+          x.held = {"mug"};
+        }
+        if (a == 2) {
+          rec.approach_blocked = true;
+          rec.blocked = Blockage{"palm", "neighbour", "bowl", 0.0125};
+        }
+        rec.slip = 0.001 * (a + 1);
+        rec.phase_ms = {1.5, 20.25, 3, 4, 5, 6};
+        rec.selection_ms = 10.5 + a;
+        rec.plan_ms = 12.125;
+        rec.sim_wall_ms = 30 + u.scene;
+        rec.objects_before = 10 - a;
+        rec.objects_after = 10 - a - (ok ? 1 : 0);
+        if (light && u.scene == 0 && a == 0)
+          x.picture = "pictures/light_0_" + std::string(ToString(m)) + "_a0.png";
+        r.attempts.push_back(x);
+      }
+  }
+  r.cells = AggregateCells(r);
+  return r;
+}
+
+TEST(SimBench, ReportsCarryIntervalsDifferencesAndFailureKinds) {
+  const BenchResult r = SyntheticResult();
+  const BenchCell* td_light = nullptr;
+  for (const auto& c : r.cells)
+    if (c.method == Method::kTopDown && c.condition == "light") td_light = &c;
+  ASSERT_NE(td_light, nullptr);
+  EXPECT_EQ(td_light->successes, 4);
+  EXPECT_EQ(td_light->failures.at("none"), 4);
+  EXPECT_EQ(td_light->failures.at("closed_on_nothing"), 4);
+  EXPECT_EQ(td_light->failures.at("slipped_in_lift"), 4);
+  EXPECT_EQ(td_light->failures.at("plan_failed"), 0);
+  EXPECT_EQ(td_light->blocked, 4);
+  EXPECT_EQ(td_light->blocked_palm, 4);
+  EXPECT_EQ(td_light->blocked_neighbour, 4);
+  EXPECT_EQ(td_light->blocked_successes, 0);
+  EXPECT_DOUBLE_EQ(td_light->median_shortfall, 0.0125);
+  EXPECT_DOUBLE_EQ(td_light->median_slip, 0.001);  // only the held attempts count
+  EXPECT_DOUBLE_EQ(td_light->rate_ci.lo, WilsonInterval(4, 12).lo);
+
+  const fs::path dir = fs::path(testing::TempDir()) / "synthetic";
+  WriteBenchReports(r, dir.string());
+  const std::string md = ReadFile(dir / "results.md");
+  EXPECT_NE(md.find("33.3 % (4/12; 13.8–60.9 %) [87.5 %]"), std::string::npos) << md;
+  EXPECT_NE(md.find("- gads − top-down, k10, light: +66.7 points [+66.7, +66.7]: significant at "
+                    "95 % (4 scenes)"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("- gads − top-down, k10, dense: −8.3 points ["), std::string::npos) << md;
+  EXPECT_NE(md.find("]: not significant at 95 % (4 scenes)"), std::string::npos) << md;
+  EXPECT_NE(md.find("Significant at 95 %: gads k10 light (+66.7)."), std::string::npos) << md;
+  EXPECT_NE(md.find("| top-down | k10 | light | 4 | 4 | 0 | 0 | 4 | 0 | 12.5 mm | 0.0 % (0/4) | "
+                    "50.0 % (4/8) |"),
+            std::string::npos)
+      << md;
+  // Round trip: reading results.json back and writing again gives the same bytes.
+  const BenchResult back = ReadBenchResult((dir / "results.json").string());
+  EXPECT_EQ(BenchResultJson(back), ReadFile(dir / "results.json"));
+  EXPECT_EQ(BenchResultCsv(back), ReadFile(dir / "results.csv"));
+  EXPECT_EQ(BenchResultMarkdown(back), md);
+  const auto j = nlohmann::json::parse(ReadFile(dir / "results.json"));
+  const auto& blocked = j["attempts"][2]["blocked"];
+  EXPECT_EQ(blocked["part"], "palm");
+  EXPECT_EQ(blocked["obstacle"], "neighbour");
+  EXPECT_EQ(blocked["object"], "bowl");
+  EXPECT_EQ(j["attempts"][0]["target"], "mug");
+  EXPECT_EQ(j["attempts"][0]["failure"], "none");
+  EXPECT_EQ(j["attempts"][0]["phase_ms"]["plan"], 20.25);
+}
+
+/// Writes shard `index` of `count` of `full` (its units u % count == index)
+/// with dummy scene and picture files, as `gads-bench --shard` would.
+fs::path WriteShard(BenchResult full, int index, int count, const std::string& name) {
+  BenchResult shard = full;
+  shard.options.shard = {index, count};
+  shard.scenes.clear();
+  shard.attempts.clear();
+  const auto units = BenchUnits(full.options);
+  for (std::size_t u = 0; u < units.size(); ++u) {
+    if (static_cast<int>(u % count) != index) continue;
+    for (const auto& s : full.scenes)
+      if (s.condition == ToString(units[u].clutter) && s.scene == units[u].scene)
+        shard.scenes.push_back(s);
+    for (const auto& a : full.attempts)
+      if (a.condition == ToString(units[u].clutter) && a.scene == units[u].scene)
+        shard.attempts.push_back(a);
+  }
+  shard.wall_s = 3.0 + index;
+  shard.cells = AggregateCells(shard);
+  const fs::path dir = fs::path(testing::TempDir()) / name;
+  WriteBenchReports(shard, dir.string());
+  for (const auto& s : shard.scenes) WriteFile(dir / s.file, "scene " + s.file + "\n");
+  for (const auto& a : shard.attempts)
+    if (!a.picture.empty()) WriteFile(dir / a.picture, "png " + a.picture);
+  return dir;
+}
+
+TEST(SimBench, MergeOfShardsWritesTheUnshardedReports) {
+  const BenchResult full = SyntheticResult();
+  const fs::path whole = fs::path(testing::TempDir()) / "whole";
+  WriteBenchReports(full, whole.string());
+  const fs::path s0 = WriteShard(full, 0, 2, "part0"), s1 = WriteShard(full, 1, 2, "part1");
+  const fs::path merged = fs::path(testing::TempDir()) / "merged";
+  const BenchResult m = MergeBenchShards({s1.string(), s0.string()}, merged.string());
+  EXPECT_EQ(m.attempts.size(), full.attempts.size());
+  EXPECT_DOUBLE_EQ(m.wall_s, 7.0);
+  ExpectSameReports(whole, merged);
+  EXPECT_NE(ReadFile(merged / "results.md").find("the sum over 2 shards"), std::string::npos);
+  EXPECT_EQ(ReadFile(merged / "scenes/dense_3.yaml"), "scene scenes/dense_3.yaml\n");
+  EXPECT_TRUE(fs::exists(merged / "pictures/light_0_top-down_a0.png"));
+
+  // A missing shard, a shard given twice, a shard of another run.
+  const std::string missing =
+      ErrorOf([&] { MergeBenchShards({s0.string()}, (merged / "x").string()); });
+  EXPECT_NE(missing.find("missing"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("light_1"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("dense_3"), std::string::npos) << missing;
+  const std::string twice = ErrorOf([&] {
+    MergeBenchShards({s0.string(), s1.string(), s0.string()}, (merged / "y").string());
+  });
+  EXPECT_NE(twice.find("more than one shard"), std::string::npos) << twice;
+  EXPECT_NE(twice.find("light_0"), std::string::npos) << twice;
+  BenchResult other = full;
+  other.options.seed = 10;
+  const fs::path s1b = WriteShard(other, 1, 2, "part1b");
+  const std::string seed = ErrorOf([&] {
+    MergeBenchShards({s0.string(), s1b.string()}, (merged / "z").string());
+  });
+  EXPECT_NE(seed.find("'seed'"), std::string::npos) << seed;
+}
+
+TEST(SimBench, TwoShardsMergeToTheUnshardedRun) {
+  BenchOptions options;
+  options.methods = {Method::kTopDown};
+  options.scenes = 1;
+  options.light_attempts = 2;
+  options.dense_attempts = 1;
+  options.jobs = 1;
+  options.pictures = 0;
+  options.progress = false;
+  options.seed = 5;
+  PlannerConfig planner;
+  planner.num_workers = 2;
+  const fs::path root = fs::path(testing::TempDir()) / "shards";
+  options.out_dir = (root / "whole").string();
+  const BenchResult whole = RunBench(planner, SimConfig{}, {}, options, "shard_test");
+  std::vector<std::string> dirs;
+  for (int i = 0; i < 2; ++i) {
+    options.shard = {i, 2};
+    options.out_dir = (root / ("shard_" + std::to_string(i))).string();
+    const BenchResult part = RunBench(planner, SimConfig{}, {}, options, "shard_test");
+    EXPECT_EQ(part.scenes.size(), 1u);
+    dirs.push_back(options.out_dir);
+  }
+  const BenchResult merged = MergeBenchShards(dirs, (root / "merged").string());
+  ASSERT_EQ(merged.attempts.size(), whole.attempts.size());
+  ExpectSameReports(root / "whole", root / "merged");
+  for (const char* scene : {"scenes/light_0.yaml", "scenes/dense_0.yaml"})
+    EXPECT_EQ(ReadFile(root / "merged" / scene), ReadFile(root / "whole" / scene)) << scene;
 }
 
 TEST(SimBench, PaperNumbersAreTableOne) {

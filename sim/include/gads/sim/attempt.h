@@ -55,6 +55,40 @@ enum class Outcome {
 /// "success", "plan_failed", "pregrasp_collision", "nothing_held".
 const char* ToString(Outcome outcome);
 
+/// What explains a failed attempt (kNone on success). Exactly one per
+/// attempt; a blocked approach is recorded separately (AttemptRecord::blocked)
+/// because a blocked attempt can still succeed.
+enum class Failure {
+  kNone,               ///< the attempt succeeded
+  kPlanFailed,         ///< no grasp planned
+  kPregraspCollision,  ///< the gripper touched something at the pre-grasp pose
+  kClosedOnNothing,    ///< the fingers closed to (nearly) min_opening: nothing between them
+  kSlippedInLift,      ///< an object was between the pads after closing but not after the lift
+  kNotLifted,          ///< something stayed between the pads but did not rise success_height
+};
+/// "none", "plan_failed", "pregrasp_collision", "closed_on_nothing",
+/// "slipped_in_lift", "not_lifted".
+const char* ToString(Failure failure);
+
+/// What stopped a blocked approach: the contact with the largest normal
+/// force on the gripper when the approach force limit was exceeded.
+struct Blockage {
+  std::string part;      ///< gripper part: "palm" or "finger"
+  std::string obstacle;  ///< "target" (the grasped object), "neighbour" (another object) or "table"
+  std::string object;    ///< name of the object hit; "" for the table
+  double shortfall = 0.0;  ///< planned approach left when it stopped [m]
+};
+
+/// Wall time of an attempt's phases [ms] (docs/benchmarks.md profiles them).
+struct PhaseTimes {
+  double render = 0.0;    ///< depth captures (top view, second sight) and pictures
+  double plan = 0.0;      ///< planner calls (first plan and second sight)
+  double approach = 0.0;  ///< pre-grasp check and guarded approach
+  double close = 0.0;     ///< closing the fingers
+  double lift = 0.0;      ///< lift and hold
+  double settle = 0.0;    ///< clean-up and settling after the attempt
+};
+
 /// A grasp to execute (what the planner returned, or a hand-placed one).
 struct GraspCommand {
   Pose X_WG = Pose::Identity();  ///< gripper frame G at the grasp
@@ -74,7 +108,12 @@ struct AttemptRecord {
   double grasp_quality = 0.0;     ///< model quality of the executed grasp
   std::vector<int> held;          ///< objects lifted (removed to the drop zone)
   std::vector<int> fallen;        ///< objects that left the table (removed)
+  Failure failure = Failure::kPlanFailed;  ///< why it failed (kNone on success)
+  int target = -1;                ///< object the grasp aimed at (ray along z_G from the pre-grasp), -1: none found
   bool approach_blocked = false;  ///< the approach stopped on contact
+  std::optional<Blockage> blocked;  ///< what stopped it (set when approach_blocked)
+  double slip = 0.0;              ///< held object: motion relative to the gripper from closed to lifted [m]
+  PhaseTimes phase_ms;            ///< wall time per phase
   double approach_depth = 0.0;    ///< how far the approach got [m] (pregrasp_distance: all the way)
   double closed_width = 0.0;      ///< finger opening after closing [m] (~min_opening: closed on nothing)
   double lifted_width = 0.0;      ///< finger opening after the lift [m]

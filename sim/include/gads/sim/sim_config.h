@@ -48,16 +48,33 @@ struct DepthNoiseConfig {
   bool IsValid(std::string* error) const;
 };
 
-/// The static world and the physics settings.
+/// The static world and the physics settings. Defaults follow MuJoCo's
+/// documentation for grasping ("Preventing slip": elliptic cones, impratio
+/// ~10, implicit integration, small steps) and MuJoCo Menagerie's parallel
+/// jaws (robotiq_2f85: one actuator on a tendon over both fingers, a joint
+/// equality keeping them symmetric, pad geoms); docs/simulation.md gives each
+/// value's source and deploy/sim-legacy-physics.yaml the settings before.
 struct WorldConfig {
-  double timestep = 0.004;        ///< physics step [s], (0, 0.01]
+  double timestep = 0.002;        ///< physics step [s], (0, 0.01]
+  std::string integrator = "implicit";  ///< MuJoCo integrator: implicit | Euler | RK4
+  std::string cone = "elliptic";  ///< friction cone: elliptic | pyramidal
+  double impratio = 10.0;         ///< frictional-to-normal constraint impedance ratio, >= 1
+  int solver_iterations = 50;     ///< Newton solver iterations, >= 1
+  double solver_tolerance = 1e-6; ///< Newton solver tolerance, > 0
+  int noslip_iterations = 0;      ///< noslip post-solver iterations (0: off), >= 0
+  bool multiccd = true;           ///< MuJoCo's multi-point convex collision (several contacts per mesh/box pair: flat faces rest flat)
   Eigen::Vector2d table_size{1.2, 1.0};   ///< table top x, y extent [m], > 0 (fills the top view)
   double table_friction = 0.6;    ///< sliding friction of the table, > 0
   double finger_friction = 1.0;   ///< sliding friction of the finger pads, > 0
   double drop_zone_x = 2.0;       ///< x of the second (drop-zone) table [m], > table
+  bool finger_coupling = true;    ///< one actuator on a tendon over both fingers + a joint equality (false: two independent actuators)
   double finger_kp = 5000.0;      ///< finger position gain [N/m], > 0
   double finger_damping = 40.0;   ///< finger joint damping [N s/m], >= 0
-  int solver_iterations = 30;     ///< MuJoCo solver iterations, >= 1
+  int pad_rows = 3;               ///< pad boxes per finger along z_G, >= 1
+  int pad_columns = 2;            ///< pad boxes per finger along y_G, >= 1
+  double pad_thickness = 0.003;   ///< pad extent along x_G [m], in (0, finger_thickness]
+  double pad_timeconst = 0.004;   ///< pad contact solref time constant [s], >= 2 timestep
+  int pad_priority = 1;           ///< pad contact priority (its friction and solref win), >= 0
 
   /// Checks every bound above; names the violated field.
   bool IsValid(std::string* error) const;
@@ -73,6 +90,7 @@ struct SceneGenConfig {
   double drop_interval = 0.15;  ///< time between drops [s], > 0
   double settle_speed = 0.01;   ///< at rest: every object slower [m/s], > 0
   double max_settle_time = 3.0; ///< settling gives up after this [s], > 0
+  bool fast_settle = true;      ///< drop and settle with cheap physics (World::UseSettlingPhysics), then re-settle (<= 0.2 max_settle_time) with the grasp physics
 
   /// Checks every bound above; names the violated field.
   bool IsValid(std::string* error) const;
@@ -85,7 +103,8 @@ struct AttemptConfig {
   double approach_speed = 0.25;  ///< approach speed [m/s], > 0
   double approach_force = 20.0;  ///< approach stops above this contact force [N], > 0
   double opening_margin = 0.01;  ///< pre-grasp opening = planned width + this [m], >= 0
-  double close_time = 0.35;      ///< closing duration [s], > 0
+  double close_time = 0.35;      ///< longest closing [s], >= close_min_time
+  double close_min_time = 0.1;   ///< closing lasts at least this, then ends once the jaw stopped [s], > 0
   double lift_height = 0.20;     ///< lift straight up [m], > success_height
   double lift_speed = 0.40;      ///< peak lift speed [m/s] (smooth profile), > 0
   double hold_time = 0.25;       ///< wait after the lift [s], >= 0
@@ -104,8 +123,12 @@ struct SimConfig {
   DepthNoiseConfig noise;     ///< sensor noise (off by default)
   SceneGenConfig scenes;      ///< scene generation
   AttemptConfig attempt;      ///< attempt mechanics
-  double object_size = 0.10;  ///< user meshes (--objects): largest extent [m], > 0
-  double object_density = 400.0;  ///< user meshes: density [kg/m^3], > 0
+  /// Mesh objects (--objects): 0 = real scale (units as given, metres);
+  /// > 0: each rescaled so that its largest extent is this [m], >= 0.
+  double object_rescale_to = 0.0;
+  /// Mesh objects without object.yaml mass or mass.txt: mass = density x
+  /// their convex pieces' volume [kg/m^3], > 0.
+  double object_density = 400.0;
   int picture_size = 480;     ///< picture width/height [px], >= 64
 
   /// Checks all members; names the violated field ("camera.z_near = ...").

@@ -37,13 +37,25 @@ template <class A> void Serialize(A* a, DepthNoiseConfig* c) {
 }
 template <class A> void Serialize(A* a, WorldConfig* c) {
   a->Visit("timestep", &c->timestep);
+  a->Visit("integrator", &c->integrator);
+  a->Visit("cone", &c->cone);
+  a->Visit("impratio", &c->impratio);
+  a->Visit("solver_iterations", &c->solver_iterations);
+  a->Visit("solver_tolerance", &c->solver_tolerance);
+  a->Visit("noslip_iterations", &c->noslip_iterations);
+  a->Visit("multiccd", &c->multiccd);
   a->Visit("table_size", &c->table_size);
   a->Visit("table_friction", &c->table_friction);
   a->Visit("finger_friction", &c->finger_friction);
   a->Visit("drop_zone_x", &c->drop_zone_x);
+  a->Visit("finger_coupling", &c->finger_coupling);
   a->Visit("finger_kp", &c->finger_kp);
   a->Visit("finger_damping", &c->finger_damping);
-  a->Visit("solver_iterations", &c->solver_iterations);
+  a->Visit("pad_rows", &c->pad_rows);
+  a->Visit("pad_columns", &c->pad_columns);
+  a->Visit("pad_thickness", &c->pad_thickness);
+  a->Visit("pad_timeconst", &c->pad_timeconst);
+  a->Visit("pad_priority", &c->pad_priority);
 }
 template <class A> void Serialize(A* a, SceneGenConfig* c) {
   a->Visit("light_objects", &c->light_objects);
@@ -54,6 +66,7 @@ template <class A> void Serialize(A* a, SceneGenConfig* c) {
   a->Visit("drop_interval", &c->drop_interval);
   a->Visit("settle_speed", &c->settle_speed);
   a->Visit("max_settle_time", &c->max_settle_time);
+  a->Visit("fast_settle", &c->fast_settle);
 }
 template <class A> void Serialize(A* a, AttemptConfig* c) {
   a->Visit("view_height", &c->view_height);
@@ -62,6 +75,7 @@ template <class A> void Serialize(A* a, AttemptConfig* c) {
   a->Visit("approach_force", &c->approach_force);
   a->Visit("opening_margin", &c->opening_margin);
   a->Visit("close_time", &c->close_time);
+  a->Visit("close_min_time", &c->close_min_time);
   a->Visit("lift_height", &c->lift_height);
   a->Visit("lift_speed", &c->lift_speed);
   a->Visit("hold_time", &c->hold_time);
@@ -75,7 +89,7 @@ template <class A> void Serialize(A* a, SimConfig* c) {
   a->Visit("noise", &c->noise);
   a->Visit("scenes", &c->scenes);
   a->Visit("attempt", &c->attempt);
-  a->Visit("object_size", &c->object_size);
+  a->Visit("object_rescale_to", &c->object_rescale_to);
   a->Visit("object_density", &c->object_density);
   a->Visit("picture_size", &c->picture_size);
 }

@@ -66,7 +66,10 @@ class World {
   bool OnTable(int i) const;
   /// Indices of the objects on the table.
   std::vector<int> ObjectsOnTable() const;
-  /// Moves object i to its drop-zone slot (removed from the scene).
+  /// Moves object i to its drop-zone slot (removed from the scene). A
+  /// removed object floats at rest there without contacts (its geoms do not
+  /// collide, its weight is cancelled), so it costs the solver nothing;
+  /// SetObjectPose / SetObjectQpos bring it back.
   void RemoveObject(int i);
   /// Removes every object that left the table (fell off); returns them.
   std::vector<int> RemoveFallenObjects();
@@ -96,8 +99,18 @@ class World {
   double GripperContactForce(double* penetration = nullptr) const;
   /// Number of contacts between gripper geoms and other geoms (any depth).
   int GripperContacts() const;
-  /// True when object i touches a finger pad.
+  /// True when object i touches a finger (pad or finger body).
   bool TouchesFingers(int i) const;
+  /// True when MuJoCo body `b` is one of the two fingers.
+  bool IsFingerBody(int b) const { return b == finger_body_[0] || b == finger_body_[1]; }
+  /// True when MuJoCo geom `g` belongs to the gripper (palm or fingers).
+  bool IsGripperGeom(int g) const { return g >= gripper_geom_begin_ && g < gripper_geom_end_; }
+  /// MuJoCo body id of object i.
+  int ObjectBody(int i) const { return obj_body_[i]; }
+  /// Object index of MuJoCo body `b`, or -1 when it is no object.
+  int ObjectOfBody(int b) const;
+  /// Pose X_GO of object i in the gripper frame G: X_WG^-1 X_WO.
+  Pose ObjectInGripper(int i) const { return GripperPose().inverse() * ObjectPose(i); }
   /// Places the translucent picture-only gripper at X_WG with `width`
   /// (nullptr: hides it).
   void ShowGhost(const Pose* X_WG, double width);
@@ -114,6 +127,12 @@ class World {
   Pose GripperPoseForCamera(const Pose& X_WC) const;
   /// The mounting X_GC of the wrist camera.
   Pose X_GC() const;
+
+  /// Switches the solver options to cheap settling physics (Euler,
+  /// pyramidal cones, impratio 1, 4 ms steps, tolerance 1e-6) for dropping
+  /// and settling scenes without the gripper, or back to the configured
+  /// grasp physics (`on` = false).
+  void UseSettlingPhysics(bool on);
 
   // ---- time ----
   /// Recomputes positions, contacts and sensors without stepping.
@@ -132,6 +151,14 @@ class World {
 
  private:
   Pose BodyPose(int body) const;
+  /// Parks (no contacts, weight cancelled) or un-parks object i.
+  void SetParked(int i, bool parked);
+
+  /// A geom of an object with its compiled collision masks.
+  struct GeomCollision {
+    int geom;
+    int contype, conaffinity;
+  };
 
   SimConfig config_;
   GripperConfig gripper_;
@@ -140,11 +167,12 @@ class World {
   mjData* data_ = nullptr;
   std::vector<int> obj_body_, obj_qpos_, obj_qvel_;
   std::vector<bool> removed_;
+  std::vector<std::vector<GeomCollision>> obj_geom_collision_;  // per object
   int gripper_body_ = -1, gripper_qpos_ = -1, gripper_qvel_ = -1, mocap_ = -1;
   int ghost_mocap_ = -1;
   int finger_qpos_[2] = {-1, -1}, finger_qvel_[2] = {-1, -1}, finger_act_[2] = {-1, -1};
   int ghost_finger_geom_[2] = {-1, -1};
-  int finger_geom_[2] = {-1, -1};
+  int finger_body_[2] = {-1, -1};
   int gripper_geom_begin_ = 0, gripper_geom_end_ = 0;  // [begin, end) geoms of the gripper
   int wrist_cam_ = -1, overview_cam_ = -1;
   long steps_ = 0;

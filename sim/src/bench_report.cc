@@ -1,0 +1,918 @@
+#include "gads/sim/bench_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include <nlohmann/json.hpp>
+
+#include "gads/core/check.h"
+
+namespace gads::sim {
+namespace fs = std::filesystem;
+using nlohmann::json;
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool IsRemoval(const BenchResult& r) { return r.options.protocol == "clutter-removal"; }
+
+std::vector<std::string> ConditionNames(const BenchResult& r) {
+  std::vector<std::string> names;
+  for (const Clutter c : BenchConditions(r.options.protocol)) names.push_back(ToString(c));
+  return names;
+}
+
+bool HasMethod(const BenchResult& r, Method m) {
+  return std::find(r.options.methods.begin(), r.options.methods.end(), m) !=
+         r.options.methods.end();
+}
+
+bool InCell(const BenchAttempt& a, const BenchCell& c) {
+  return a.method == c.method && a.variant == c.variant && a.condition == c.condition;
+}
+
+/// Something stayed between the pads after the lift: where slip is measured.
+bool StillGripped(const AttemptRecord& r) {
+  return r.failure == Failure::kNone || r.failure == Failure::kNotLifted;
+}
+
+void CountBlockage(const AttemptRecord& r, BenchCell* cell) {
+  if (!r.approach_blocked) return;
+  ++cell->blocked;
+  if (r.outcome == Outcome::kSuccess) ++cell->blocked_successes;
+  if (!r.blocked) return;
+  cell->blocked_palm += r.blocked->part == "palm";
+  cell->blocked_finger += r.blocked->part == "finger";
+  cell->blocked_target += r.blocked->obstacle == "target";
+  cell->blocked_neighbour += r.blocked->obstacle == "neighbour";
+  cell->blocked_table += r.blocked->obstacle == "table";
+}
+
+BenchCell AggregateCell(const BenchResult& result, Method m, const std::string& v,
+                        const std::string& c) {
+  BenchCell cell;
+  cell.method = m;
+  cell.variant = v;
+  cell.condition = c;
+  for (const Failure f : AllFailures()) cell.failures[ToString(f)] = 0;
+  std::map<int, int> first_objects;
+  std::vector<double> shortfalls, slips;
+  for (const auto& a : result.attempts) {
+    if (!InCell(a, cell)) continue;
+    const AttemptRecord& r = a.record;
+    ++cell.attempts;
+    if (r.outcome == Outcome::kSuccess) ++cell.successes;
+    ++cell.failures[ToString(r.failure)];
+    cell.cleared += static_cast<int>(a.held.size());
+    if (!first_objects.count(a.scene)) first_objects[a.scene] = r.objects_before;
+    CountBlockage(r, &cell);
+    if (r.approach_blocked && r.blocked) shortfalls.push_back(r.blocked->shortfall);
+    if (StillGripped(r)) slips.push_back(r.slip);
+    cell.mean_selection_s += r.selection_ms / 1000.0;
+    cell.mean_plan_s += r.plan_ms / 1000.0;
+    cell.mean_attempt_s += (r.sim_wall_ms + r.plan_ms + r.second_ms) / 1000.0;
+  }
+  for (const auto& [scene, n] : first_objects) cell.objects += n;
+  if (cell.attempts) {
+    cell.mean_selection_s /= cell.attempts;
+    cell.mean_plan_s /= cell.attempts;
+    cell.mean_attempt_s /= cell.attempts;
+  }
+  cell.rate_ci = WilsonInterval(cell.successes, cell.attempts);
+  cell.median_shortfall = Median(shortfalls);
+  cell.median_slip = Median(slips);
+  return cell;
+}
+
+const BenchCell* FindCell(const std::vector<BenchCell>& cells, Method m, const std::string& v,
+                          const std::string& c) {
+  for (const auto& x : cells)
+    if (x.method == m && x.variant == v && x.condition == c) return &x;
+  return nullptr;
+}
+
+const BenchComparison* FindComparison(const std::vector<BenchComparison>& comparisons, Method m,
+                                      const std::string& v, const std::string& c) {
+  for (const auto& x : comparisons)
+    if (x.method == m && x.variant == v && x.condition == c) return &x;
+  return nullptr;
+}
+
+// ---------------------------------------------------------------- formatting
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string Percent(double rate) { return Fixed(100.0 * rate, 1) + " %"; }
+
+std::string IntervalPercent(const Interval& i) {
+  return Fixed(100.0 * i.lo, 1) + "–" + Fixed(100.0 * i.hi, 1) + " %";
+}
+
+/// Percentage points with a sign: "+3.1", "−2.0" (U+2212), "0.0".
+std::string Points(double difference) {
+  const double p = std::round(1000.0 * difference) / 10.0;
+  if (p == 0.0) return "0.0";
+  return (p > 0 ? "+" : "−") + Fixed(std::fabs(p), 1);
+}
+
+/// "81.7 % (98/120; 73.8–87.6 %)": rate, counts, 95 % Wilson interval.
+std::string RateWithInterval(const BenchCell& x) {
+  return Percent(x.rate()) + " (" + std::to_string(x.successes) + "/" +
+         std::to_string(x.attempts) + "; " + IntervalPercent(x.rate_ci) + ")";
+}
+
+std::string MillimetresOrDash(double metres) {
+  return std::isnan(metres) ? std::string("-") : Fixed(1000.0 * metres, 1) + " mm";
+}
+
+std::string Clock(double s) {
+  char buf[32];
+  const int t = static_cast<int>(std::lround(s));
+  if (t >= 3600)
+    std::snprintf(buf, sizeof(buf), "%dh%02dm%02ds", t / 3600, (t / 60) % 60, t % 60);
+  else
+    std::snprintf(buf, sizeof(buf), "%dm%02ds", t / 60, t % 60);
+  return buf;
+}
+
+/// The method order of the paper's Table I.
+const std::vector<Method>& TableOrder() {
+  static const std::vector<Method> order = {Method::kCemRandom, Method::kNormalHistogram,
+                                            Method::kSmoothedNormals, Method::kGads,
+                                            Method::kTopDown, Method::kRandom};
+  return order;
+}
+
+// -------------------------------------------------------------- time profile
+
+/// Total wall time per phase [ms]: scene generation, then the attempts'.
+std::vector<std::pair<std::string, double>> TimeProfile(const BenchResult& r) {
+  double gen = 0;
+  for (const auto& s : r.scenes) gen += s.generation_ms;
+  PhaseTimes sum;
+  for (const auto& a : r.attempts) {
+    const PhaseTimes& p = a.record.phase_ms;
+    sum.render += p.render;
+    sum.plan += p.plan;
+    sum.approach += p.approach;
+    sum.close += p.close;
+    sum.lift += p.lift;
+    sum.settle += p.settle;
+  }
+  return {{"scene_generation", gen}, {"render", sum.render}, {"plan", sum.plan},
+          {"approach", sum.approach}, {"close", sum.close}, {"lift", sum.lift},
+          {"settle", sum.settle}};
+}
+
+// ---------------------------------------------------------------------- JSON
+
+json Nullable(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
+
+json PoseJson(const Pose& X) {
+  const Eigen::Quaterniond q(X.linear());
+  json rotation = json::array();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) rotation.push_back(X.linear()(i, j));
+  return {{"position", {X.translation().x(), X.translation().y(), X.translation().z()}},
+          {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+          {"rotation", rotation}};
+}
+
+json ShardJson(const BenchShard& s) {
+  return s.count > 1 ? json{{"index", s.index}, {"count", s.count}} : json(nullptr);
+}
+
+json PhaseJson(const PhaseTimes& p) {
+  return {{"render", p.render}, {"plan", p.plan}, {"approach", p.approach},
+          {"close", p.close}, {"lift", p.lift}, {"settle", p.settle}};
+}
+
+json BlockedJson(const std::optional<Blockage>& b) {
+  if (!b) return nullptr;
+  return {{"part", b->part}, {"obstacle", b->obstacle}, {"object", b->object},
+          {"shortfall", b->shortfall}};
+}
+
+json AttemptJson(const BenchAttempt& a) {
+  const auto& r = a.record;
+  json x = {{"condition", a.condition}, {"scene", a.scene}, {"method", ToString(a.method)},
+            {"variant", a.variant}, {"attempt", a.attempt}, {"outcome", ToString(r.outcome)},
+            {"failure", ToString(r.failure)}, {"plan_status", r.plan_status},
+            {"plan_message", r.plan_message}, {"second_status", r.second_status},
+            {"used_second_sight", r.used_second_sight},
+            {"direction", {{"theta", r.direction.theta}, {"phi", r.direction.phi}}},
+            {"direction_quality", r.direction_quality},
+            {"target", a.target.empty() ? json(nullptr) : json(a.target)},
+            {"target_index", r.target},
+            {"held", a.held}, {"held_indices", r.held},
+            {"fallen", a.fallen}, {"fallen_indices", r.fallen},
+            {"approach_blocked", r.approach_blocked}, {"blocked", BlockedJson(r.blocked)},
+            {"approach_depth", r.approach_depth}, {"closed_width", r.closed_width},
+            {"lifted_width", r.lifted_width}, {"slip", r.slip},
+            {"objects_before", r.objects_before}, {"objects_after", r.objects_after},
+            {"times_ms", {{"selection", r.selection_ms}, {"plan", r.plan_ms},
+                          {"second_sight", r.second_ms}, {"simulation", r.sim_wall_ms}}},
+            {"phase_ms", PhaseJson(r.phase_ms)}};
+  if (r.grasp) {
+    x["grasp"] = PoseJson(r.grasp->X_WG);
+    x["grasp"]["width"] = r.grasp->width;
+    x["grasp"]["quality"] = r.grasp_quality;
+  } else {
+    x["grasp"] = nullptr;
+  }
+  if (!a.picture.empty()) x["picture"] = a.picture;
+  return x;
+}
+
+json CellJson(const BenchCell& c, const BenchComparison* cmp) {
+  const double paper = PaperSuccessRate(c.method, c.variant, c.condition);
+  json blocked = {{"count", c.blocked}, {"palm", c.blocked_palm}, {"finger", c.blocked_finger},
+                  {"target", c.blocked_target}, {"neighbour", c.blocked_neighbour},
+                  {"table", c.blocked_table}, {"successes", c.blocked_successes},
+                  {"unblocked", c.attempts - c.blocked},
+                  {"unblocked_successes", c.successes - c.blocked_successes},
+                  {"median_shortfall", Nullable(c.median_shortfall)}};
+  json x = {{"method", ToString(c.method)}, {"variant", c.variant}, {"condition", c.condition},
+            {"attempts", c.attempts}, {"successes", c.successes}, {"success_rate", c.rate()},
+            {"success_rate_ci95", {c.rate_ci.lo, c.rate_ci.hi}},
+            {"paper_rate", paper < 0 ? json(nullptr) : json(paper)},
+            {"mean_selection_s", c.mean_selection_s}, {"mean_plan_s", c.mean_plan_s},
+            {"mean_attempt_s", c.mean_attempt_s}, {"objects", c.objects}, {"cleared", c.cleared},
+            {"failures", c.failures}, {"blocked", blocked},
+            {"median_slip", Nullable(c.median_slip)}};
+  x["difference_vs_top_down"] = nullptr;
+  if (cmp) {
+    const auto& d = cmp->difference;
+    x["difference_vs_top_down"] = {{"difference", d.difference},
+                                   {"ci95", {d.interval.lo, d.interval.hi}},
+                                   {"significant", d.significant()},
+                                   {"scenes", d.scenes}, {"resamples", d.resamples}};
+  }
+  return x;
+}
+
+json ResultJson(const BenchResult& r) {
+  const BenchOptions& o = r.options;
+  json j;
+  j["command"] = r.command;
+  j["protocol"] = o.protocol;
+  j["seed"] = o.seed;
+  j["scenes"] = o.scenes;
+  j["light_attempts"] = o.light_attempts;
+  j["dense_attempts"] = o.dense_attempts;
+  j["max_round_attempts"] = o.max_round_attempts;
+  j["pictures"] = o.pictures;
+  j["jobs"] = o.jobs;
+  j["shard"] = ShardJson(o.shard);
+  j["wall_s"] = r.wall_s;
+  j["shard_wall_s"] = r.shard_wall_s;
+  j["methods"] = json::array();
+  for (const Method m : o.methods) j["methods"].push_back(ToString(m));
+  j["variants"] = json::array();
+  for (const auto& v : o.variants)
+    j["variants"].push_back({{"name", v.name}, {"k", v.k}, {"second_sight", v.second_sight}});
+  j["config_yaml"] = r.config_yaml;
+  j["units"] = json::array();
+  for (const auto& s : r.scenes)
+    j["units"].push_back({{"condition", s.condition}, {"scene", s.scene}, {"file", s.file},
+                          {"generation_ms", s.generation_ms}});
+  j["time_profile_ms"] = json::object();
+  for (const auto& [phase, ms] : TimeProfile(r)) j["time_profile_ms"][phase] = ms;
+  const auto comparisons = CompareWithTopDown(r);
+  j["cells"] = json::array();
+  for (const auto& c : r.cells)
+    j["cells"].push_back(
+        CellJson(c, FindComparison(comparisons, c.method, c.variant, c.condition)));
+  j["attempts"] = json::array();
+  for (const auto& a : r.attempts) j["attempts"].push_back(AttemptJson(a));
+  return j;
+}
+
+// ------------------------------------------------------------- JSON reading
+
+double Num(const json& j) { return j.is_null() ? kNaN : j.get<double>(); }
+
+Pose PoseFromJson(const json& j) {
+  Pose X = Pose::Identity();
+  const auto& p = j.at("position");
+  X.translation() =
+      Eigen::Vector3d(p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>());
+  const auto& R = j.at("rotation");
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) X.linear()(i, k) = R.at(3 * i + k).get<double>();
+  return X;
+}
+
+template <typename Enum>
+Enum ParseEnum(const std::string& text, const std::vector<Enum>& values, const char* field) {
+  for (const Enum e : values)
+    if (text == ToString(e)) return e;
+  GADS_THROW("field '" << field << "' = '" << text << "': unknown value");
+}
+
+PhaseTimes PhaseFromJson(const json& j) {
+  PhaseTimes p;
+  p.render = Num(j.at("render"));
+  p.plan = Num(j.at("plan"));
+  p.approach = Num(j.at("approach"));
+  p.close = Num(j.at("close"));
+  p.lift = Num(j.at("lift"));
+  p.settle = Num(j.at("settle"));
+  return p;
+}
+
+std::optional<Blockage> BlockedFromJson(const json& j) {
+  if (j.is_null()) return std::nullopt;
+  Blockage b;
+  b.part = j.at("part").get<std::string>();
+  b.obstacle = j.at("obstacle").get<std::string>();
+  b.object = j.at("object").get<std::string>();
+  b.shortfall = Num(j.at("shortfall"));
+  return b;
+}
+
+void ReadGrasp(const json& j, AttemptRecord* r) {
+  if (j.is_null()) return;
+  r->grasp = GraspCommand{PoseFromJson(j), Num(j.at("width"))};
+  r->grasp_quality = Num(j.at("quality"));
+}
+
+BenchAttempt AttemptFromJson(const json& x) {
+  static const std::vector<Outcome> outcomes = {Outcome::kSuccess, Outcome::kPlanFailed,
+                                                Outcome::kPregraspCollision, Outcome::kNothingHeld};
+  BenchAttempt a;
+  a.condition = x.at("condition").get<std::string>();
+  a.scene = x.at("scene").get<int>();
+  a.method = ParseMethod(x.at("method").get<std::string>());
+  a.variant = x.at("variant").get<std::string>();
+  a.attempt = x.at("attempt").get<int>();
+  AttemptRecord& r = a.record;
+  r.outcome = ParseEnum(x.at("outcome").get<std::string>(), outcomes, "outcome");
+  r.failure = ParseEnum(x.at("failure").get<std::string>(), AllFailures(), "failure");
+  r.plan_status = x.at("plan_status").get<std::string>();
+  r.plan_message = x.at("plan_message").get<std::string>();
+  r.second_status = x.at("second_status").get<std::string>();
+  r.used_second_sight = x.at("used_second_sight").get<bool>();
+  r.direction.theta = Num(x.at("direction").at("theta"));
+  r.direction.phi = Num(x.at("direction").at("phi"));
+  r.direction_quality = Num(x.at("direction_quality"));
+  if (!x.at("target").is_null()) a.target = x.at("target").get<std::string>();
+  r.target = x.at("target_index").get<int>();
+  a.held = x.at("held").get<std::vector<std::string>>();
+  r.held = x.at("held_indices").get<std::vector<int>>();
+  a.fallen = x.at("fallen").get<std::vector<std::string>>();
+  r.fallen = x.at("fallen_indices").get<std::vector<int>>();
+  r.approach_blocked = x.at("approach_blocked").get<bool>();
+  r.blocked = BlockedFromJson(x.at("blocked"));
+  r.approach_depth = Num(x.at("approach_depth"));
+  r.closed_width = Num(x.at("closed_width"));
+  r.lifted_width = Num(x.at("lifted_width"));
+  r.slip = Num(x.at("slip"));
+  r.objects_before = x.at("objects_before").get<int>();
+  r.objects_after = x.at("objects_after").get<int>();
+  const json& t = x.at("times_ms");
+  r.selection_ms = Num(t.at("selection"));
+  r.plan_ms = Num(t.at("plan"));
+  r.second_ms = Num(t.at("second_sight"));
+  r.sim_wall_ms = Num(t.at("simulation"));
+  r.phase_ms = PhaseFromJson(x.at("phase_ms"));
+  ReadGrasp(x.at("grasp"), &r);
+  if (x.contains("picture")) a.picture = x.at("picture").get<std::string>();
+  return a;
+}
+
+BenchOptions OptionsFromJson(const json& j) {
+  BenchOptions o;
+  o.protocol = j.at("protocol").get<std::string>();
+  o.seed = j.at("seed").get<std::uint64_t>();
+  o.scenes = j.at("scenes").get<int>();
+  o.light_attempts = j.at("light_attempts").get<int>();
+  o.dense_attempts = j.at("dense_attempts").get<int>();
+  o.max_round_attempts = j.at("max_round_attempts").get<int>();
+  o.pictures = j.at("pictures").get<int>();
+  o.jobs = j.at("jobs").get<int>();
+  if (!j.at("shard").is_null())
+    o.shard = {j.at("shard").at("index").get<int>(), j.at("shard").at("count").get<int>()};
+  o.methods.clear();
+  for (const auto& m : j.at("methods")) o.methods.push_back(ParseMethod(m.get<std::string>()));
+  o.variants.clear();
+  for (const auto& v : j.at("variants"))
+    o.variants.push_back({v.at("name").get<std::string>(), v.at("k").get<int>(),
+                          v.at("second_sight").get<bool>()});
+  o.progress = false;
+  return o;
+}
+
+json ParseJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  GADS_THROW_UNLESS(in.good(), "cannot read '" << path << "'");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    GADS_THROW(path << ": not valid JSON: " << e.what());
+  }
+}
+
+BenchResult ResultFromJson(const json& j, const std::string& path) {
+  BenchResult r;
+  try {
+    r.command = j.at("command").get<std::string>();
+    r.options = OptionsFromJson(j);
+    r.config_yaml = j.at("config_yaml").get<std::string>();
+    r.wall_s = Num(j.at("wall_s"));
+    r.shard_wall_s = j.at("shard_wall_s").get<std::vector<double>>();
+    for (const auto& s : j.at("units"))
+      r.scenes.push_back({s.at("condition").get<std::string>(), s.at("scene").get<int>(),
+                          s.at("file").get<std::string>(), Num(s.at("generation_ms"))});
+    GADS_THROW_UNLESS(j.at("attempts").is_array(), "field 'attempts' is not an array");
+  } catch (const json::exception& e) {
+    GADS_THROW(path << ": " << e.what());
+  } catch (const InputError& e) {
+    GADS_THROW(path << ": " << e.what());
+  }
+  const json& attempts = j.at("attempts");
+  for (std::size_t i = 0; i < attempts.size(); ++i) {
+    try {
+      r.attempts.push_back(AttemptFromJson(attempts[i]));
+    } catch (const json::exception& e) {
+      GADS_THROW(path << ": attempts[" << i << "]: " << e.what());
+    } catch (const InputError& e) {
+      GADS_THROW(path << ": attempts[" << i << "]: " << e.what());
+    }
+  }
+  r.options.out_dir = fs::path(path).parent_path().string();
+  r.cells = AggregateCells(r);
+  return r;
+}
+
+// ----------------------------------------------------------------------- CSV
+
+std::string CsvNumber(double v) {
+  if (std::isnan(v)) return "";
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void CsvHeader(std::ostream& f) {
+  f << "method,variant,condition,attempts,successes,success_rate,paper_rate,mean_selection_s,"
+       "mean_plan_s,mean_attempt_s,objects,cleared,success_rate_lo95,success_rate_hi95,"
+       "diff_vs_top_down,diff_vs_top_down_lo95,diff_vs_top_down_hi95,diff_vs_top_down_significant";
+  for (const Failure k : AllFailures()) f << ",failure_" << ToString(k);
+  f << ",blocked,blocked_palm,blocked_finger,blocked_target,blocked_neighbour,blocked_table,"
+       "blocked_successes,median_shortfall_m,median_slip_m\n";
+}
+
+void CsvRow(std::ostream& f, const BenchCell& c, const BenchComparison* cmp) {
+  const double paper = PaperSuccessRate(c.method, c.variant, c.condition);
+  f << ToString(c.method) << ',' << c.variant << ',' << c.condition << ',' << c.attempts << ','
+    << c.successes << ',' << c.rate() << ','
+    << (paper < 0 ? std::string("") : std::to_string(paper)) << ',' << c.mean_selection_s << ','
+    << c.mean_plan_s << ',' << c.mean_attempt_s << ',' << c.objects << ',' << c.cleared << ','
+    << c.rate_ci.lo << ',' << c.rate_ci.hi << ',';
+  if (cmp) {
+    const auto& d = cmp->difference;
+    f << d.difference << ',' << d.interval.lo << ',' << d.interval.hi << ','
+      << (d.significant() ? "true" : "false");
+  } else {
+    f << ",,,";
+  }
+  for (const Failure k : AllFailures()) f << ',' << c.failures.at(ToString(k));
+  f << ',' << c.blocked << ',' << c.blocked_palm << ',' << c.blocked_finger << ','
+    << c.blocked_target << ',' << c.blocked_neighbour << ',' << c.blocked_table << ','
+    << c.blocked_successes << ',' << CsvNumber(c.median_shortfall) << ','
+    << CsvNumber(c.median_slip) << '\n';
+}
+
+// ------------------------------------------------------------------ Markdown
+
+void MdHeader(std::ostream& f, const BenchResult& r) {
+  f << "# GADS simulation benchmark\n\n";
+  f << "Command: `" << r.command << "`\n\n";
+  f << "Protocol `" << r.options.protocol << "`, " << r.options.scenes
+    << (IsRemoval(r) ? " rounds" : " scenes per condition") << ", seed " << r.options.seed
+    << ", " << r.attempts.size() << " attempts.\n\n";
+  if (r.options.shard.count > 1)
+    f << "**Shard " << r.options.shard.index << "/" << r.options.shard.count << "**: "
+      << r.scenes.size() << " of " << BenchUnits(r.options).size()
+      << " work units (unit u of the canonical order runs in shard u % "
+      << r.options.shard.count << "); combine the shards with `gads-bench merge`.\n\n";
+}
+
+void MdPaperTable(std::ostream& f, const BenchResult& r) {
+  f << "## Success rates\n\nOurs: rate (successes/attempts; 95 % Wilson interval), the paper's "
+       "Table I in brackets:\n\n| Method |";
+  for (const auto& v : r.options.variants)
+    for (const char* c : {"light", "dense"}) f << ' ' << v.name << ' ' << c << " |";
+  f << "\n|---|";
+  for (std::size_t i = 0; i < 2 * r.options.variants.size(); ++i) f << "---|";
+  f << "\n";
+  for (const Method m : TableOrder()) {
+    if (!HasMethod(r, m)) continue;
+    f << "| " << ToString(m) << " |";
+    for (const auto& v : r.options.variants)
+      for (const char* c : {"light", "dense"}) {
+        const BenchCell* x = FindCell(r.cells, m, v.name, c);
+        const double paper = PaperSuccessRate(m, v.name, c);
+        f << ' ' << (x && x->attempts ? RateWithInterval(*x) : std::string("-"));
+        if (paper >= 0) f << " [" << Percent(paper) << "]";
+        f << " |";
+      }
+    f << "\n";
+  }
+  f << "\nThe paper's top-down row is FC-GQ-CNN (4-DoF) and its random row has no k/second-sight "
+       "variants.\n";
+}
+
+void MdRemovalTable(std::ostream& f, const BenchResult& r) {
+  f << "## Success rates\n\n| Method | variant | success rate (95 % Wilson interval) | percent "
+       "cleared | attempts |\n|---|---|---|---|---|\n";
+  for (const auto& x : r.cells)
+    f << "| " << ToString(x.method) << " | " << x.variant << " | " << RateWithInterval(x) << " | "
+      << Percent(x.objects ? double(x.cleared) / x.objects : 0.0) << " (" << x.cleared << "/"
+      << x.objects << ") | " << x.attempts << " |\n";
+}
+
+/// "gads − top-down, k10, dense: +3.1 points [−2.0, +8.3]: not significant at 95 %".
+std::string ComparisonSentence(const BenchComparison& c) {
+  const auto& d = c.difference;
+  return std::string(ToString(c.method)) + " − top-down, " + c.variant + ", " + c.condition +
+         ": " + Points(d.difference) + " points [" + Points(d.interval.lo) + ", " +
+         Points(d.interval.hi) + "]: " + (d.significant() ? "significant" : "not significant") +
+         " at 95 %";
+}
+
+void MdComparisons(std::ostream& f, const BenchResult& r) {
+  const auto comparisons = CompareWithTopDown(r);
+  if (comparisons.empty()) return;
+  f << "\n## Differences from top-down\n\nSuccess rate minus top-down's on the same scenes, in "
+       "percentage points, with the 95 % paired percentile bootstrap interval over scenes ("
+    << kBootstrapResamples
+    << " resamples of the scenes, seeded from the run's seed); significant when the interval "
+       "excludes 0:\n\n";
+  std::vector<std::string> significant;
+  for (const auto& c : comparisons) {
+    f << "- " << ComparisonSentence(c) << " (" << c.difference.scenes << " scenes)\n";
+    if (c.difference.significant())
+      significant.push_back(std::string(ToString(c.method)) + " " + c.variant + " " + c.condition +
+                            " (" + Points(c.difference.difference) + ")");
+  }
+  f << "\nSignificant at 95 %: ";
+  if (significant.empty()) f << "none.\n";
+  for (std::size_t i = 0; i < significant.size(); ++i)
+    f << significant[i] << (i + 1 < significant.size() ? "; " : ".\n");
+}
+
+void MdFailures(std::ostream& f, const BenchResult& r) {
+  f << "\n## Failures\n\nAttempts per failure kind (`none`: success; one kind per attempt):\n\n"
+       "| Method | variant | condition | attempts |";
+  for (const Failure k : AllFailures()) f << ' ' << ToString(k) << " |";
+  f << " median slip |\n|---|---|---|---|";
+  for (std::size_t i = 0; i < AllFailures().size(); ++i) f << "---|";
+  f << "---|\n";
+  for (const auto& x : r.cells) {
+    f << "| " << ToString(x.method) << " | " << x.variant << " | " << x.condition << " | "
+      << x.attempts << " |";
+    for (const Failure k : AllFailures()) f << ' ' << x.failures.at(ToString(k)) << " |";
+    f << ' ' << MillimetresOrDash(x.median_slip) << " |\n";
+  }
+  f << "\nMedian slip: the held object's motion in the gripper from closed to lifted, over the "
+       "attempts that still held something after the lift (`none`, `not_lifted`).\n";
+}
+
+std::string RateOrDash(int successes, int attempts) {
+  if (attempts == 0) return "-";
+  return Percent(double(successes) / attempts) + " (" + std::to_string(successes) + "/" +
+         std::to_string(attempts) + ")";
+}
+
+void MdBlocked(std::ostream& f, const BenchResult& r) {
+  f << "\nApproaches stopped on contact (by gripper part and obstacle), the median approach left "
+       "when they stopped, and the success rate of blocked and unblocked attempts:\n\n"
+       "| Method | variant | condition | blocked | palm | finger | target | neighbour | table | "
+       "median shortfall | success blocked | success unblocked |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& x : r.cells)
+    f << "| " << ToString(x.method) << " | " << x.variant << " | " << x.condition << " | "
+      << x.blocked << " | " << x.blocked_palm << " | " << x.blocked_finger << " | "
+      << x.blocked_target << " | " << x.blocked_neighbour << " | " << x.blocked_table << " | "
+      << MillimetresOrDash(x.median_shortfall) << " | "
+      << RateOrDash(x.blocked_successes, x.blocked) << " | "
+      << RateOrDash(x.successes - x.blocked_successes, x.attempts - x.blocked) << " |\n";
+}
+
+void MdPictures(std::ostream& f, const BenchResult& r) {
+  const bool any = std::any_of(r.attempts.begin(), r.attempts.end(),
+                               [](const BenchAttempt& a) { return !a.picture.empty(); });
+  if (!any) return;
+  f << "\n## Pictures\n\nOverview camera, planned grasp as a translucent green gripper, wrist "
+       "depth frame inset:\n\n";
+  for (const auto& a : r.attempts)
+    if (!a.picture.empty()) f << "- [" << a.picture << "](" << a.picture << ")\n";
+}
+
+void MdWallLine(std::ostream& f, const BenchResult& r) {
+  f << "Wall time " << Clock(r.wall_s);
+  if (!r.shard_wall_s.empty()) {
+    f << ": the sum over " << r.shard_wall_s.size() << " shards (";
+    for (std::size_t i = 0; i < r.shard_wall_s.size(); ++i)
+      f << (i ? ", " : "") << Clock(r.shard_wall_s[i]);
+    f << ")";
+  }
+  f << ", --jobs " << r.options.jobs << ".\n\n";
+}
+
+void MdSelectionTimes(std::ostream& f, const BenchResult& r) {
+  f << "Mean times per method (ours, paper's selection time on a GPU in brackets):\n\n"
+       "| Method | variant | condition | mean selection time | mean plan time | mean attempt time "
+       "|\n"
+       "|---|---|---|---|---|---|\n";
+  for (const auto& x : r.cells) {
+    const double paper = PaperSelectionTime(x.method);
+    f << "| " << ToString(x.method) << " | " << x.variant << " | " << x.condition << " | "
+      << Fixed(x.mean_selection_s, 3) << " s";
+    if (paper >= 0) f << " [" << Fixed(paper, 2) << " s]";
+    f << " | " << Fixed(x.mean_plan_s, 3) << " s | " << Fixed(x.mean_attempt_s, 2) << " s |\n";
+  }
+}
+
+void MdTimeProfile(std::ostream& f, const BenchResult& r) {
+  const auto profile = TimeProfile(r);
+  double total = 0;
+  for (const auto& [phase, ms] : profile) total += ms;
+  f << "\nTime profile: wall time per phase summed over scenes and attempts (all jobs):\n\n"
+       "| phase | total | share |\n|---|---|---|\n";
+  for (const auto& [phase, ms] : profile)
+    f << "| " << phase << " | " << Fixed(ms / 1000.0, 1) << " s | "
+      << (total > 0 ? Percent(ms / total) : std::string("-")) << " |\n";
+  f << "| total | " << Fixed(total / 1000.0, 1) << " s | " << (total > 0 ? "100.0 %" : "-")
+    << " |\n";
+}
+
+/// The last section: every wall-clock number of results.md, and nothing else
+/// (a merge reproduces everything above it byte for byte).
+void MdWallTime(std::ostream& f, const BenchResult& r) {
+  f << "\n## Wall time\n\n";
+  MdWallLine(f, r);
+  MdSelectionTimes(f, r);
+  MdTimeProfile(f, r);
+}
+
+// --------------------------------------------------------------------- merge
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  GADS_THROW_UNLESS(f.good(), "cannot write '" << path.string() << "'");
+  f << text;
+}
+
+/// The fields that must agree between shards (all but shard, out, wall times).
+const std::vector<std::string>& RunFields() {
+  static const std::vector<std::string> fields = {
+      "command", "protocol", "seed", "scenes", "light_attempts", "dense_attempts",
+      "max_round_attempts", "pictures", "jobs", "methods", "variants", "config_yaml"};
+  return fields;
+}
+
+std::string Shown(const json& v) {
+  const std::string s = v.dump();
+  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
+}
+
+void CheckSameRun(const json& first, const std::string& first_path, const json& j,
+                  const std::string& path) {
+  for (const auto& field : RunFields()) {
+    GADS_THROW_UNLESS(j.contains(field), "merge: " << path << ": missing field '" << field << "'");
+    GADS_THROW_UNLESS(j.at(field) == first.at(field),
+                      "merge: field '" << field << "' differs: " << Shown(j.at(field)) << " in "
+                                       << path << " but " << Shown(first.at(field)) << " in "
+                                       << first_path
+                                       << " (shards must come from the same command, options "
+                                          "and config, apart from --shard and --out)");
+  }
+}
+
+/// Canonical sort key of an attempt: unit, method, variant, attempt.
+std::tuple<int, int, int, int> AttemptKey(const BenchOptions& o,
+                                          const std::map<std::string, int>& unit_index,
+                                          const BenchAttempt& a) {
+  const auto u = unit_index.find(a.condition + "_" + std::to_string(a.scene));
+  GADS_THROW_UNLESS(u != unit_index.end(),
+                    "merge: attempt of unknown unit " << a.condition << "_" << a.scene);
+  const int m = static_cast<int>(std::find(o.methods.begin(), o.methods.end(), a.method) -
+                                 o.methods.begin());
+  int v = 0;
+  while (v < static_cast<int>(o.variants.size()) && o.variants[v].name != a.variant) ++v;
+  return {u->second, m, v, a.attempt};
+}
+
+/// Checks that `shards` cover every unit exactly once; names the missing and
+/// duplicate ones.
+void CheckCoverage(const BenchOptions& o, const std::vector<BenchResult>& shards,
+                   const std::vector<std::string>& dirs) {
+  std::map<std::string, std::vector<std::string>> seen;
+  for (std::size_t i = 0; i < shards.size(); ++i)
+    for (const auto& s : shards[i].scenes)
+      seen[s.condition + "_" + std::to_string(s.scene)].push_back(dirs[i]);
+  std::ostringstream missing, duplicate;
+  for (const auto& u : BenchUnits(o)) {
+    const auto it = seen.find(u.name());
+    if (it == seen.end()) missing << ' ' << u.name();
+    else if (it->second.size() > 1) {
+      duplicate << ' ' << u.name() << " (in";
+      for (const auto& d : it->second) duplicate << ' ' << d;
+      duplicate << ")";
+    }
+  }
+  GADS_THROW_UNLESS(missing.str().empty(),
+                    "merge: units missing from every shard:" << missing.str());
+  GADS_THROW_UNLESS(duplicate.str().empty(), "merge: units in more than one shard:"
+                                                 << duplicate.str());
+}
+
+void CopyShardFile(const std::string& dir, const std::string& relative, const fs::path& out) {
+  const fs::path from = fs::path(dir) / relative;
+  GADS_THROW_UNLESS(fs::exists(from), "merge: " << from.string() << " is missing");
+  fs::copy_file(from, out / relative, fs::copy_options::overwrite_existing);
+}
+
+void CopyShardFiles(const BenchResult& shard, const std::string& dir, const fs::path& out) {
+  for (const auto& s : shard.scenes) CopyShardFile(dir, s.file, out);
+  for (const auto& a : shard.attempts)
+    if (!a.picture.empty()) CopyShardFile(dir, a.picture, out);
+}
+
+/// `dirs` sorted by the shard index in their results.json (stable; folders
+/// without a readable one come first and fail later with their error).
+std::vector<std::string> ShardsInOrder(const std::vector<std::string>& dirs) {
+  std::vector<std::pair<int, std::string>> keyed;
+  for (const auto& d : dirs) {
+    int index = -1;
+    try {
+      const json j = json::parse(std::ifstream(fs::path(d) / "results.json"));
+      if (j.at("shard").is_object()) index = j.at("shard").at("index").get<int>();
+    } catch (const std::exception&) {
+    }
+    keyed.emplace_back(index, d);
+  }
+  std::stable_sort(keyed.begin(), keyed.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::string> out;
+  for (auto& k : keyed) out.push_back(std::move(k.second));
+  return out;
+}
+
+}  // namespace
+
+const std::vector<Failure>& AllFailures() {
+  static const std::vector<Failure> all = {Failure::kNone,           Failure::kPlanFailed,
+                                           Failure::kPregraspCollision, Failure::kClosedOnNothing,
+                                           Failure::kSlippedInLift,  Failure::kNotLifted};
+  return all;
+}
+
+std::vector<BenchCell> AggregateCells(const BenchResult& result) {
+  std::vector<BenchCell> cells;
+  for (const Method m : result.options.methods)
+    for (const auto& v : result.options.variants)
+      for (const auto& c : ConditionNames(result))
+        cells.push_back(AggregateCell(result, m, v.name, c));
+  return cells;
+}
+
+std::uint64_t ComparisonSeed(std::uint64_t run_seed, Method method, const std::string& variant,
+                             const std::string& condition) {
+  const std::string name = std::string(ToString(method)) + "/" + variant + "/" + condition;
+  return SplitMix64(run_seed ^ SplitMix64(Fnv1a(name.c_str())));
+}
+
+std::vector<BenchComparison> CompareWithTopDown(const BenchResult& result) {
+  std::vector<BenchComparison> out;
+  if (!HasMethod(result, Method::kTopDown)) return out;
+  // (method, variant, condition, scene) -> successes, attempts.
+  std::map<std::tuple<Method, std::string, std::string, int>, std::pair<int, int>> counts;
+  for (const auto& a : result.attempts) {
+    auto& c = counts[{a.method, a.variant, a.condition, a.scene}];
+    c.first += a.record.outcome == Outcome::kSuccess;
+    ++c.second;
+  }
+  for (const Method m : result.options.methods) {
+    if (m == Method::kTopDown) continue;
+    for (const auto& v : result.options.variants)
+      for (const auto& c : ConditionNames(result)) {
+        std::vector<PairedCounts> scenes;
+        for (const auto& s : result.scenes) {
+          if (s.condition != c) continue;
+          const auto a = counts[{m, v.name, c, s.scene}];
+          const auto b = counts[{Method::kTopDown, v.name, c, s.scene}];
+          scenes.push_back({a.first, a.second, b.first, b.second});
+        }
+        out.push_back({m, v.name, c,
+                       PairedBootstrap(scenes, kBootstrapResamples,
+                                       ComparisonSeed(result.options.seed, m, v.name, c))});
+      }
+  }
+  return out;
+}
+
+std::string BenchResultJson(const BenchResult& result) { return ResultJson(result).dump(1) + "\n"; }
+
+std::string BenchResultCsv(const BenchResult& result) {
+  std::ostringstream f;
+  const auto comparisons = CompareWithTopDown(result);
+  CsvHeader(f);
+  for (const auto& c : result.cells)
+    CsvRow(f, c, FindComparison(comparisons, c.method, c.variant, c.condition));
+  return f.str();
+}
+
+std::string BenchResultMarkdown(const BenchResult& result) {
+  std::ostringstream f;
+  MdHeader(f, result);
+  if (IsRemoval(result)) MdRemovalTable(f, result);
+  else MdPaperTable(f, result);
+  MdComparisons(f, result);
+  MdFailures(f, result);
+  MdBlocked(f, result);
+  MdPictures(f, result);
+  MdWallTime(f, result);
+  return f.str();
+}
+
+void WriteBenchReports(const BenchResult& result, const std::string& out_dir) {
+  GADS_THROW_UNLESS(!out_dir.empty(), "reports: out_dir is empty, expected a folder");
+  fs::create_directories(out_dir);
+  WriteText(fs::path(out_dir) / "results.json", BenchResultJson(result));
+  WriteText(fs::path(out_dir) / "results.csv", BenchResultCsv(result));
+  WriteText(fs::path(out_dir) / "results.md", BenchResultMarkdown(result));
+}
+
+BenchResult ReadBenchResult(const std::string& path) {
+  return ResultFromJson(ParseJsonFile(path), path);
+}
+
+BenchResult MergeBenchShards(const std::vector<std::string>& shard_dirs,
+                             const std::string& out_dir) {
+  const std::vector<std::string> dirs = ShardsInOrder(shard_dirs);
+  GADS_THROW_UNLESS(!dirs.empty(), "merge: no shard folders given, expected at least one");
+  GADS_THROW_UNLESS(!out_dir.empty(), "merge: --out is empty, expected a folder");
+  std::vector<json> files;
+  std::vector<BenchResult> shards;
+  for (const auto& d : dirs) {
+    const std::string path = (fs::path(d) / "results.json").string();
+    files.push_back(ParseJsonFile(path));
+    GADS_THROW_UNLESS(!fs::exists(out_dir) || !fs::equivalent(d, out_dir),
+                      "merge: --out " << out_dir << " is the shard folder " << d
+                                      << ", expected a new folder");
+    CheckSameRun(files.front(), (fs::path(dirs.front()) / "results.json").string(), files.back(),
+                 path);
+    shards.push_back(ResultFromJson(files.back(), path));
+  }
+  BenchResult merged;
+  merged.command = shards.front().command;
+  merged.options = shards.front().options;
+  merged.options.shard = BenchShard{};
+  merged.options.out_dir = out_dir;
+  merged.config_yaml = shards.front().config_yaml;
+  CheckCoverage(merged.options, shards, dirs);
+  const fs::path out(out_dir);
+  fs::create_directories(out / "scenes");
+  fs::create_directories(out / "pictures");
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    CopyShardFiles(shards[i], dirs[i], out);
+    for (auto& s : shards[i].scenes) merged.scenes.push_back(std::move(s));
+    for (auto& a : shards[i].attempts) merged.attempts.push_back(std::move(a));
+    merged.shard_wall_s.push_back(shards[i].wall_s);
+    merged.wall_s += shards[i].wall_s;
+  }
+  std::map<std::string, int> unit_index;
+  const auto units = BenchUnits(merged.options);
+  for (std::size_t u = 0; u < units.size(); ++u) unit_index[units[u].name()] = static_cast<int>(u);
+  std::stable_sort(merged.scenes.begin(), merged.scenes.end(),
+                   [&](const BenchScene& a, const BenchScene& b) {
+                     return unit_index.at(a.condition + "_" + std::to_string(a.scene)) <
+                            unit_index.at(b.condition + "_" + std::to_string(b.scene));
+                   });
+  std::stable_sort(merged.attempts.begin(), merged.attempts.end(),
+                   [&](const BenchAttempt& a, const BenchAttempt& b) {
+                     return AttemptKey(merged.options, unit_index, a) <
+                            AttemptKey(merged.options, unit_index, b);
+                   });
+  merged.cells = AggregateCells(merged);
+  WriteBenchReports(merged, out_dir);
+  return merged;
+}
+
+}  // namespace gads::sim
