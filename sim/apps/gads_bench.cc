@@ -92,6 +92,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-round-attempts", options.max_round_attempts,
                  "clutter-removal: attempt cap per round")
       ->capture_default_str();
+  app.add_option("--scenes-from", options.scenes_from,
+                 "results folder of an earlier run: load its scenes/*.yaml instead of generating "
+                 "(the same scenes under other settings, e.g. old versus new physics)");
   std::string shard;
   app.add_option("--shard", shard,
                  "I/N: run only the work units u (one scene of one condition) with u % N == I, "

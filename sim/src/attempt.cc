@@ -266,6 +266,16 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
   record->phase_ms.close += NowMs() - t;
 
   t = NowMs();
+  if (pinched < 0) {
+    // Nothing touches a finger: nothing can come along, so the lift is
+    // skipped (it would only cost time).
+    record->lifted_width = record->closed_width;
+    record->outcome = Outcome::kNothingHeld;
+    record->failure = Failure::kClosedOnNothing;
+    CleanUp(world, record);
+    record->phase_ms.settle += NowMs() - t;
+    return;
+  }
   Lift(world);
   record->lifted_width = world->Opening();
   for (int i = 0; i < world->num_objects(); ++i) {

@@ -187,8 +187,29 @@ int RunVariant(const UnitContext& u, Method method, std::size_t vi,
   return executed;
 }
 
-/// Generates the unit's scene (timed, saved) and runs every method and
-/// variant on it.
+/// Loads a unit's scene saved by an earlier run (`--scenes-from`); throws
+/// InputError when the file is missing or was made for another request.
+std::unique_ptr<World> LoadUnitScene(const std::string& dir, const std::string& file,
+                                     const SceneRequest& req, const SimConfig& sim_config,
+                                     const GripperConfig& gripper,
+                                     const std::vector<ObjectSpec>& objects, SceneSpec* spec) {
+  const std::string path = (fs::path(dir) / file).string();
+  GADS_THROW_UNLESS(fs::is_regular_file(path),
+                    "--scenes-from " << dir << ": " << file << " missing (the earlier run must "
+                                     << "cover the same protocol, scenes and seed)");
+  *spec = LoadSceneFile(path);
+  const SceneRequest& r = spec->request;
+  GADS_THROW_UNLESS(r.protocol == req.protocol && r.clutter == req.clutter &&
+                        r.index == req.index && r.seed == req.seed,
+                    path << ": a scene of protocol " << r.protocol << ", " << ToString(r.clutter)
+                         << " " << r.index << ", seed " << r.seed << "; this run needs "
+                         << req.protocol << ", " << ToString(req.clutter) << " " << req.index
+                         << ", seed " << req.seed);
+  return LoadScene(sim_config, gripper, objects, *spec);
+}
+
+/// Generates (or loads) the unit's scene (timed, saved) and runs every
+/// method and variant on it.
 void RunUnit(const BenchOptions& options, const PlannerConfig& planner_config,
              const SimConfig& sim_config, const std::vector<ObjectSpec>& objects,
              const BenchUnit& unit, PlannerBackend* backend, Progress* progress, BenchScene* scene,
@@ -200,11 +221,14 @@ void RunUnit(const BenchOptions& options, const PlannerConfig& planner_config,
   req.seed = options.seed;
   SceneSpec spec;
   const auto t0 = std::chrono::steady_clock::now();
-  auto world = GenerateScene(sim_config, planner_config.gripper, objects, req, &spec);
+  scene->file = "scenes/" + unit.name() + ".yaml";
+  auto world = options.scenes_from.empty()
+                   ? GenerateScene(sim_config, planner_config.gripper, objects, req, &spec)
+                   : LoadUnitScene(options.scenes_from, scene->file, req, sim_config,
+                                   planner_config.gripper, objects, &spec);
   scene->generation_ms = 1000.0 * Seconds(t0);
   scene->condition = ToString(unit.clutter);
   scene->scene = unit.scene;
-  scene->file = "scenes/" + unit.name() + ".yaml";
   SaveSceneFile(spec, (fs::path(options.out_dir) / scene->file).string());
   Renderer renderer(world.get());
   const UnitContext u{options, sim_config, unit, req, spec, world.get(), &renderer, backend};

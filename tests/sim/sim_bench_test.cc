@@ -430,6 +430,46 @@ TEST(SimBench, TwoShardsMergeToTheUnshardedRun) {
     EXPECT_EQ(ReadFile(root / "merged" / scene), ReadFile(root / "whole" / scene)) << scene;
 }
 
+TEST(SimBench, ScenesFromAnEarlierRunAreTheSameScenesUnderOtherPhysics) {
+  BenchOptions options;
+  options.methods = {Method::kTopDown};
+  options.scenes = 1;
+  options.light_attempts = 1;
+  options.dense_attempts = 1;
+  options.jobs = 1;
+  options.pictures = 0;
+  options.progress = false;
+  options.seed = 3;
+  PlannerConfig planner;
+  planner.num_workers = 2;
+  const fs::path root = fs::path(testing::TempDir()) / "scenes_from";
+  options.out_dir = (root / "new").string();
+  RunBench(planner, SimConfig{}, {}, options, "scenes_from_test");
+  // The same scenes under the old physics (which would generate other piles).
+  SimConfig legacy;
+  legacy.world.cone = "pyramidal";
+  legacy.world.integrator = "Euler";
+  legacy.world.timestep = 0.004;
+  legacy.world.pad_timeconst = 0.01;
+  legacy.scenes.fast_settle = false;
+  options.scenes_from = options.out_dir;
+  options.out_dir = (root / "old").string();
+  const BenchResult old = RunBench(planner, legacy, {}, options, "scenes_from_test");
+  EXPECT_EQ(old.attempts.size(), 2u);
+  for (const char* scene : {"scenes/light_0.yaml", "scenes/dense_0.yaml"})
+    EXPECT_EQ(ReadFile(root / "old" / scene), ReadFile(root / "new" / scene)) << scene;
+  // A run with another seed needs other scenes: refused, naming the file.
+  options.seed = 4;
+  options.out_dir = (root / "other").string();
+  try {
+    RunBench(planner, legacy, {}, options, "scenes_from_test");
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("_0.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("seed 4"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SimBench, PaperNumbersAreTableOne) {
   EXPECT_DOUBLE_EQ(PaperSuccessRate(Method::kGads, "k10", "light"), 0.9083);
   EXPECT_DOUBLE_EQ(PaperSuccessRate(Method::kGads, "k10", "dense"), 0.8625);

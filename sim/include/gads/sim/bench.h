@@ -55,6 +55,7 @@ struct BenchOptions {
   int jobs = 1;               ///< scenes simulated in parallel, in [1, 64]
   int pictures = 2;           ///< scenes per condition with pictures, >= 0
   BenchShard shard;           ///< the part of the work units to run
+  std::string scenes_from;    ///< "" : generate the scenes; else a results folder of an earlier run whose scenes/<unit>.yaml are loaded (same scenes under other settings)
   std::string out_dir;        ///< results folder (created), non-empty
   bool progress = true;       ///< progress bar and ETA on stderr (only when it is a terminal)
   /// Checks every bound above; names the violated field.
