@@ -5,7 +5,7 @@ project(gads VERSION 0.1.0 LANGUAGES C CXX
 # Project-wide options. Only target-based settings below: no global include
 # directories and no edits of CMAKE_CXX_FLAGS.
 option(GADS_BUILD_TESTS "Build the unit tests and benchmarks" ON)
-option(GADS_BUILD_DAEMON "Build the LCM daemon and clients" ON)
+option(GADS_BUILD_DAEMON "Build the planner daemon gadsd (needs LCM)" ON)
 option(GADS_BUILD_SIM "Build the MuJoCo simulator" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -26,9 +26,29 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(PCL 1.12 REQUIRED COMPONENTS common features sample_consensus segmentation)
 find_package(Threads REQUIRED)
 
+# Dependencies point down: core <- lcm_client <- daemon, client, sim.
 add_subdirectory(core)
-if(GADS_BUILD_DAEMON)
+
+# LCM: the messages (proto_lcm/) and the LCM client library (lcm_client/:
+# conversions + PlannerClient) are built whenever LCM is installed, with or
+# without the daemon; the `gads` LCM commands, gads-driver and gads-sim
+# --lcm-url use them. Without LCM only the offline programs are built.
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(GADS_LCM_PROBE QUIET lcm)
+endif()
+find_program(LCM_GEN lcm-gen)
+if(GADS_LCM_PROBE_FOUND AND LCM_GEN)
   add_subdirectory(proto_lcm)
+  add_subdirectory(lcm_client)
+elseif(GADS_BUILD_DAEMON)
+  message(FATAL_ERROR "gads: GADS_BUILD_DAEMON needs LCM (pkg-config 'lcm' and lcm-gen; "
+                      "deploy/install-deps.sh installs them), or configure with -DGADS_BUILD_DAEMON=OFF")
+else()
+  message(STATUS "gads: LCM not found: no LCM messages, `gads send/watch/status`, gads-driver "
+                 "or gads-sim --lcm-url")
+endif()
+if(GADS_BUILD_DAEMON)
   add_subdirectory(daemon)
 endif()
 add_subdirectory(client)

@@ -4,6 +4,7 @@ add_library(gads_core
   src/check.cc
   src/camera.cc
   src/depth_image.cc
+  src/colormap.cc
   src/pose.cc
   src/depth_io.cc
   src/direction.cc
@@ -15,6 +16,7 @@ add_library(gads_core
   src/gripper.cc
   src/quality_model.cc
   src/analytic_quality_model.cc
+  src/analytic_quality_model_reference.cc
   src/thread_pool.cc
   src/cem.cc
   src/planner.cc
@@ -44,6 +46,19 @@ target_include_directories(gads_yaml PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/yaml/include>)
 target_link_libraries(gads_yaml PUBLIC gads::core yaml-cpp)
 
-install(TARGETS gads_core gads_yaml EXPORT gadsTargets
+# gads::json — the JSON form of vectors, rotations and poses (one convention:
+# position + quaternion_wxyz with w >= 0) for the plan JSON of `gads` and the
+# simulator's reports. Separate, like gads::yaml, for the same reason.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(gads_json json/src/pose_json.cc)
+add_library(gads::json ALIAS gads_json)
+gads_target_defaults(gads_json)
+target_include_directories(gads_json PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/json/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(gads_json PUBLIC gads::core nlohmann_json::nlohmann_json)
+
+install(TARGETS gads_core gads_yaml gads_json EXPORT gadsTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/gads yaml/include/gads DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/gads yaml/include/gads json/include/gads
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

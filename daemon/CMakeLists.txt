@@ -1,30 +1,17 @@
-# daemon/: the LCM <-> core conversions (gads::lcm_convert, always built: the
-# `gads` CLI and the simulator use it) and the planner daemon gadsd
-# (library gads::daemon + thin main).
-find_package(ZLIB REQUIRED)
-
-add_library(gads_lcm_convert src/lcm_convert.cc)
-add_library(gads::lcm_convert ALIAS gads_lcm_convert)
-gads_target_defaults(gads_lcm_convert)
-target_include_directories(gads_lcm_convert PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(gads_lcm_convert PUBLIC gads::core gads::proto_lcm PRIVATE ZLIB::ZLIB)
-
-if(NOT GADS_BUILD_DAEMON)
-  return()
-endif()
-
+# daemon/: the planner daemon gadsd (library gads::daemon + thin main). Its
+# LCM conversions are gads::lcm_client's (lcm_client/), shared with the
+# clients. Added only with GADS_BUILD_DAEMON (top-level CMakeLists.txt).
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 
-add_library(gads_daemon src/daemon_config.cc src/daemon.cc)
+add_library(gads_daemon src/daemon_config.cc src/daemon.cc src/heartbeat.cc src/planning.cc
+  src/publisher.cc src/receiver.cc src/scheduler.cc src/session_store.cc src/stats.cc)
 add_library(gads::daemon ALIAS gads_daemon)
 gads_target_defaults(gads_daemon)
 target_include_directories(gads_daemon PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(gads_daemon PUBLIC gads::core gads::yaml gads::lcm_convert gads::proto_lcm
+target_link_libraries(gads_daemon PUBLIC gads::core gads::yaml gads::lcm_client gads::proto_lcm
                       PRIVATE spdlog::spdlog Threads::Threads)
 target_compile_definitions(gads_daemon PRIVATE GADS_VERSION="${PROJECT_VERSION}")
 
@@ -33,5 +20,5 @@ gads_target_defaults(gadsd)
 target_link_libraries(gadsd PRIVATE gads::daemon CLI11::CLI11 spdlog::spdlog Threads::Threads)
 
 install(TARGETS gadsd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS gads_lcm_convert gads_daemon ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS gads_daemon ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/gads DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -43,7 +43,7 @@ target_include_directories(gads_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(gads_sim
   PUBLIC gads::core gads::yaml mujoco::mujoco opencv_core
   PRIVATE ${gads_sim_gl_libs} opencv_imgproc opencv_imgcodecs yaml-cpp
-          nlohmann_json::nlohmann_json Threads::Threads)
+          gads::json nlohmann_json::nlohmann_json Threads::Threads)
 
 
 add_executable(gads-bench apps/gads_bench.cc)
@@ -53,12 +53,12 @@ install(TARGETS gads-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(gads-sim apps/gads_sim.cc)
 gads_target_defaults(gads-sim)
-target_link_libraries(gads-sim PRIVATE gads::sim CLI11::CLI11 nlohmann_json::nlohmann_json
-                      opencv_imgcodecs)
-if(TARGET gads::lcm_convert)
-  # LCM mode: plans from a running gadsd (issue 4's messages and conversions).
+target_link_libraries(gads-sim PRIVATE gads::sim gads::json CLI11::CLI11
+                      nlohmann_json::nlohmann_json opencv_imgcodecs)
+if(TARGET gads::lcm_client)
+  # LCM mode: plans from a running gadsd (gads::lcm_client's PlannerClient).
   target_sources(gads-sim PRIVATE apps/lcm_backend.cc)
-  target_link_libraries(gads-sim PRIVATE gads::lcm_convert gads::proto_lcm)
+  target_link_libraries(gads-sim PRIVATE gads::lcm_client gads::proto_lcm)
   target_compile_definitions(gads-sim PRIVATE GADS_SIM_HAVE_LCM)
 endif()
 install(TARGETS gads-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

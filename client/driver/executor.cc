@@ -6,8 +6,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "gads/daemon/lcm_convert.h"
 #include "gads/grasp_command_t.hpp"
+#include "gads/lcm_client/lcm_convert.h"
 
 namespace gads::driver {
 

@@ -5,13 +5,14 @@
 // `log` prints it, `lcm` publishes a gads.grasp_command_t for a controller.
 // Two-phase: after an OVERVIEW plan the CameraMover may capture the second
 // sight at X_WV; recorded data cannot, so the provisional grasp is executed.
+// The protocol side (frames in flight, matching answers by request id and
+// stage) is gads::lcm_client's PlannerClient, pipelined: Send() + Poll().
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <regex>
@@ -25,8 +26,9 @@
 #include "executor.h"
 #include "gads/core/check.h"
 #include "gads/core/depth_io.h"
-#include "gads/daemon/lcm_convert.h"
 #include "gads/depth_frame_t.hpp"
+#include "gads/lcm_client/lcm_convert.h"
+#include "gads/lcm_client/planner_client.h"
 #include "gads/plan_t.hpp"
 
 namespace fs = std::filesystem;
@@ -150,10 +152,6 @@ struct Options {
   std::int64_t first_id = 1;
 };
 
-struct Outstanding {
-  Clock::time_point sent;
-};
-
 int Run(const Options& o) {
   GADS_THROW_UNLESS(o.folder.empty() != o.log.empty(), "give exactly one of --folder and --log");
   GADS_THROW_UNLESS(o.rate > 0 && o.rate <= 1000, "--rate = " << o.rate << ": must be in (0, 1000] Hz");
@@ -186,44 +184,26 @@ int Run(const Options& o) {
   }
   NoCameraMover mover;  // replace with your robot's CameraMover
 
-  const std::string depth_channel = o.prefix + kDepthChannel;
-  std::map<std::int64_t, Outstanding> outstanding;
-  std::map<std::int64_t, depth_frame_t> second_sent;
+  PlannerClientOptions client_options;
+  client_options.prefix = o.prefix;
+  client_options.robot = o.robot;
+  client_options.encoding = encoding;
+  PlannerClient client(&bus, client_options);
   int sent = 0, ok = 0, dropped = 0, other = 0, executed = 0;
 
-  struct Handler {
-    std::vector<plan_t> plans;
-    void On(const ::lcm::ReceiveBuffer* rbuf, const std::string&) {
-      plan_t p;
-      try {
-        if (p.decode(rbuf->data, 0, rbuf->data_size) == static_cast<int>(rbuf->data_size)) {
-          plans.push_back(std::move(p));
-        }
-      } catch (const std::exception&) {
-      }
-    }
-  } handler;
-  auto* sub = bus.subscribe(o.prefix + kPlanChannel, &Handler::On, &handler);
-
-  auto consume = [&]() {
-    for (plan_t& plan : handler.plans) {
-      if (plan.robot != o.robot) continue;
-      auto it = outstanding.find(plan.request_id);
-      if (it == outstanding.end()) continue;
-      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - it->second.sent).count();
+  auto consume = [&](std::vector<PlanReply> replies) {
+    for (const PlanReply& reply : replies) {
+      const plan_t& plan = reply.plan;
       std::cout << "plan robot=" << plan.robot << " id=" << plan.request_id
                 << " stage=" << StageName(plan.stage) << " status=" << LcmStatusName(plan.status)
-                << " round_trip_ms=" << ms
+                << " round_trip_ms=" << reply.round_trip_ms
                 << (plan.message.empty() ? "" : " message=\"" + plan.message + "\"") << std::endl;
       if (plan.status == plan_t::STATUS_OK && plan.has_grasp) {
         if (plan.stage == depth_frame_t::STAGE_OVERVIEW) {
           if (auto frame = mover.MoveAndCapture(LcmToPose(plan.X_WV, "plan.X_WV"))) {
-            depth_frame_t f = MakeDepthFrame(frame->image, frame->X_WC ? &*frame->X_WC : nullptr,
-                                             encoding, plan.request_id, o.robot,
-                                             depth_frame_t::STAGE_SECOND_SIGHT);
-            bus.publish(depth_channel, &f);
-            it->second.sent = Clock::now();
-            continue;  // still outstanding: wait for the final grasp
+            client.Send(client.MakeFrame(frame->image, frame->X_WC ? &*frame->X_WC : nullptr,
+                                         plan.request_id, depth_frame_t::STAGE_SECOND_SIGHT));
+            continue;  // still pending: wait for the final grasp
           }
           executor->Execute(plan, /*provisional=*/true);
         } else {
@@ -236,9 +216,7 @@ int Run(const Options& o) {
       } else {
         ++other;
       }
-      outstanding.erase(it);
     }
-    handler.plans.clear();
   };
 
   std::signal(SIGINT, OnInterrupt);
@@ -260,29 +238,25 @@ int Run(const Options& o) {
     // Wait for the send time, serving the bus meanwhile.
     while (Clock::now() < next_send && !g_interrupted) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next_send - Clock::now());
-      bus.handleTimeout(std::max<int>(1, static_cast<int>(left.count())));
-      consume();
+      consume(client.Poll(std::max<long long>(1, left.count()) / 1000.0));
     }
     frame->robot = o.robot;
     frame->request_id = next_id++;
     frame->stage = depth_frame_t::STAGE_OVERVIEW;
     frame->utime = NowUtime();
-    outstanding[frame->request_id] = Outstanding{Clock::now()};
-    bus.publish(depth_channel, &*frame);
+    client.Send(*frame);
     ++sent;
     next_send += period;
   }
   const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(o.timeout));
-  while (!outstanding.empty() && Clock::now() < deadline && !g_interrupted) {
-    bus.handleTimeout(50);
-    consume();
+  while (client.num_pending() > 0 && Clock::now() < deadline && !g_interrupted) {
+    consume(client.Poll(0.05));
   }
-  bus.unsubscribe(sub);
   std::cout << "driver: sent " << sent << ", executed " << executed << " (" << executor->name()
             << " executor), ok " << ok << ", dropped " << dropped << ", other " << other
-            << ", unanswered " << outstanding.size() << std::endl;
-  return outstanding.empty() ? 0 : 1;
+            << ", unanswered " << client.num_pending() << std::endl;
+  return client.num_pending() == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -318,9 +292,12 @@ int main(int argc, char** argv) {
   }
   try {
     return gads::driver::Run(o);
+  } catch (const gads::InvariantError& e) {
+    std::cerr << "gads-driver: internal error (a bug): " << e.what() << "\n";
+    return gads::kExitInternalError;
   } catch (const gads::InputError& e) {
     std::cerr << "gads-driver: " << e.what() << "\n";
-    return 2;
+    return gads::kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "gads-driver: internal error: " << e.what() << "\n";
     return 1;

@@ -10,12 +10,18 @@
 
 #include <CLI/CLI.hpp>
 
+#include "gads/core/check.h"
+
 namespace gads::cli {
 
-/// Exit codes of every gads program.
+/// Exit codes of every gads program (README "Exit codes").
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;   ///< runtime failure (e.g. timeout)
-inline constexpr int kExitBadInput = 2;  ///< bad input: one line on stderr
+inline constexpr int kExitBadInput = gads::kExitBadInput;  ///< bad input (InputError):
+                                                           ///< one line on stderr
+/// An internal error (InvariantError: a bug, not the input): one line on
+/// stderr, "internal error (a bug): ...".
+inline constexpr int kExitInternalError = gads::kExitInternalError;
 
 /// A registered subcommand: the CLI11 subcommand (owned by the app) and the
 /// function that runs it, returning the process exit code.

@@ -1,6 +1,7 @@
 // The LCM clients of the `gads` program: send (a frame to gadsd, print the
-// plan), watch (plans and heartbeats as they arrive) and status (the latest
-// heartbeat). Protocol: docs/protocol.md.
+// plan; the two-phase exchange is gads::lcm_client's PlannerClient), watch
+// (plans and heartbeats as they arrive) and status (the latest heartbeat).
+// Protocol: docs/protocol.md.
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -21,8 +22,9 @@
 #include "command.h"
 #include "gads/core/check.h"
 #include "gads/core/depth_io.h"
-#include "gads/daemon/lcm_convert.h"
 #include "gads/grasp_command_t.hpp"
+#include "gads/lcm_client/lcm_convert.h"
+#include "gads/lcm_client/planner_client.h"
 #include "gads/plan_t.hpp"
 #include "gads/status_t.hpp"
 #include "plan_json.h"
@@ -116,36 +118,6 @@ struct SendOptions {
   double timeout = 10.0;
 };
 
-// Sends one frame and waits for its answer. Returns the plan or nullopt
-// on timeout; `round_trip_ms` is the measured send -> answer time.
-std::optional<plan_t> SendAndWait(::lcm::LCM* bus, const std::string& depth_channel,
-                                  const std::string& plan_channel, const depth_frame_t& frame,
-                                  double timeout_s, double* round_trip_ms) {
-  std::optional<plan_t> answer;
-  struct Handler {
-    const depth_frame_t* frame;
-    std::optional<plan_t>* answer;
-    void On(const ::lcm::ReceiveBuffer* rbuf, const std::string&) {
-      plan_t plan;
-      if (!DecodeAs(rbuf, &plan)) return;
-      if (plan.request_id == frame->request_id && plan.robot == frame->robot &&
-          plan.stage == frame->stage && !*answer) {
-        *answer = std::move(plan);
-      }
-    }
-  } handler{&frame, &answer};
-  ::lcm::Subscription* sub = bus->subscribe(plan_channel, &Handler::On, &handler);
-  const auto t0 = Clock::now();
-  if (bus->publish(depth_channel, &frame) != 0) {
-    bus->unsubscribe(sub);
-    throw std::runtime_error("publishing on " + depth_channel + " failed");
-  }
-  HandleUntil(bus, timeout_s, [&] { return answer.has_value(); });
-  *round_trip_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  bus->unsubscribe(sub);
-  return answer;
-}
-
 // Exit code and stderr line of a non-planner status.
 int ReportFailure(const plan_t& plan) {
   std::cerr << "gads send: daemon answered " << LcmStatusName(plan.status) << " for request "
@@ -153,13 +125,14 @@ int ReportFailure(const plan_t& plan) {
   return plan.status == plan_t::STATUS_INVALID_FRAME ? kExitBadInput : kExitFailure;
 }
 
-nlohmann::json PlanJson(const plan_t& plan, double round_trip_ms) {
+nlohmann::json PlanJson(const PlanReply& reply) {
+  const plan_t& plan = reply.plan;
   nlohmann::json j = PlanResultToJson(LcmToPlanResult(plan), StageName(plan.stage));
   j["daemon"] = {
       {"request_id", plan.request_id},
       {"robot", plan.robot},
       {"version", plan.daemon_version},
-      {"round_trip_ms", round_trip_ms},
+      {"round_trip_ms", reply.round_trip_ms},
       {"timing_ms",
        {{"queue", plan.timing.queue_ms},
         {"decode", plan.timing.decode_ms},
@@ -169,16 +142,23 @@ nlohmann::json PlanJson(const plan_t& plan, double round_trip_ms) {
 }
 
 int RunSend(const SendOptions& o) {
-  FrameEncoding encoding;
+  PlannerClientOptions client_options;
+  client_options.prefix = o.prefix;
+  client_options.robot = o.robot;
+  client_options.camera = "gads-send";
   GADS_THROW_UNLESS(o.encoding == "uint16" || o.encoding == "float32",
                     "--encoding '" << o.encoding << "': expected uint16 or float32");
+  FrameEncoding& encoding = client_options.encoding;
   encoding.encoding = o.encoding == "uint16" ? depth_frame_t::ENCODING_UINT16
                                              : depth_frame_t::ENCODING_FLOAT32;
   encoding.depth_scale = o.depth_scale;
   encoding.zlib = o.zlib;
   GADS_THROW_UNLESS(o.k >= 0, "--k = " << o.k << ": must be >= 1 (0: the daemon's k)");
   GADS_THROW_UNLESS(o.timeout > 0, "--timeout = " << o.timeout << ": must be > 0 s");
-  if (!o.method.empty()) ParseMethod(o.method);  // bad names are bad input here already
+  PlanOptions overrides;
+  if (!o.method.empty()) overrides.method = ParseMethod(o.method);  // bad names are bad input here already
+  if (o.k > 0) overrides.k = o.k;
+  overrides.seed = o.seed;
 
   const DepthReadOptions read_options;
   const DepthImage image = ReadDepthImage(o.depth, o.intrinsics, read_options);
@@ -198,50 +178,37 @@ int RunSend(const SendOptions& o) {
   }
 
   const std::int64_t request_id = o.request_id ? *o.request_id : NowUtime();
-  auto apply_overrides = [&](depth_frame_t* f) {
-    f->method = o.method;
-    f->k = o.k;
-    f->seed_set = o.seed.has_value();
-    f->seed = o.seed ? SeedToLcm(*o.seed) : 0;
-    f->camera = "gads-send";
-  };
-  depth_frame_t overview = MakeDepthFrame(image, X_WC ? &*X_WC : nullptr, encoding, request_id,
-                                          o.robot, depth_frame_t::STAGE_OVERVIEW);
-  apply_overrides(&overview);
+  // Built before the bus is opened: a bad image is bad input, whatever the bus.
+  const depth_frame_t overview =
+      MakeClientFrame(client_options, image, X_WC ? &*X_WC : nullptr, request_id,
+                      depth_frame_t::STAGE_OVERVIEW, overrides);
 
   auto bus = OpenLcm(o.lcm_url);
-  const std::string depth_channel = o.prefix + kDepthChannel;
-  const std::string plan_channel = o.prefix + kPlanChannel;
-  double rtt = 0;
-  std::optional<plan_t> first =
-      SendAndWait(bus.get(), depth_channel, plan_channel, overview, o.timeout, &rtt);
+  PlannerClient client(bus.get(), client_options);
+  std::optional<PlanReply> first = client.Exchange(overview, o.timeout);
   if (!first) {
-    std::cerr << "gads send: no answer on " << plan_channel << " within " << o.timeout
+    std::cerr << "gads send: no answer on " << client.plan_channel() << " within " << o.timeout
               << " s (is gadsd running on this LCM URL?)\n";
     return kExitFailure;
   }
-  if (!IsPlannerStatus(first->status)) return ReportFailure(*first);
-  nlohmann::json out = PlanJson(*first, rtt);
+  if (!IsPlannerStatus(first->plan.status)) return ReportFailure(first->plan);
+  nlohmann::json out = PlanJson(*first);
 
   if (second) {
-    if (first->status != plan_t::STATUS_OK && first->status != plan_t::STATUS_NO_GRASP) {
-      std::cerr << "gads send: overview answered " << LcmStatusName(first->status)
+    if (!AcceptsSecondSight(first->plan)) {
+      std::cerr << "gads send: overview answered " << LcmStatusName(first->plan.status)
                 << ": no second sight sent\n";
       WriteJson(nlohmann::json{{"overview", out}, {"second_sight", nullptr}}, o.json);
       return kExitOk;
     }
-    depth_frame_t follow = MakeDepthFrame(*second, X_WV_real ? &*X_WV_real : nullptr, encoding,
-                                          request_id, o.robot, depth_frame_t::STAGE_SECOND_SIGHT);
-    apply_overrides(&follow);
-    double rtt2 = 0;
-    std::optional<plan_t> final_plan =
-        SendAndWait(bus.get(), depth_channel, plan_channel, follow, o.timeout, &rtt2);
+    std::optional<PlanReply> final_plan = client.PlanSecondSight(
+        *second, X_WV_real ? &*X_WV_real : nullptr, request_id, overrides, o.timeout);
     if (!final_plan) {
       std::cerr << "gads send: no answer to the second sight within " << o.timeout << " s\n";
       return kExitFailure;
     }
-    if (!IsPlannerStatus(final_plan->status)) return ReportFailure(*final_plan);
-    out = nlohmann::json{{"overview", out}, {"second_sight", PlanJson(*final_plan, rtt2)}};
+    if (!IsPlannerStatus(final_plan->plan.status)) return ReportFailure(final_plan->plan);
+    out = nlohmann::json{{"overview", out}, {"second_sight", PlanJson(*final_plan)}};
   }
   WriteJson(out, o.json);
   return kExitOk;

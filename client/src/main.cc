@@ -1,9 +1,12 @@
-// gads: the command-line front end of the GADS grasp planner.
+// gads: the command-line front end of the GADS grasp planner. Process-wide
+// settings (PCL's verbosity) are made here only. Exit status: 0 done, 1
+// runtime failure, 2 bad input (InputError), 3 internal error (InvariantError).
 #include <iostream>
 #include <vector>
 
 #include "command.h"
 #include "gads/core/check.h"
+#include "gads/core/scene.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"gads: hierarchical 6-DoF grasp planning with approach direction selection"};
@@ -17,10 +20,15 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : gads::cli::kExitBadInput;
   }
+  gads::QuietPclConsole();
   for (const auto& command : commands) {
     if (command.app->parsed()) {
       try {
         return command.run();
+      } catch (const gads::InvariantError& e) {
+        std::cerr << "gads " << command.app->get_name() << ": internal error (a bug): " << e.what()
+                  << "\n";
+        return gads::cli::kExitInternalError;
       } catch (const gads::InputError& e) {
         std::cerr << "gads " << command.app->get_name() << ": " << e.what() << "\n";
         return gads::cli::kExitBadInput;

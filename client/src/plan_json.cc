@@ -1,38 +1,22 @@
 #include "plan_json.h"
 
-#include <cmath>
 #include <fstream>
 #include <iostream>
 
 #include "gads/core/check.h"
+#include "gads/json/pose_json.h"
 
 namespace gads {
-namespace {
-
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-nlohmann::json Quat(const Eigen::Matrix3d& R) {
-  Eigen::Quaterniond q(R);
-  q.normalize();
-  if (q.w() < 0) q.coeffs() *= -1;  // canonical sign: w >= 0
-  return {q.w(), q.x(), q.y(), q.z()};
-}
-nlohmann::json PoseJson(const Pose& X) {
-  return {{"position", Vec(X.translation())}, {"quaternion_wxyz", Quat(X.linear())}};
-}
-// NaN is not valid JSON: write null.
-nlohmann::json Number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
-
-}  // namespace
 
 nlohmann::json GraspToJson(const Grasp6& g) {
   return {
-      {"position_world", Vec(g.X_WG.translation())},
-      {"quaternion_world_wxyz", Quat(g.X_WG.linear())},
-      {"position_camera", Vec(g.X_CG.translation())},
-      {"quaternion_camera_wxyz", Quat(g.X_CG.linear())},
+      {"position_world", Vector3ToJson(g.X_WG.translation())},
+      {"quaternion_world_wxyz", QuaternionToJson(g.X_WG.linear())},
+      {"position_camera", Vector3ToJson(g.X_CG.translation())},
+      {"quaternion_camera_wxyz", QuaternionToJson(g.X_CG.linear())},
       {"width", g.width},
       {"quality", g.quality},
-      {"input_pixel", {Number(g.input_pixel.x()), Number(g.input_pixel.y())}},
+      {"input_pixel", {FiniteOrNull(g.input_pixel.x()), FiniteOrNull(g.input_pixel.y())}},
       {"view_pixel", {g.view_pixel.x(), g.view_pixel.y()}},
       {"view_depth", g.depth},
       {"view_angle", g.angle},
@@ -49,8 +33,8 @@ nlohmann::json PlanResultToJson(const PlanResult& r, const std::string& stage) {
   j["k"] = r.k;
   j["seed"] = r.seed;
   j["approach"] = {{"theta", r.direction.theta}, {"phi", r.direction.phi}, {"quality", r.direction_quality}};
-  j["viewpoint"] = PoseJson(r.X_WV);
-  j["table_frame"] = PoseJson(r.X_WT);
+  j["viewpoint"] = PoseToJson(r.X_WV);
+  j["table_frame"] = PoseToJson(r.X_WT);
   j["grasp"] = r.grasp ? GraspToJson(*r.grasp) : nlohmann::json();
   j["grasps"] = nlohmann::json::array();
   for (const auto& g : r.grasps) j["grasps"].push_back(GraspToJson(g));

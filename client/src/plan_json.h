@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// The JSON form of a plan (schema: docs/plan-json.md), shared by
-/// `gads plan`, `gads send` (which converts a plan_t into a PlanResult first)
-/// and the simulator.
+/// `gads plan` and `gads send` (which converts a plan_t into a PlanResult
+/// first). Poses, vectors and quaternions are written by gads::json
+/// (gads/json/pose_json.h), the convention the simulator's JSON shares.
 
 #include <string>
 

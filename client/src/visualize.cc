@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "gads/core/colormap.h"
+
 namespace gads::cli {
 namespace {
 
@@ -83,19 +85,6 @@ cv::Mat PolarPlot(const std::vector<EvaluatedDirection>& directions, const Appro
 }
 
 }  // namespace
-
-cv::Mat ColorizeDepth(const cv::Mat& depth) {
-  double lo = 0, hi = 0;
-  cv::Mat valid = depth > 0;
-  cv::minMaxLoc(depth, &lo, &hi, nullptr, nullptr, valid);
-  if (hi <= lo) hi = lo + 1e-3;
-  cv::Mat scaled;
-  depth.convertTo(scaled, CV_8UC1, -255.0 / (hi - lo), 255.0 * hi / (hi - lo));  // near = bright
-  cv::Mat color;
-  cv::applyColorMap(scaled, color, cv::COLORMAP_BONE);
-  color.setTo(cv::Scalar(0, 0, 0), ~valid);
-  return color;
-}
 
 void DrawGrasp(const CameraIntrinsics& k, const Pose& X_CG, double width, const GripperConfig& gripper,
                const cv::Scalar& color, cv::Mat* image) {

@@ -1,8 +1,9 @@
 #pragma once
 /// @file
-/// Pictures a person reads at a glance: depth maps in colour, grasps drawn as
-/// two jaws with an approach arrow, quality heat-maps and the evaluated
-/// directions on a polar plot.
+/// Pictures a person reads at a glance: depth maps in colour
+/// (gads::ColorizeDepth, gads/core/colormap.h), grasps drawn as two jaws with
+/// an approach arrow, quality heat-maps and the evaluated directions on a
+/// polar plot.
 
 #include <vector>
 
@@ -13,9 +14,6 @@
 #include "gads/core/seeds.h"
 
 namespace gads::cli {
-
-/// Depth [m] (0 = missing, drawn black) as a BGR colour image.
-cv::Mat ColorizeDepth(const cv::Mat& depth);
 
 /// Draws a grasp (gripper frame G in camera C at X_CG) into a BGR image of
 /// that camera: two jaws (finger pads) and the approach arrow.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -9,6 +10,7 @@
 #include <Eigen/LU>
 
 #include "gads/core/check.h"
+#include "gads/core/limits.h"
 #include "gads/core/validate.h"
 
 namespace gads {
@@ -39,24 +41,21 @@ double StandardNormal(std::mt19937_64* rng) {
 
 }  // namespace
 
-GaussianMixture2 FitGaussianMixture(const std::vector<Eigen::Vector2d>& points,
-                                    const GmmFitConfig& config, std::mt19937_64* rng) {
-  GADS_THROW_UNLESS(!points.empty(), "FitGaussianMixture: no points");
-  GADS_THROW_UNLESS(config.components >= 1, "components = " << config.components << ": must be >= 1");
-  GADS_THROW_UNLESS(config.regularization > 0,
-                    "regularization = " << config.regularization << ": must be > 0");
-  const int n = static_cast<int>(points.size());
-  const int k = std::min(config.components, n);
-  const Eigen::Matrix2d reg = config.regularization * Eigen::Matrix2d::Identity();
+namespace {
 
-  // k-means++ seeding of the means.
-  GaussianMixture2 gmm;
-  gmm.means.push_back(points[static_cast<size_t>(Uniform01(rng) * n) % n]);
-  while (static_cast<int>(gmm.means.size()) < k) {
+// k-means++ seeding of k means: the first a uniformly drawn point, each
+// further one a point drawn with probability proportional to its squared
+// distance to the nearest mean so far (uniformly when all are covered).
+std::vector<Eigen::Vector2d> SeedMeans(const std::vector<Eigen::Vector2d>& points, int k,
+                                       std::mt19937_64* rng) {
+  const int n = static_cast<int>(points.size());
+  std::vector<Eigen::Vector2d> means;
+  means.push_back(points[static_cast<size_t>(Uniform01(rng) * n) % n]);
+  while (static_cast<int>(means.size()) < k) {
     std::vector<double> d2(n);
     for (int i = 0; i < n; ++i) {
       double best = std::numeric_limits<double>::infinity();
-      for (const auto& m : gmm.means) best = std::min(best, (points[i] - m).squaredNorm());
+      for (const auto& m : means) best = std::min(best, (points[i] - m).squaredNorm());
       d2[i] = best;
     }
     const double total = std::accumulate(d2.begin(), d2.end(), 0.0);
@@ -67,46 +66,100 @@ GaussianMixture2 FitGaussianMixture(const std::vector<Eigen::Vector2d>& points,
     } else {
       pick = static_cast<int>(Uniform01(rng) * n) % n;
     }
-    gmm.means.push_back(points[pick]);
+    means.push_back(points[pick]);
   }
-  // Shared initial covariance: the data's, regularised.
+  return means;
+}
+
+// The covariance of `points` plus `regularization` on the diagonal.
+Eigen::Matrix2d RegularizedCovariance(const std::vector<Eigen::Vector2d>& points,
+                                      double regularization) {
+  const int n = static_cast<int>(points.size());
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : points) mean += p;
   mean /= n;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
   for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
-  cov = cov / n + reg;
-  gmm.covariances.assign(k, cov);
-  gmm.weights.assign(k, 1.0 / k);
+  return cov / n + regularization * Eigen::Matrix2d::Identity();
+}
 
-  std::vector<double> resp(static_cast<size_t>(n) * k);
-  for (int iter = 0; iter < config.iterations; ++iter) {
-    // E-step.
-    for (int i = 0; i < n; ++i) {
-      double sum = 0;
-      for (int j = 0; j < k; ++j) {
-        const double r = gmm.weights[j] * GaussianDensity(points[i], gmm.means[j], gmm.covariances[j]);
-        resp[i * k + j] = r;
-        sum += r;
-      }
-      for (int j = 0; j < k; ++j) resp[i * k + j] = sum > 0 ? resp[i * k + j] / sum : 1.0 / k;
-    }
-    // M-step.
+// E-step: resp[i * k + j] = responsibility of component j for point i
+// (1/k each where no component has density at the point).
+void ComputeResponsibilities(const std::vector<Eigen::Vector2d>& points,
+                             const GaussianMixture2& gmm, std::vector<double>* resp) {
+  const int n = static_cast<int>(points.size());
+  const int k = static_cast<int>(gmm.means.size());
+  std::vector<double>& r = *resp;
+  for (int i = 0; i < n; ++i) {
+    double sum = 0;
     for (int j = 0; j < k; ++j) {
-      double nj = 0;
-      Eigen::Vector2d mj = Eigen::Vector2d::Zero();
-      for (int i = 0; i < n; ++i) {
-        nj += resp[i * k + j];
-        mj += resp[i * k + j] * points[i];
-      }
-      if (nj < 1e-12) continue;  // empty component keeps its parameters
-      mj /= nj;
-      Eigen::Matrix2d cj = Eigen::Matrix2d::Zero();
-      for (int i = 0; i < n; ++i) cj += resp[i * k + j] * (points[i] - mj) * (points[i] - mj).transpose();
-      gmm.means[j] = mj;
-      gmm.covariances[j] = cj / nj + reg;
-      gmm.weights[j] = nj / n;
+      const double rij = gmm.weights[j] * GaussianDensity(points[i], gmm.means[j], gmm.covariances[j]);
+      r[i * k + j] = rij;
+      sum += rij;
     }
+    for (int j = 0; j < k; ++j) r[i * k + j] = sum > 0 ? r[i * k + j] / sum : 1.0 / k;
+  }
+}
+
+// M-step: refits the weight, mean and covariance of every component that got
+// points. Returns false when some component got none (it keeps its
+// parameters, so the weights no longer sum to 1).
+bool RefitComponents(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& resp,
+                     double regularization, GaussianMixture2* gmm) {
+  const int n = static_cast<int>(points.size());
+  const int k = static_cast<int>(gmm->means.size());
+  const Eigen::Matrix2d reg = regularization * Eigen::Matrix2d::Identity();
+  bool every_component_got_points = true;
+  for (int j = 0; j < k; ++j) {
+    double nj = 0;
+    Eigen::Vector2d mj = Eigen::Vector2d::Zero();
+    for (int i = 0; i < n; ++i) {
+      nj += resp[i * k + j];
+      mj += resp[i * k + j] * points[i];
+    }
+    if (nj < 1e-12) {
+      every_component_got_points = false;
+      continue;
+    }
+    mj /= nj;
+    Eigen::Matrix2d cj = Eigen::Matrix2d::Zero();
+    for (int i = 0; i < n; ++i) cj += resp[i * k + j] * (points[i] - mj) * (points[i] - mj).transpose();
+    gmm->means[j] = mj;
+    gmm->covariances[j] = cj / nj + reg;
+    gmm->weights[j] = nj / n;
+  }
+  return every_component_got_points;
+}
+
+// Scales the weights to sum to 1.
+void NormalizeWeights(std::vector<double>* weights) {
+  const double total = std::accumulate(weights->begin(), weights->end(), 0.0);
+  for (double& w : *weights) w /= total;
+}
+
+}  // namespace
+
+bool GmmFitConfig::IsValid(std::string* error) const {
+  Checker c(error);
+  c.Require(components >= 1, "components", components, "must be >= 1");
+  c.InRange("iterations", iterations, 1, kMaxEmIterations);
+  c.Positive("regularization", regularization);
+  return c.ok();
+}
+
+GaussianMixture2 FitGaussianMixture(const std::vector<Eigen::Vector2d>& points,
+                                    const GmmFitConfig& config, std::mt19937_64* rng) {
+  GADS_THROW_UNLESS(!points.empty(), "FitGaussianMixture: no points");
+  ThrowIfInvalid(config, "FitGaussianMixture");
+  const int k = std::min(config.components, static_cast<int>(points.size()));
+  GaussianMixture2 gmm;
+  gmm.means = SeedMeans(points, k, rng);
+  gmm.covariances.assign(k, RegularizedCovariance(points, config.regularization));
+  gmm.weights.assign(k, 1.0 / k);
+  std::vector<double> resp(points.size() * k);
+  for (int iteration = 0; iteration < config.iterations; ++iteration) {
+    ComputeResponsibilities(points, gmm, &resp);
+    if (!RefitComponents(points, resp, config.regularization, &gmm)) NormalizeWeights(&gmm.weights);
   }
   return gmm;
 }
@@ -123,26 +176,15 @@ Eigen::Vector2d SampleGaussianMixture(const GaussianMixture2& gmm, std::mt19937_
 }
 
 bool CemConfig::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (m < 1) {
-    why << "m = " << m << ": must be >= 1";
-  } else if (c < 1) {
-    why << "c = " << c << ": must be >= 1";
-  } else if (r < 0) {
-    why << "r = " << r << ": must be >= 0";
-  } else if (n < 1) {
-    why << "n = " << n << ": must be >= 1";
-  } else if (!(p > 0 && p <= 1)) {
-    why << "p = " << p << ": must be in (0, 1]";
-  } else if (!(phi_max > 0 && phi_max <= M_PI / 2)) {
-    why << "phi_max = " << phi_max << ": must be in (0, pi/2]";
-  } else if (!(regularization > 0 && std::isfinite(regularization))) {
-    why << "regularization = " << regularization << ": must be finite and > 0";
-  } else {
-    return true;
-  }
-  if (error) *error = why.str();
-  return false;
+  Checker check(error);
+  check.Require(m >= 1, "m", m, "must be >= 1");
+  check.Require(c >= 1, "c", c, "must be >= 1");
+  check.Require(r >= 0, "r", r, "must be >= 0");
+  check.Require(n >= 1, "n", n, "must be >= 1");
+  check.Require(p > 0 && p <= 1, "p", p, "must be in (0, 1]");
+  check.Positive("regularization", regularization);
+  check.InRange("em_iterations", em_iterations, 1, kMaxEmIterations);
+  return check.ok();
 }
 
 ApproachDirection SampleUniformDirection(double phi_max, std::mt19937_64* rng) {
@@ -152,38 +194,58 @@ ApproachDirection SampleUniformDirection(double phi_max, std::mt19937_64* rng) {
   return v;
 }
 
+namespace {
+
+// The best ceil(p |batch|) (at least one) directions of a scored batch, ties
+// by order, in disk coordinates.
+std::vector<Eigen::Vector2d> EliteDiskPoints(const std::vector<ApproachDirection>& batch,
+                                             const std::vector<double>& qualities, double p) {
+  std::vector<size_t> order(batch.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return qualities[a] > qualities[b]; });
+  const size_t elite = std::max<size_t>(1, static_cast<size_t>(std::ceil(p * batch.size() - 1e-9)));
+  std::vector<Eigen::Vector2d> points;
+  for (size_t i = 0; i < elite; ++i) points.push_back(DirectionToDisk(batch[order[i]]));
+  return points;
+}
+
+// `count` directions drawn from `gmm` (disk coordinates), clamped onto the
+// rim phi = phi_max where they fall beyond it.
+std::vector<ApproachDirection> SampleWithinRim(const GaussianMixture2& gmm, int count,
+                                               double phi_max, std::mt19937_64* rng) {
+  std::vector<ApproachDirection> directions;
+  for (int i = 0; i < count; ++i) {
+    Eigen::Vector2d x = SampleGaussianMixture(gmm, rng);
+    if (x.norm() > phi_max) x *= phi_max / x.norm();
+    directions.push_back(DiskToDirection(x));
+  }
+  return directions;
+}
+
+}  // namespace
+
 std::vector<ScoredDirection> RunCrossEntropy(const std::vector<ApproachDirection>& initial,
-                                             const CemConfig& config,
+                                             const CemConfig& config, double phi_max,
                                              const BatchObjective& objective,
                                              std::mt19937_64* rng) {
   ThrowIfInvalid(config, "cem");
-  GADS_THROW_UNLESS(!initial.empty(), "RunCrossEntropy: no initial directions");
+  GADS_THROW_UNLESS(phi_max > 0 && phi_max <= M_PI / 2,
+                    "RunCrossEntropy: phi_max = " << phi_max << ": must be in (0, pi/2]");
+  GADS_THROW_UNLESS(initial.size() == static_cast<size_t>(config.m),
+                    "RunCrossEntropy: " << initial.size() << " initial directions, but cem m = "
+                                        << config.m << ": must be equal");
+  const GmmFitConfig fit{config.n, config.em_iterations, config.regularization};
   std::vector<ScoredDirection> all;
   std::vector<ApproachDirection> batch = initial;
   std::vector<double> qualities;
   for (int iteration = 0;; ++iteration) {
     qualities.assign(batch.size(), 0.0);
     objective(batch, &qualities);
-    const size_t first = all.size();
     for (size_t i = 0; i < batch.size(); ++i) all.push_back({batch[i], qualities[i], iteration});
     if (iteration == config.r) break;
-
-    // Elite: the best ceil(p * |batch|) of the latest batch (ties by order).
-    std::vector<size_t> order(batch.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](size_t a, size_t b) { return all[first + a].quality > all[first + b].quality; });
-    const size_t elite = std::max<size_t>(1, static_cast<size_t>(std::ceil(config.p * batch.size() - 1e-9)));
-    std::vector<Eigen::Vector2d> elite_points;
-    for (size_t i = 0; i < elite; ++i) elite_points.push_back(DirectionToDisk(batch[order[i]]));
-    const GaussianMixture2 gmm =
-        FitGaussianMixture(elite_points, {config.n, 30, config.regularization}, rng);
-    batch.clear();
-    for (int i = 0; i < config.c; ++i) {
-      Eigen::Vector2d x = SampleGaussianMixture(gmm, rng);
-      if (x.norm() > config.phi_max) x *= config.phi_max / x.norm();  // clamp onto the rim
-      batch.push_back(DiskToDirection(x));
-    }
+    const GaussianMixture2 gmm = FitGaussianMixture(EliteDiskPoints(batch, qualities, config.p), fit, rng);
+    batch = SampleWithinRim(gmm, config.c, phi_max, rng);
   }
   return all;
 }

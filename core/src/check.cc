@@ -3,14 +3,27 @@
 #include <cstring>
 
 namespace gads::internal {
+namespace {
+
+std::string Describe(const std::string& details, const char* label, const char* condition,
+                     const char* file, int line) {
+  const char* base = std::strrchr(file, '/');
+  std::ostringstream message;
+  message << details << " [" << label << ": " << condition << " at "
+          << (base ? base + 1 : file) << ":" << line << "]";
+  return message.str();
+}
+
+}  // namespace
 
 void ThrowCheckFailure(const char* condition, const char* file, int line,
                        const std::string& details) {
-  const char* base = std::strrchr(file, '/');
-  std::ostringstream message;
-  message << details << " [failed: " << condition << " at "
-          << (base ? base + 1 : file) << ":" << line << "]";
-  throw InputError(message.str());
+  throw InputError(Describe(details, "failed", condition, file, line));
+}
+
+void ThrowInvariantFailure(const char* condition, const char* file, int line,
+                           const std::string& details) {
+  throw InvariantError(Describe(details, "invariant failed", condition, file, line));
 }
 
 }  // namespace gads::internal

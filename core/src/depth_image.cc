@@ -21,8 +21,8 @@ bool DepthRange::IsValid(std::string* error) const {
 }
 
 int SanitizeDepth(const DepthRange& range, cv::Mat* depth) {
-  GADS_THROW_UNLESS(depth != nullptr && depth->type() == CV_32FC1,
-                    "depth map must be CV_32FC1 (float metres)");
+  GADS_INVARIANT(depth != nullptr, "SanitizeDepth: depth must not be null");
+  GADS_THROW_UNLESS(depth->type() == CV_32FC1, "depth map must be CV_32FC1 (float metres)");
   const float lo = static_cast<float>(range.z_min);
   const float hi = static_cast<float>(range.z_max);
   int valid = 0;

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numeric>
+#include <memory>
+#include <mutex>
 #include <random>
 #include <sstream>
 
 #include "gads/core/check.h"
+#include "gads/core/limits.h"
 #include "gads/core/thread_pool.h"
 #include "gads/core/validate.h"
 
@@ -16,58 +18,109 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+double MillisecondsBetween(Clock::time_point start, Clock::time_point end) {
+  return std::chrono::duration<double, std::milli>(end - start).count();
 }
 
-struct MethodName {
-  Method method;
-  const char* name;
-};
-constexpr MethodName kMethodNames[] = {
-    {Method::kGads, "gads"},
-    {Method::kCemRandom, "cem-random"},
-    {Method::kSmoothedNormals, "smoothed-normals"},
-    {Method::kNormalHistogram, "normal-histogram"},
-    {Method::kRandom, "random"},
-    {Method::kTopDown, "top-down"},
+double MillisecondsSince(Clock::time_point start) { return MillisecondsBetween(start, Clock::now()); }
+
+// ------------------------------------------------------------ methods --
+
+// Where a method's candidate directions come from.
+enum class SeedSource {
+  kSmoothedNormals,  // Algorithm 2, topped up with uniform directions
+  kNormalHistogram,  // the fullest histogram bins (straight down when none)
+  kUniform,          // uniform directions
+  kInputView,        // none: the input view itself
 };
 
-// Rotation R_VG of a 4-DoF grasp in a view: z_G along the optical axis, x_G
-// the closing axis. The image direction (cos psi, sin psi) [px] is the
-// metric direction (cos psi / fx, sin psi / fy) in the camera plane.
-Eigen::Matrix3d GraspRotationInView(double psi, const CameraIntrinsics& k) {
-  Eigen::Vector3d x(std::cos(psi) / k.fx, std::sin(psi) / k.fy, 0.0);
-  x.normalize();
-  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
-  Eigen::Matrix3d R;
-  R.col(0) = x;
-  R.col(1) = z.cross(x);
-  R.col(2) = z;
-  return R;
+// How a method chooses its direction.
+enum class Search {
+  kBestSeed,      // the best-scoring seed
+  kCrossEntropy,  // CEM from the seeds (Algorithm 3)
+  kInputView,     // the input camera's own view (4-DoF baseline)
+};
+
+// What a method is: its name, where its seeds come from and how it searches.
+struct MethodRecipe {
+  Method method;
+  const char* name;
+  SeedSource seeds;
+  Search search;
+  CemConfig PlannerConfig::*cem;  // Search::kCrossEntropy: its CEM (whose m seeds it draws)
+};
+
+constexpr MethodRecipe kRecipes[] = {
+    {Method::kGads, "gads", SeedSource::kSmoothedNormals, Search::kCrossEntropy, &PlannerConfig::gads_cem},
+    {Method::kCemRandom, "cem-random", SeedSource::kUniform, Search::kCrossEntropy, &PlannerConfig::random_cem},
+    {Method::kSmoothedNormals, "smoothed-normals", SeedSource::kSmoothedNormals, Search::kBestSeed, nullptr},
+    {Method::kNormalHistogram, "normal-histogram", SeedSource::kNormalHistogram, Search::kBestSeed, nullptr},
+    {Method::kRandom, "random", SeedSource::kUniform, Search::kBestSeed, nullptr},
+    {Method::kTopDown, "top-down", SeedSource::kInputView, Search::kInputView, nullptr},
+};
+
+const MethodRecipe& RecipeOf(Method method) {
+  for (const auto& recipe : kRecipes) {
+    if (recipe.method == method) return recipe;
+  }
+  GADS_INVARIANT(false, "method " << static_cast<int>(method) << " has no recipe");
+  return kRecipes[0];
+}
+
+// How many seeds a method draws: the m of its CEM; else the sampler's own m
+// (the histogram returns at most that many), one uniform direction ("random"),
+// none for the input view.
+int SeedCount(const MethodRecipe& recipe, const PlannerConfig& config) {
+  if (recipe.cem != nullptr) return (config.*recipe.cem).m;
+  switch (recipe.seeds) {
+    case SeedSource::kSmoothedNormals: return config.smoothed_normals.m;
+    case SeedSource::kNormalHistogram: return config.normal_histogram.m;
+    case SeedSource::kUniform: return 1;
+    case SeedSource::kInputView: return 0;
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------- validation --
+
+// A seed sampler's config as the planner runs it: with the planner's phi_max.
+template <typename SamplerConfig>
+SamplerConfig WithPhiMax(SamplerConfig sampler, double phi_max) {
+  sampler.phi_max = phi_max;
+  return sampler;
+}
+
+// A seed sampler's phi_max inside a PlannerConfig: its default or the
+// planner's phi_max (the planner passes its own), never a third value.
+template <typename SamplerConfig>
+void CheckPhiMaxAgrees(const char* name, const SamplerConfig& sampler, double phi_max, Checker* check) {
+  const bool agrees = sampler.phi_max == phi_max || sampler.phi_max == SamplerConfig{}.phi_max;
+  std::ostringstream what;
+  what << "must equal phi_max = " << phi_max << " (or be left at its default; the planner uses phi_max)";
+  check->Require(agrees, name, sampler.phi_max, what.str().c_str());
 }
 
 }  // namespace
 
 const char* ToString(Method method) {
-  for (const auto& entry : kMethodNames) {
-    if (entry.method == method) return entry.name;
+  for (const auto& recipe : kRecipes) {
+    if (recipe.method == method) return recipe.name;
   }
   return "unknown";
 }
 
 Method ParseMethod(const std::string& name) {
-  for (const auto& entry : kMethodNames) {
-    if (name == entry.name) return entry.method;
+  for (const auto& recipe : kRecipes) {
+    if (name == recipe.name) return recipe.method;
   }
   std::ostringstream names;
-  for (const auto& entry : kMethodNames) names << (&entry == kMethodNames ? "" : ", ") << entry.name;
+  for (const auto& recipe : kRecipes) names << (&recipe == kRecipes ? "" : ", ") << recipe.name;
   GADS_THROW("method '" << name << "' is unknown; expected one of: " << names.str());
 }
 
 std::vector<Method> AllMethods() {
   std::vector<Method> methods;
-  for (const auto& entry : kMethodNames) methods.push_back(entry.method);
+  for (const auto& recipe : kRecipes) methods.push_back(recipe.method);
   return methods;
 }
 
@@ -82,77 +135,46 @@ const char* ToString(PlanStatus status) {
 }
 
 bool PlannerConfig::IsValid(std::string* error) const {
-  std::ostringstream why;
-  std::string sub;
-  auto check = [&](const auto& config, const char* name) {
-    if (config.IsValid(&sub)) return true;
-    why << name << "." << sub;
-    return false;
-  };
-  if (k < 1 || k > 1000000) {
-    why << "k = " << k << ": must be in [1, 1000000]";
-  } else if (num_workers < 0 || num_workers > 256) {
-    why << "num_workers = " << num_workers << ": must be in [0, 256] (0: hardware threads)";
-  } else if (top_n < 1 || top_n > 100) {
-    why << "top_n = " << top_n << ": must be in [1, 100]";
-  } else if (!(min_grasp_separation >= 0 && std::isfinite(min_grasp_separation))) {
-    why << "min_grasp_separation = " << min_grasp_separation << ": must be finite and >= 0";
-  } else if (!(min_quality >= 0 && min_quality < 1)) {
-    why << "min_quality = " << min_quality << ": must be in [0, 1)";
-  } else if (!(phi_max > 0 && phi_max <= M_PI / 2)) {
-    why << "phi_max = " << phi_max << ": must be in (0, pi/2]";
-  } else if (check(scene, "scene") && check(hemisphere, "hemisphere") &&
-             check(reprojection, "reprojection") && check(smoothed_normals, "smoothed_normals") &&
-             check(normal_histogram, "normal_histogram") && check(gads_cem, "gads_cem") &&
-             check(random_cem, "random_cem") && check(gripper, "gripper") && check(model, "model")) {
-    return true;
-  }
-  if (error) *error = why.str();
-  return false;
+  Checker check(error);
+  check.InRange("k", k, 1, kMaxTopK);
+  const std::string workers_range = "must be in [0, " + std::to_string(kMaxWorkers) + "] (0: hardware threads)";
+  check.Require(num_workers >= 0 && num_workers <= kMaxWorkers, "num_workers", num_workers,
+                workers_range.c_str());
+  check.InRange("top_n", top_n, 1, kMaxTopN);
+  check.NonNegative("min_grasp_separation", min_grasp_separation);
+  check.Require(min_quality >= 0 && min_quality < 1, "min_quality", min_quality, "must be in [0, 1)");
+  check.Require(phi_max > 0 && phi_max <= M_PI / 2, "phi_max", phi_max, "must be in (0, pi/2]");
+  CheckPhiMaxAgrees("smoothed_normals.phi_max", smoothed_normals, phi_max, &check);
+  CheckPhiMaxAgrees("normal_histogram.phi_max", normal_histogram, phi_max, &check);
+  check.Nested("scene.", scene);
+  check.Nested("hemisphere.", hemisphere);
+  check.Nested("reprojection.", reprojection);
+  check.Nested("smoothed_normals.", WithPhiMax(smoothed_normals, phi_max));
+  check.Nested("normal_histogram.", WithPhiMax(normal_histogram, phi_max));
+  check.Nested("gads_cem.", gads_cem);
+  check.Nested("random_cem.", random_cem);
+  check.Nested("gripper.", gripper);
+  check.Nested("model.", model);
+  return check.ok();
 }
-
-/// Per-worker working memory (one per pool thread, used by it alone).
-struct WorkerScratch {
-  ReprojectionScratch reprojection;
-  std::unique_ptr<QualityScratch> quality;
-  QualityTensor tensor;
-  cv::Mat view;
-  cv::Mat object_centres;  // CV_8UC1 grid mask passed to the model
-  std::vector<float> top_k;
-};
-
-struct Planner::Impl {
-  explicit Impl(int workers) : pool(workers) {}
-  ThreadPool pool;
-  std::vector<WorkerScratch> scratch;
-};
-
-/// What evaluating one view produced.
-struct ViewScore {
-  double quality = 0.0;
-  double reprojection_ms = 0.0;
-  double quality_ms = 0.0;
-};
-
-Planner::Planner(const PlannerConfig& config, std::unique_ptr<QualityModel> model)
-    : config_(config), model_(std::move(model)) {
-  // One phi_max for every component.
-  config_.smoothed_normals.phi_max = config_.phi_max;
-  config_.normal_histogram.phi_max = config_.phi_max;
-  config_.gads_cem.phi_max = config_.phi_max;
-  config_.random_cem.phi_max = config_.phi_max;
-  ThrowIfInvalid(config_, "planner");
-  if (!model_) model_ = std::make_unique<AnalyticQualityModel>(config_.gripper, config_.model);
-  impl_ = std::make_unique<Impl>(config_.num_workers);
-  impl_->scratch.resize(impl_->pool.size());
-  for (auto& s : impl_->scratch) s.quality = model_->MakeScratch();
-}
-
-Planner::~Planner() = default;
-
-int Planner::num_workers() const { return impl_->pool.size(); }
 
 namespace {
+
+// --------------------------------------------------------------- views --
+
+// Rotation R_VG of a 4-DoF grasp in a view: z_G along the optical axis, x_G
+// the closing axis. The image direction (cos psi, sin psi) [px] is the
+// metric direction (cos psi / fx, sin psi / fy) in the camera plane.
+Eigen::Matrix3d GraspRotationInView(double psi, const CameraIntrinsics& k) {
+  Eigen::Vector3d x(std::cos(psi) / k.fx, std::sin(psi) / k.fy, 0.0);
+  x.normalize();
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  Eigen::Matrix3d R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  return R;
+}
 
 // Converts a 4-DoF grasp of a view (camera V at X_TV) into a 6-DoF grasp.
 Grasp6 ToGrasp6(const Grasp4& g, const CameraIntrinsics& view_k, const Pose& X_TV,
@@ -176,6 +198,14 @@ Grasp6 ToGrasp6(const Grasp4& g, const CameraIntrinsics& view_k, const Pose& X_T
   return out;
 }
 
+// True when grasp point `p` lies at least `separation` from every point picked.
+bool FarFromAll(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& picked, double separation) {
+  for (const auto& q : picked) {
+    if ((p - q).norm() < separation) return false;
+  }
+  return true;
+}
+
 // The best distinct grasps of a tensor: best first, grasp points at least
 // `separation` apart in the view frame.
 std::vector<Grasp4> TopDistinctGrasps(const QualityTensor& tensor, const CameraIntrinsics& k,
@@ -196,29 +226,30 @@ std::vector<Grasp4> TopDistinctGrasps(const QualityTensor& tensor, const CameraI
        begin += kChunk) {
     const size_t end = std::min(candidates.size(), begin + kChunk);
     std::partial_sort(candidates.begin() + begin, candidates.begin() + end, candidates.end(), better);
-    for (size_t c = begin; c < end; ++c) {
+    for (size_t c = begin; c < end && static_cast<int>(picked.size()) < top_n; ++c) {
       const Grasp4 g = DecodeGrasp(tensor, candidates[c]);
       const Eigen::Vector3d p = k.Backproject(g.u, g.v, g.depth);
-      bool distinct = true;
-      for (const auto& q : points) {
-        if ((p - q).norm() < separation) {
-          distinct = false;
-          break;
-        }
-      }
-      if (!distinct) continue;
+      if (!FarFromAll(p, points, separation)) continue;
       picked.push_back(g);
       points.push_back(p);
-      if (static_cast<int>(picked.size()) >= top_n) break;
     }
   }
   return picked;
 }
 
-// Marks the grasp centres that see an object point of the scene (a surface
-// higher than object_margin above the table, inside the workspace box, below
-// max_object_height): grasps go to objects, not to the table, the robot
-// itself or clutter outside the workspace. The model scores only these.
+// True when the point p_T (table frame) is an object point: higher than
+// object_margin above the table, below max_object_height, inside the
+// workspace box when there is one.
+bool IsObjectPoint(const Eigen::Vector3d& p_T, const TableConfig& table) {
+  if (!(p_T.z() > table.object_margin && p_T.z() < table.max_object_height)) return false;
+  if (!table.workspace) return true;
+  return (p_T.array() >= table.workspace->min_T.array()).all() &&
+         (p_T.array() <= table.workspace->max_T.array()).all();
+}
+
+// Marks the grasp centres that see an object point of the scene: grasps go
+// to objects, not to the table, the robot itself or clutter outside the
+// workspace. The model scores only these.
 void ObjectCentreMask(const cv::Mat& view, const CameraIntrinsics& k, const Pose& X_TV,
                       const TableConfig& table, int stride, cv::Mat* mask) {
   const int rows = view.rows / stride, cols = view.cols / stride;
@@ -228,20 +259,79 @@ void ObjectCentreMask(const cv::Mat& view, const CameraIntrinsics& k, const Pose
     for (int c = 0; c < cols; ++c) {
       const int u = c * stride + stride / 2;
       const int v = r * stride + stride / 2;
-      bool object = false;
       const float z = view.at<float>(v, u);
-      if (z > 0) {
-        const Eigen::Vector3d p_T = X_TV * k.Backproject(u, v, z);
-        object = p_T.z() > table.object_margin && p_T.z() < table.max_object_height;
-        if (object && table.workspace) {
-          object = (p_T.array() >= table.workspace->min_T.array()).all() &&
-                   (p_T.array() <= table.workspace->max_T.array()).all();
-        }
-      }
-      out[c] = object ? 255 : 0;
+      out[c] = z > 0 && IsObjectPoint(X_TV * k.Backproject(u, v, z), table) ? 255 : 0;
     }
   }
 }
+
+// The best quality of every grasp centre of a tensor (CV_32FC1).
+cv::Mat MaxQualityMap(const QualityTensor& t) {
+  cv::Mat map(t.rows, t.cols, CV_32FC1, cv::Scalar(0));
+  const size_t per_centre = static_cast<size_t>(t.num_angles) * t.num_depths;
+  for (int r = 0; r < t.rows; ++r) {
+    for (int c = 0; c < t.cols; ++c) {
+      const float* q = t.quality.data() + (static_cast<size_t>(r) * t.cols + c) * per_centre;
+      map.at<float>(r, c) = *std::max_element(q, q + per_centre);
+    }
+  }
+  return map;
+}
+
+// --------------------------------------------------------------- seeds --
+
+// Appends uniform directions until there are `count` seeds.
+void TopUpWithUniformDirections(int count, double phi_max, std::mt19937_64* rng,
+                                std::vector<ApproachDirection>* seeds) {
+  while (seeds->size() < static_cast<size_t>(count)) seeds->push_back(SampleUniformDirection(phi_max, rng));
+}
+
+// Algorithm 2's `count` seeds within the planner's phi_max (fewer when the
+// tries run out).
+std::vector<ApproachDirection> SmoothedNormalSeeds(const Scene& scene, const PlannerConfig& config,
+                                                   int count, std::uint64_t stream) {
+  SmoothedNormalsConfig sampler = WithPhiMax(config.smoothed_normals, config.phi_max);
+  sampler.m = count;
+  std::vector<ApproachDirection> seeds;
+  for (const auto& s : SampleSmoothedNormals(scene, sampler, stream)) seeds.push_back(s.direction);
+  return seeds;
+}
+
+// The centres of the `count` fullest histogram bins within the planner's phi_max.
+std::vector<ApproachDirection> HistogramSeeds(const Scene& scene, const PlannerConfig& config, int count) {
+  NormalHistogramConfig histogram = WithPhiMax(config.normal_histogram, config.phi_max);
+  histogram.m = count;
+  std::vector<ApproachDirection> seeds;
+  for (const auto& s : NormalHistogramSeeds(scene, histogram)) seeds.push_back(s.direction);
+  return seeds;
+}
+
+// The candidate directions of `source`. `stream` seeds Algorithm 2; `rng`
+// draws the uniform directions.
+std::vector<ApproachDirection> DrawSeeds(SeedSource source, int count, const Scene& scene,
+                                         const PlannerConfig& config, std::uint64_t stream,
+                                         std::mt19937_64* rng) {
+  std::vector<ApproachDirection> seeds;
+  switch (source) {
+    case SeedSource::kSmoothedNormals:
+      seeds = SmoothedNormalSeeds(scene, config, count, stream);
+      // Too few normals within phi_max: fill up with uniform directions.
+      TopUpWithUniformDirections(count, config.phi_max, rng, &seeds);
+      break;
+    case SeedSource::kNormalHistogram:
+      seeds = HistogramSeeds(scene, config, count);
+      if (seeds.empty()) seeds.push_back(ApproachDirection{});  // straight down
+      break;
+    case SeedSource::kUniform:
+      TopUpWithUniformDirections(count, config.phi_max, rng, &seeds);
+      break;
+    case SeedSource::kInputView:
+      break;
+  }
+  return seeds;
+}
+
+// ---------------------------------------------------------------- plans --
 
 // A result with the method, k and seed of `options` over the config.
 PlanResult NewResult(const PlannerConfig& config, const PlanOptions& options) {
@@ -249,8 +339,70 @@ PlanResult NewResult(const PlannerConfig& config, const PlanOptions& options) {
   result.method = options.method.value_or(config.method);
   result.k = options.k.value_or(config.k);
   result.seed = options.seed.value_or(config.seed);
-  GADS_THROW_UNLESS(result.k >= 1 && result.k <= 1000000, "k = " << result.k << ": must be in [1, 1000000]");
+  GADS_THROW_UNLESS(result.k >= 1 && result.k <= kMaxTopK,
+                    "k = " << result.k << ": must be in [1, " << kMaxTopK << "] (kMaxTopK)");
   return result;
+}
+
+// Analyses the frame taken by the camera at X_WC; records its timing and
+// frames in `result`.
+Scene AnalyzeFrame(const DepthImage& image, const Pose* X_WC, const SceneConfig& config,
+                   SceneScratch* scratch, PlanResult* result) {
+  const auto start = Clock::now();
+  Scene scene = AnalyzeScene(image, X_WC, config, scratch);
+  result->timing_ms.scene = MillisecondsSince(start);
+  result->X_WT = scene.X_WT();
+  result->X_WC = scene.X_WC;
+  return scene;
+}
+
+// Scene-analysis scratch for concurrent Plan() calls (a const Planner is
+// shared by threads): each call borrows one for its duration; the pool
+// grows to the number of calls in flight at once and keeps them.
+class SceneScratchPool {
+ public:
+  // Returns the scratch to the pool when it goes out of scope.
+  class Lease {
+   public:
+    Lease(SceneScratchPool* pool, std::unique_ptr<SceneScratch> scratch)
+        : pool_(pool), scratch_(std::move(scratch)) {}
+    ~Lease() { pool_->Return(std::move(scratch_)); }
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    SceneScratch* get() const { return scratch_.get(); }
+
+   private:
+    SceneScratchPool* pool_;
+    std::unique_ptr<SceneScratch> scratch_;
+  };
+
+  // A scratch of the pool (a new one when all are in use).
+  Lease Borrow() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return Lease(this, std::make_unique<SceneScratch>());
+    std::unique_ptr<SceneScratch> s = std::move(free_.back());
+    free_.pop_back();
+    return Lease(this, std::move(s));
+  }
+
+ private:
+  void Return(std::unique_ptr<SceneScratch> scratch) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(std::move(scratch));
+  }
+
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<SceneScratch>> free_;
+};
+
+// The one mapping from scene to plan status: marks a scene without table or
+// objects in `result` (status, and its message prefixed by `stage`) and
+// returns true; returns false, leaving `result` alone, for a usable scene.
+bool MarkUnusableScene(const Scene& scene, const std::string& stage, PlanResult* result) {
+  if (scene.status == SceneStatus::kOk) return false;
+  result->status = scene.status == SceneStatus::kNoTable ? PlanStatus::kNoTable : PlanStatus::kNoObjects;
+  result->message = stage + scene.message;
+  return true;
 }
 
 // Sets the status from the grasps found: ok with the best one, or no_grasp.
@@ -268,164 +420,219 @@ void SetGraspStatus(double min_quality, const std::string& stage, PlanResult* re
   result->message = why.str();
 }
 
-cv::Mat MaxQualityMap(const QualityTensor& t) {
-  cv::Mat map(t.rows, t.cols, CV_32FC1, cv::Scalar(0));
-  const size_t per_centre = static_cast<size_t>(t.num_angles) * t.num_depths;
-  for (int r = 0; r < t.rows; ++r) {
-    for (int c = 0; c < t.cols; ++c) {
-      const float* q = t.quality.data() + (static_cast<size_t>(r) * t.cols + c) * per_centre;
-      map.at<float>(r, c) = *std::max_element(q, q + per_centre);
-    }
+// Records every scored direction in `result`; returns the index of the best
+// (the first of equals).
+size_t RecordDirections(const std::vector<ScoredDirection>& scored, PlanResult* result) {
+  size_t best = 0;
+  for (size_t i = 0; i < scored.size(); ++i) {
+    result->directions.push_back({scored[i].direction, scored[i].quality, scored[i].iteration});
+    if (scored[i].quality > scored[best].quality) best = i;
   }
-  return map;
+  return best;
 }
+
+const char kSecondSight[] = "second sight: ";
 
 }  // namespace
 
-double Planner::EvaluateDirection(const Scene& scene, const ApproachDirection& v, int k) const {
-  GADS_THROW_UNLESS(scene.status == SceneStatus::kOk, "EvaluateDirection needs a scene with objects");
-  const Reprojector reprojector(scene, config_.reprojection);
-  const Hemisphere hemisphere(scene.X_TC(), config_.hemisphere);
-  double quality = 0.0;
-  impl_->pool.ParallelFor(1, [&](int, int worker) {
-    WorkerScratch& s = impl_->scratch[worker];
-    const Pose X_TV = hemisphere.CameraPose(v);
-    reprojector.Render(X_TV, &s.reprojection, &s.view);
-    ObjectCentreMask(s.view, reprojector.intrinsics(), X_TV, config_.scene.table, model_->layout().stride, &s.object_centres);
-    model_->Evaluate(s.view, reprojector.intrinsics(), s.quality.get(), &s.tensor, &s.object_centres);
-    quality = TopKMean(s.tensor, k, &s.top_k);
-  });
-  return quality;
+/// Per-worker working memory (one per pool thread, used by it alone).
+struct WorkerScratch {
+  ReprojectionScratch reprojection;
+  std::unique_ptr<QualityScratch> quality;
+  QualityTensor tensor;
+  cv::Mat view;
+  cv::Mat object_centres;  // CV_8UC1 grid mask passed to the model
+  std::vector<float> top_k;
+};
+
+namespace {
+
+// What scoring one view produced (its view and tensor stay in the scratch).
+struct ViewScore {
+  double quality = 0.0;  // top-k mean
+  double reprojection_ms = 0.0;
+  double quality_ms = 0.0;
+};
+
+// The grasps of one view and what the plan reports about it.
+struct ViewGrasps {
+  ViewScore score;
+  std::vector<Grasp4> grasps;  // best distinct, best first
+  cv::Mat depth;               // the view [m]
+  cv::Mat max_quality;         // best quality per grasp centre
+};
+
+}  // namespace
+
+/// The stages of a plan, on the worker pool.
+struct Planner::Impl {
+  Impl(const PlannerConfig& config, const QualityModel& model)
+      : config(config), model(model), pool(config.num_workers) {
+    scratch.resize(pool.size());
+    for (auto& s : scratch) s.quality = model.MakeScratch();
+  }
+
+  // The one path from a camera pose to a score: re-projects the scene into
+  // the camera at X_TV, masks the object centres, evaluates the model and
+  // takes the top-k mean. The view and its tensor stay in `s`.
+  ViewScore ScoreView(const Reprojector& reprojector, const Pose& X_TV, int k, WorkerScratch* s) const {
+    const CameraIntrinsics& view_k = reprojector.intrinsics();
+    const auto t0 = Clock::now();
+    reprojector.Render(X_TV, &s->reprojection, &s->view);
+    const auto t1 = Clock::now();
+    ObjectCentreMask(s->view, view_k, X_TV, config.scene.table, model.layout().stride, &s->object_centres);
+    model.Evaluate(s->view, view_k, s->quality.get(), &s->tensor, &s->object_centres);
+    ViewScore score;
+    score.quality = TopKMean(s->tensor, k, &s->top_k);
+    score.reprojection_ms = MillisecondsBetween(t0, t1);
+    score.quality_ms = MillisecondsSince(t1);
+    return score;
+  }
+
+  // Scores camera poses (in T) on the pool, adding their times to `timing`.
+  // Deterministic: each score lands at its pose's index whatever worker
+  // computed it.
+  std::vector<double> ScorePoses(const Reprojector& reprojector, const std::vector<Pose>& poses, int k,
+                                 PlanTiming* timing) {
+    std::vector<ViewScore> scores(poses.size());
+    pool.ParallelFor(static_cast<int>(poses.size()), [&](int task, int worker) {
+      scores[task] = ScoreView(reprojector, poses[task], k, &scratch[worker]);
+    });
+    std::vector<double> qualities;
+    for (const auto& s : scores) {
+      qualities.push_back(s.quality);
+      timing->reprojection += s.reprojection_ms;
+      timing->quality += s.quality_ms;
+    }
+    return qualities;
+  }
+
+  // Scores the view at X_TV on a worker and keeps its best distinct grasps.
+  ViewGrasps GraspsOfView(const Reprojector& reprojector, const Pose& X_TV, int k) {
+    ViewGrasps out;
+    pool.ParallelFor(1, [&](int, int worker) {
+      WorkerScratch& s = scratch[worker];
+      out.score = ScoreView(reprojector, X_TV, k, &s);
+      out.grasps = TopDistinctGrasps(s.tensor, reprojector.intrinsics(), config.top_n,
+                                     config.min_grasp_separation, 0.0);
+      out.depth = s.view.clone();
+      out.max_quality = MaxQualityMap(s.tensor);
+    });
+    return out;
+  }
+
+  // Plans the grasps of the chosen view X_TV (approach `direction`) into
+  // `result`: its view, its 6-DoF grasps and the status. Returns its score.
+  ViewScore AddGraspsOfView(const Scene& scene, const Reprojector& reprojector, const Pose& X_TV,
+                            const ApproachDirection& direction, const std::string& stage,
+                            PlanResult* result) {
+    ViewGrasps view = GraspsOfView(reprojector, X_TV, result->k);
+    result->view_depth = std::move(view.depth);
+    result->view_quality = std::move(view.max_quality);
+    result->view_intrinsics = reprojector.intrinsics();
+    for (const auto& g : view.grasps) {
+      result->grasps.push_back(ToGrasp6(g, reprojector.intrinsics(), X_TV, scene, direction));
+    }
+    SetGraspStatus(config.min_quality, stage, result);
+    return view.score;
+  }
+
+  // Scores directions through their hemisphere viewpoints.
+  std::vector<double> ScoreDirections(const Reprojector& reprojector, const Hemisphere& hemisphere,
+                                      const std::vector<ApproachDirection>& directions, int k,
+                                      PlanTiming* timing) {
+    std::vector<Pose> poses;
+    for (const auto& v : directions) poses.push_back(hemisphere.CameraPose(v));
+    return ScorePoses(reprojector, poses, k, timing);
+  }
+
+  // Runs the search of `recipe` over `seeds`: every scored direction, in order.
+  std::vector<ScoredDirection> SearchDirections(const MethodRecipe& recipe,
+                                                const std::vector<ApproachDirection>& seeds,
+                                                const Reprojector& reprojector, const Hemisphere& hemisphere,
+                                                std::mt19937_64* rng, PlanResult* result) {
+    auto score = [&](const std::vector<ApproachDirection>& directions, std::vector<double>* qualities) {
+      *qualities = ScoreDirections(reprojector, hemisphere, directions, result->k, &result->timing_ms);
+    };
+    if (recipe.search == Search::kCrossEntropy) {
+      return RunCrossEntropy(seeds, config.*recipe.cem, config.phi_max, score, rng);
+    }
+    std::vector<double> qualities;
+    score(seeds, &qualities);
+    std::vector<ScoredDirection> scored;
+    for (size_t i = 0; i < seeds.size(); ++i) scored.push_back({seeds[i], qualities[i], 0});
+    return scored;
+  }
+
+  // The 4-DoF baseline: the input view itself (resampled to the view size),
+  // its direction the one toward the input camera.
+  Pose ChooseInputView(const Scene& scene, const Reprojector& reprojector, PlanResult* result) {
+    const Pose X_TV = scene.X_TC();
+    result->direction = UnitVectorToDirection(-X_TV.linear().col(2));
+    result->direction_quality = ScorePoses(reprojector, {X_TV}, result->k, &result->timing_ms)[0];
+    result->directions.push_back({result->direction, result->direction_quality, 0});
+    return X_TV;
+  }
+
+  // Draws the seeds of the result's method and searches from them; records
+  // the direction, its quality and every evaluated direction in `result`.
+  // Returns the chosen viewpoint X_TV.
+  Pose SelectDirection(const Scene& scene, const Reprojector& reprojector, const Hemisphere& hemisphere,
+                       PlanResult* result) {
+    const MethodRecipe& recipe = RecipeOf(result->method);
+    const auto start = Clock::now();
+    std::mt19937_64 rng(result->seed);
+    const std::uint64_t seed_stream = rng();  // seeds of Algorithm 2
+    const std::vector<ApproachDirection> seeds =
+        DrawSeeds(recipe.seeds, SeedCount(recipe, config), scene, config, seed_stream, &rng);
+    result->timing_ms.seeds = MillisecondsSince(start);
+    Pose X_TV;
+    if (recipe.search == Search::kInputView) {
+      X_TV = ChooseInputView(scene, reprojector, result);
+    } else {
+      const auto scored = SearchDirections(recipe, seeds, reprojector, hemisphere, &rng, result);
+      const ScoredDirection& best = scored[RecordDirections(scored, result)];
+      result->direction = best.direction;
+      result->direction_quality = best.quality;
+      X_TV = hemisphere.CameraPose(best.direction);
+    }
+    result->timing_ms.selection = MillisecondsSince(start);
+    return X_TV;
+  }
+
+  const PlannerConfig& config;  // the planner's, outlives this
+  const QualityModel& model;    // the planner's, outlives this
+  ThreadPool pool;
+  std::vector<WorkerScratch> scratch;  // one per pool worker
+  SceneScratchPool scene_scratch;      // one per Plan() call in flight
+};
+
+Planner::Planner(const PlannerConfig& config, std::unique_ptr<QualityModel> model)
+    : config_(config), model_(std::move(model)) {
+  ThrowIfInvalid(config_, "planner");
+  if (!model_) model_ = std::make_unique<AnalyticQualityModel>(config_.gripper, config_.model);
+  impl_ = std::make_unique<Impl>(config_, *model_);
 }
 
-PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC,
-                         const PlanOptions& options) const {
+Planner::~Planner() = default;
+
+int Planner::num_workers() const { return impl_->pool.size(); }
+
+PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC, const PlanOptions& options) const {
   const auto start = Clock::now();
   PlanResult result = NewResult(config_, options);
-  std::mt19937_64 rng(result.seed);
-
-  const auto scene_start = Clock::now();
-  const Scene scene = AnalyzeScene(image, X_WC, config_.scene);
-  result.timing_ms.scene = MillisecondsSince(scene_start);
-  result.X_WT = scene.X_WT();
-  result.X_WC = scene.X_WC;
-  if (scene.status != SceneStatus::kOk) {
-    result.status = scene.status == SceneStatus::kNoTable ? PlanStatus::kNoTable : PlanStatus::kNoObjects;
-    result.message = scene.message;
+  const SceneScratchPool::Lease scratch = impl_->scene_scratch.Borrow();
+  const Scene scene = AnalyzeFrame(image, X_WC, config_.scene, scratch.get(), &result);
+  if (MarkUnusableScene(scene, "", &result)) {
     result.timing_ms.total = MillisecondsSince(start);
     return result;
   }
   const Hemisphere hemisphere(scene.X_TC(), config_.hemisphere);
   const Reprojector reprojector(scene, config_.reprojection);
-  const CameraIntrinsics& view_k = reprojector.intrinsics();
-
-  // Scores a batch of camera poses (in T) on the pool; deterministic: each
-  // result lands at its own index whatever worker computed it.
-  auto score_poses = [&](const std::vector<Pose>& poses) {
-    std::vector<ViewScore> scores(poses.size());
-    impl_->pool.ParallelFor(static_cast<int>(poses.size()), [&](int task, int worker) {
-      WorkerScratch& s = impl_->scratch[worker];
-      const auto t0 = Clock::now();
-      reprojector.Render(poses[task], &s.reprojection, &s.view);
-      const auto t1 = Clock::now();
-      ObjectCentreMask(s.view, view_k, poses[task], config_.scene.table, model_->layout().stride, &s.object_centres);
-      model_->Evaluate(s.view, view_k, s.quality.get(), &s.tensor, &s.object_centres);
-      scores[task].quality = TopKMean(s.tensor, result.k, &s.top_k);
-      scores[task].reprojection_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-      scores[task].quality_ms = MillisecondsSince(t1);
-    });
-    for (const auto& s : scores) {
-      result.timing_ms.reprojection += s.reprojection_ms;
-      result.timing_ms.quality += s.quality_ms;
-    }
-    return scores;
-  };
-  auto score_directions = [&](const std::vector<ApproachDirection>& directions,
-                              std::vector<double>* qualities) {
-    std::vector<Pose> poses;
-    for (const auto& v : directions) poses.push_back(hemisphere.CameraPose(v));
-    const auto scores = score_poses(poses);
-    qualities->resize(directions.size());
-    for (size_t i = 0; i < scores.size(); ++i) (*qualities)[i] = scores[i].quality;
-  };
-
-  const auto selection_start = Clock::now();
-  std::vector<ApproachDirection> seeds;
-  auto pad_uniform = [&](size_t count) {
-    while (seeds.size() < count) seeds.push_back(SampleUniformDirection(config_.phi_max, &rng));
-  };
-  const std::uint64_t seed_stream = rng();  // seeds of Algorithm 2
-  switch (result.method) {
-    case Method::kGads:
-    case Method::kSmoothedNormals: {
-      SmoothedNormalsConfig c = config_.smoothed_normals;
-      if (result.method == Method::kGads) c.m = config_.gads_cem.m;
-      for (const auto& s : SampleSmoothedNormals(scene, c, seed_stream)) seeds.push_back(s.direction);
-      // Too few normals within phi_max: fill up with uniform directions.
-      pad_uniform(static_cast<size_t>(c.m));
-      break;
-    }
-    case Method::kNormalHistogram:
-      for (const auto& s : NormalHistogramSeeds(scene, config_.normal_histogram)) seeds.push_back(s.direction);
-      if (seeds.empty()) seeds.push_back(ApproachDirection{});
-      break;
-    case Method::kCemRandom:
-      pad_uniform(static_cast<size_t>(config_.random_cem.m));
-      break;
-    case Method::kRandom:
-      pad_uniform(1);
-      break;
-    case Method::kTopDown:
-      break;
-  }
-  result.timing_ms.seeds = MillisecondsSince(selection_start);
-
-  Pose X_TV_best = scene.X_TC();
-  if (result.method == Method::kTopDown) {
-    // 4-DoF baseline: the input view itself (resampled to the view size).
-    const Eigen::Vector3d toward_camera_T = -scene.X_TC().linear().col(2);
-    result.direction = UnitVectorToDirection(toward_camera_T);
-    const auto scores = score_poses({X_TV_best});
-    result.direction_quality = scores[0].quality;
-    result.directions.push_back({result.direction, scores[0].quality, 0});
-  } else {
-    std::vector<ScoredDirection> scored;
-    if (result.method == Method::kGads || result.method == Method::kCemRandom) {
-      const CemConfig& cem = result.method == Method::kGads ? config_.gads_cem : config_.random_cem;
-      scored = RunCrossEntropy(seeds, cem, score_directions, &rng);
-    } else {
-      std::vector<double> qualities;
-      score_directions(seeds, &qualities);
-      for (size_t i = 0; i < seeds.size(); ++i) scored.push_back({seeds[i], qualities[i], 0});
-    }
-    size_t best = 0;
-    for (size_t i = 0; i < scored.size(); ++i) {
-      result.directions.push_back({scored[i].direction, scored[i].quality, scored[i].iteration});
-      if (scored[i].quality > scored[best].quality) best = i;
-    }
-    result.direction = scored[best].direction;
-    result.direction_quality = scored[best].quality;
-    X_TV_best = hemisphere.CameraPose(result.direction);
-  }
-  result.timing_ms.selection = MillisecondsSince(selection_start);
-  result.X_WV = scene.X_WT() * X_TV_best;
-
+  const Pose X_TV = impl_->SelectDirection(scene, reprojector, hemisphere, &result);
+  result.X_WV = scene.X_WT() * X_TV;
   // The chosen view again, for its grasps (cheaper than keeping every tensor).
-  std::vector<Grasp4> grasps;
-  impl_->pool.ParallelFor(1, [&](int, int worker) {
-    WorkerScratch& s = impl_->scratch[worker];
-    reprojector.Render(X_TV_best, &s.reprojection, &s.view);
-    ObjectCentreMask(s.view, view_k, X_TV_best, config_.scene.table, model_->layout().stride, &s.object_centres);
-    model_->Evaluate(s.view, view_k, s.quality.get(), &s.tensor, &s.object_centres);
-    grasps = TopDistinctGrasps(s.tensor, view_k, config_.top_n, config_.min_grasp_separation, 0.0);
-    result.view_depth = s.view.clone();
-    result.view_quality = MaxQualityMap(s.tensor);
-  });
-  result.view_intrinsics = view_k;
-  for (const auto& g : grasps) {
-    result.grasps.push_back(ToGrasp6(g, view_k, X_TV_best, scene, result.direction));
-  }
-  SetGraspStatus(config_.min_quality, "", &result);
+  impl_->AddGraspsOfView(scene, reprojector, X_TV, result.direction, "", &result);
   result.timing_ms.total = MillisecondsSince(start);
   return result;
 }
@@ -437,42 +644,21 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   PlanResult result = NewResult(config_, options);
   result.direction = direction;
   result.X_WV = X_WV;
-
-  const auto scene_start = Clock::now();
-  const Scene scene = AnalyzeScene(image, &X_WV, config_.scene);
-  result.timing_ms.scene = MillisecondsSince(scene_start);
-  result.X_WT = scene.X_WT();
-  result.X_WC = X_WV;
-  if (scene.status != SceneStatus::kOk) {
-    result.status = scene.status == SceneStatus::kNoTable ? PlanStatus::kNoTable : PlanStatus::kNoObjects;
-    result.message = "second sight: " + scene.message;
+  const SceneScratchPool::Lease scratch = impl_->scene_scratch.Borrow();
+  const Scene scene = AnalyzeFrame(image, &X_WV, config_.scene, scratch.get(), &result);
+  if (MarkUnusableScene(scene, kSecondSight, &result)) {
     result.timing_ms.total = MillisecondsSince(start);
     return result;
   }
   // The real view itself, resampled to the virtual-view size (same scale the
   // quality model saw during selection), holes filled as for virtual views.
   const Reprojector reprojector(scene, config_.reprojection);
-  const CameraIntrinsics& view_k = reprojector.intrinsics();
-  const Pose X_TV = scene.X_TC();
-  std::vector<Grasp4> grasps;
-  impl_->pool.ParallelFor(1, [&](int, int worker) {
-    WorkerScratch& s = impl_->scratch[worker];
-    const auto t0 = Clock::now();
-    reprojector.Render(X_TV, &s.reprojection, &s.view);
-    const auto t1 = Clock::now();
-    ObjectCentreMask(s.view, view_k, X_TV, config_.scene.table, model_->layout().stride, &s.object_centres);
-    model_->Evaluate(s.view, view_k, s.quality.get(), &s.tensor, &s.object_centres);
-    result.direction_quality = TopKMean(s.tensor, result.k, &s.top_k);
-    grasps = TopDistinctGrasps(s.tensor, view_k, config_.top_n, config_.min_grasp_separation, 0.0);
-    result.timing_ms.reprojection = std::chrono::duration<double, std::milli>(t1 - t0).count();
-    result.timing_ms.quality = MillisecondsSince(t1);
-    result.view_depth = s.view.clone();
-    result.view_quality = MaxQualityMap(s.tensor);
-  });
-  result.view_intrinsics = view_k;
-  result.directions.push_back({direction, result.direction_quality, 0});
-  for (const auto& g : grasps) result.grasps.push_back(ToGrasp6(g, view_k, X_TV, scene, direction));
-  SetGraspStatus(config_.min_quality, "second sight: ", &result);
+  const ViewScore score =
+      impl_->AddGraspsOfView(scene, reprojector, scene.X_TC(), direction, kSecondSight, &result);
+  result.direction_quality = score.quality;
+  result.directions.push_back({direction, score.quality, 0});
+  result.timing_ms.reprojection = score.reprojection_ms;
+  result.timing_ms.quality = score.quality_ms;
   result.timing_ms.total = MillisecondsSince(start);
   return result;
 }

@@ -54,12 +54,11 @@ Grasp4 DecodeGrasp(const QualityTensor& tensor, std::size_t i) {
   GADS_THROW_UNLESS(i < tensor.size(),
                     "DecodeGrasp: index " << i << " outside the tensor of "
                                           << tensor.size() << " entries");
-  GADS_THROW_UNLESS(tensor.depth_offsets.size() ==
-                            static_cast<std::size_t>(tensor.num_depths) &&
-                        tensor.top_depth.size() * tensor.num_depths == tensor.size() &&
-                        tensor.opening.size() == tensor.top_depth.size(),
-                    "DecodeGrasp: tensor arrays are inconsistent with its layout "
-                    "(use QualityTensor::Resize)");
+  GADS_INVARIANT(tensor.depth_offsets.size() == static_cast<std::size_t>(tensor.num_depths) &&
+                     tensor.top_depth.size() * tensor.num_depths == tensor.size() &&
+                     tensor.opening.size() == tensor.top_depth.size(),
+                 "DecodeGrasp: tensor arrays are inconsistent with its layout "
+                 "(use QualityTensor::Resize)");
   const std::size_t K = static_cast<std::size_t>(tensor.num_depths);
   const std::size_t L = static_cast<std::size_t>(tensor.num_angles);
   const std::size_t C = static_cast<std::size_t>(tensor.cols);

@@ -30,8 +30,10 @@ Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
                          const CameraIntrinsics* virtual_intrinsics)
     : config_(config) {
   ThrowIfInvalid(config, "reprojection");
-  GADS_THROW_UNLESS(scene.status != SceneStatus::kNoTable,
-                    "reprojection needs a scene with a table plane");
+  // Callers check the scene status first (a frame without a table is a
+  // planner status, not an error).
+  GADS_INVARIANT(scene.status != SceneStatus::kNoTable,
+                 "reprojection needs a scene with a table plane");
   if (virtual_intrinsics) {
     std::string error;
     GADS_THROW_UNLESS(virtual_intrinsics->IsValid(&error), "virtual intrinsics: " << error);
@@ -96,7 +98,7 @@ Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
 }
 
 void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out) const {
-  GADS_THROW_UNLESS(scratch != nullptr && out != nullptr, "Render: scratch and out are required");
+  GADS_INVARIANT(scratch != nullptr && out != nullptr, "Render: scratch and out are required");
   const int w = intrinsics_.width, h = intrinsics_.height;
   scratch->depth.create(h, w, CV_32FC1);
   scratch->depth.setTo(0.0f);
@@ -133,7 +135,7 @@ void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat
   // Nearest-neighbour hole filling within the radius, from the z-buffer only
   // (filled pixels never propagate).
   const bool aliased = out->data == scratch->depth.data;
-  GADS_THROW_UNLESS(!aliased, "Render: out must not alias scratch->depth");
+  GADS_INVARIANT(!aliased, "Render: out must not alias scratch->depth");
   // Table plane z_T = 0 in V: normal n_V and a point t_VT on it.
   const Eigen::Vector3d n_V = X_VT.linear().col(2);
   const double n_dot_p0 = n_V.dot(X_VT.translation());

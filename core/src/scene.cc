@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
@@ -124,27 +123,6 @@ PlaneCounts CountAroundPlane(const std::vector<Eigen::Vector3f>& points,
   return c;
 }
 
-// Per-thread work buffers, reused from frame to frame (about 15 MB for VGA:
-// the PCL cloud, the estimator's integral image, index lists). Freshly
-// allocated buffers of that size cost more in page faults than the whole
-// computation on the development VM (a fresh IntegralImageNormalEstimation
-// per frame: ~115 ms; reused: ~16 ms). Each thread that calls AnalyzeScene
-// owns one instance, so concurrent calls stay independent.
-struct NormalScratch {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
-  pcl::PointCloud<pcl::Normal> normals;
-  pcl::IndicesPtr indices = std::make_shared<pcl::Indices>();
-  std::vector<int> valid;      // pixel indices with valid depth
-  pcl::Indices ransac_points;  // RANSAC subsample still unexplained
-  pcl::Indices ransac_rest;    // scratch for the next candidate's subsample
-};
-
-NormalScratch& ThreadNormalScratch() {
-  thread_local NormalScratch scratch;
-  return scratch;
-}
-
 unsigned FoldSeed(std::uint64_t seed, int attempt) {
   const std::uint64_t mixed = (seed ^ (seed >> 32)) + 0x9E3779B9u * static_cast<unsigned>(attempt);
   return static_cast<unsigned>(mixed & 0xFFFFFFFFu);
@@ -158,6 +136,25 @@ std::string Percent(double fraction) {
 }
 
 }  // namespace
+
+// The work buffers behind a SceneScratch (see scene.h for why they are
+// reused).
+struct SceneScratch::Buffers {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
+  pcl::PointCloud<pcl::Normal> normals;
+  pcl::IndicesPtr indices = std::make_shared<pcl::Indices>();
+  std::vector<int> valid;      // pixel indices with valid depth
+  pcl::Indices ransac_points;  // RANSAC subsample still unexplained
+  pcl::Indices ransac_rest;    // scratch for the next candidate's subsample
+};
+
+SceneScratch::SceneScratch() : buffers_(std::make_unique<Buffers>()) {}
+SceneScratch::~SceneScratch() = default;
+SceneScratch::SceneScratch(SceneScratch&&) noexcept = default;
+SceneScratch& SceneScratch::operator=(SceneScratch&&) noexcept = default;
+
+void QuietPclConsole() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
 
 bool TableConfig::IsValid(std::string* error) const {
   std::ostringstream why;
@@ -251,10 +248,16 @@ OrganizedCloud DepthToOrganizedCloud(const cv::Mat& depth,
 }
 
 Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config) {
-  // RANSAC's rejected degenerate samples are expected here; PCL would print
-  // each one to stderr (flooding daemon and benchmark logs).
-  static std::once_flag quiet_pcl;
-  std::call_once(quiet_pcl, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
+  SceneScratch scratch;
+  return AnalyzeScene(image, X_WC, config, &scratch);
+}
+
+Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config,
+                   SceneScratch* scene_scratch) {
+  GADS_INVARIANT(scene_scratch != nullptr && scene_scratch->buffers_ != nullptr,
+                 "AnalyzeScene: scratch must not be null (or moved from)");
+  // RANSAC rejects degenerate samples here, as expected; PCL prints each
+  // one unless the program called QuietPclConsole() in main().
   ThrowIfInvalid(config, "scene config");
   std::string error;
   GADS_THROW_UNLESS(image.intrinsics.IsValid(&error), "AnalyzeScene: intrinsics: " << error);
@@ -279,7 +282,7 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
   if (X_WC != nullptr) scene.X_WC = *X_WC;
 
   const std::vector<Eigen::Vector3f>& points = scene.cloud.points_C;
-  NormalScratch& scratch = ThreadNormalScratch();
+  SceneScratch::Buffers& scratch = *scene_scratch->buffers_;
   std::vector<int>& valid = scratch.valid;
   valid.clear();
   for (size_t i = 0; i < num_pixels; ++i) {

@@ -9,20 +9,13 @@
 #include <Eigen/Eigenvalues>
 
 #include "gads/core/check.h"
+#include "gads/core/limits.h"
 #include "gads/core/validate.h"
 
 namespace gads {
 namespace {
 
 constexpr double kTwoPi = 2.0 * M_PI;
-// Upper bounds on the histogram size (a config beyond them is a typo).
-constexpr int kMaxThetaBins = 3600;
-constexpr double kMaxPhiBins = 10000;
-
-bool Fail(std::string* error, const std::string& why) {
-  if (error) *error = why;
-  return false;
-}
 
 void CheckSceneUsable(const Scene& scene, const char* who) {
   GADS_THROW_UNLESS(scene.status == SceneStatus::kOk,
@@ -94,37 +87,25 @@ bool SmoothedNormal(const Scene& scene, int index, double epsilon, Eigen::Vector
 }  // namespace
 
 bool SmoothedNormalsConfig::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (m < 1) {
-    why << "m = " << m << ": must be >= 1";
-  } else if (!(std::isfinite(epsilon) && epsilon > 0)) {
-    why << "epsilon = " << epsilon << ": must be finite and > 0 [m]";
-  } else if (!(phi_max > 0 && phi_max <= M_PI / 2)) {
-    why << "phi_max = " << phi_max << ": must lie in (0, pi/2]";
-  } else if (max_tries < 1) {
-    why << "max_tries = " << max_tries << ": must be >= 1";
-  } else {
-    return true;
-  }
-  return Fail(error, why.str());
+  Checker check(error);
+  check.Require(m >= 1, "m", m, "must be >= 1");
+  check.Require(std::isfinite(epsilon) && epsilon > 0, "epsilon", epsilon, "must be finite and > 0 [m]");
+  check.Require(phi_max > 0 && phi_max <= M_PI / 2, "phi_max", phi_max, "must lie in (0, pi/2]");
+  check.Require(max_tries >= 1, "max_tries", max_tries, "must be >= 1");
+  return check.ok();
 }
 
 bool NormalHistogramConfig::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (m < 1) {
-    why << "m = " << m << ": must be >= 1";
-  } else if (theta_bins < 1 || theta_bins > kMaxThetaBins) {
-    why << "theta_bins = " << theta_bins << ": must lie in [1, " << kMaxThetaBins << "]";
-  } else if (!(phi_max > 0 && phi_max <= M_PI / 2)) {
-    why << "phi_max = " << phi_max << ": must lie in (0, pi/2]";
-  } else if (!(std::isfinite(phi_bin_width) && phi_bin_width > 0 &&
-               phi_max / phi_bin_width <= kMaxPhiBins)) {
-    why << "phi_bin_width = " << phi_bin_width << ": must be finite, > 0 and >= phi_max / "
-        << kMaxPhiBins;
-  } else {
-    return true;
-  }
-  return Fail(error, why.str());
+  Checker check(error);
+  check.Require(m >= 1, "m", m, "must be >= 1");
+  check.InRange("theta_bins", theta_bins, 1, kMaxThetaBins);
+  check.Require(phi_max > 0 && phi_max <= M_PI / 2, "phi_max", phi_max, "must lie in (0, pi/2]");
+  const std::string bin_limit =
+      "must be finite, > 0 and >= phi_max / " + std::to_string(kMaxPhiBins) + " (kMaxPhiBins)";
+  check.Require(std::isfinite(phi_bin_width) && phi_bin_width > 0 &&
+                    phi_max / phi_bin_width <= kMaxPhiBins,
+                "phi_bin_width", phi_bin_width, bin_limit.c_str());
+  return check.ok();
 }
 
 std::vector<DirectionSeed> SampleSmoothedNormals(const Scene& scene,
@@ -163,6 +144,75 @@ std::vector<DirectionSeed> SampleSmoothedNormals(const Scene& scene,
   return seeds;
 }
 
+namespace {
+
+// Object normals binned over (theta, phi): counts and summed points (in T).
+struct NormalHistogram {
+  int theta_bins = 0;
+  int phi_bins = 0;
+  double theta_width = 0.0;  // [rad]
+  std::vector<int> counts;   // per bin, index phi_bin * theta_bins + theta_bin
+  std::vector<Eigen::Vector3d> point_sums;
+};
+
+// Bins every finite object normal with phi <= phi_max (see NormalHistogramSeeds).
+NormalHistogram BinObjectNormals(const Scene& scene, const NormalHistogramConfig& config) {
+  const Pose X_TC = scene.X_TC();
+  const Eigen::Matrix3d R_TC = X_TC.linear();
+  NormalHistogram h;
+  h.theta_bins = config.theta_bins;
+  h.theta_width = kTwoPi / config.theta_bins;
+  h.phi_bins = std::max(1, static_cast<int>(std::ceil(config.phi_max / config.phi_bin_width - 1e-9)));
+  const size_t num_bins = static_cast<size_t>(h.phi_bins) * config.theta_bins;
+  h.counts.assign(num_bins, 0);
+  h.point_sums.assign(num_bins, Eigen::Vector3d::Zero());
+  for (int index : scene.object_indices) {
+    const Eigen::Vector3f& n = scene.normals_C[index];
+    if (!std::isfinite(n.x())) continue;
+    const ApproachDirection d = UnitVectorToDirection(R_TC * n.cast<double>());
+    if (d.phi > config.phi_max) continue;
+    const int tb = std::min(config.theta_bins - 1, static_cast<int>(d.theta / h.theta_width));
+    const int pb = std::min(h.phi_bins - 1, static_cast<int>(d.phi / config.phi_bin_width));
+    const size_t bin = static_cast<size_t>(pb) * config.theta_bins + tb;
+    ++h.counts[bin];
+    h.point_sums[bin] += X_TC * scene.cloud.points_C[index].cast<double>();
+  }
+  return h;
+}
+
+// The non-empty bins with the most normals, at most `m`, fullest first (ties
+// by the smaller bin index).
+std::vector<int> FullestBins(const std::vector<int>& counts, int m) {
+  std::vector<int> order;
+  for (size_t b = 0; b < counts.size(); ++b) {
+    if (counts[b] > 0) order.push_back(static_cast<int>(b));
+  }
+  const size_t keep = std::min<size_t>(order.size(), static_cast<size_t>(m));
+  std::partial_sort(order.begin(), order.begin() + keep, order.end(), [&](int a, int b) {
+    return counts[a] != counts[b] ? counts[a] > counts[b] : a < b;
+  });
+  order.resize(keep);
+  return order;
+}
+
+// The seed of one bin: its centre, clipped to phi <= phi_max.
+DirectionSeed BinCentreSeed(const NormalHistogram& h, int bin, const NormalHistogramConfig& config) {
+  const int pb = bin / h.theta_bins;
+  const int tb = bin % h.theta_bins;
+  const double phi_lo = pb * config.phi_bin_width;
+  const double phi_hi = std::min(config.phi_max, (pb + 1) * config.phi_bin_width);
+  DirectionSeed out;
+  out.direction.theta = (tb + 0.5) * h.theta_width;
+  out.direction.phi = std::min(config.phi_max, 0.5 * (phi_lo + phi_hi));
+  out.pixel_index = -1;
+  out.p_T = h.point_sums[bin] / h.counts[bin];
+  out.n_T = DirectionToUnitVector(out.direction);
+  out.support = h.counts[bin];
+  return out;
+}
+
+}  // namespace
+
 // Surface Normal Histogram. Every object normal is expressed in T as
 // (theta, phi) (UnitVectorToDirection). Bins: theta in [0, 2 pi) split into
 // theta_bins equal bins; phi in [0, phi_max] split into bins of width
@@ -179,52 +229,10 @@ std::vector<DirectionSeed> NormalHistogramSeeds(const Scene& scene,
                                                 const NormalHistogramConfig& config) {
   ThrowIfInvalid(config, "normal histogram config");
   CheckSceneUsable(scene, "NormalHistogramSeeds");
-  const Pose X_TC = scene.X_TC();
-  const Eigen::Matrix3d R_TC = X_TC.linear();
-  const double theta_width = kTwoPi / config.theta_bins;
-  const int phi_bins =
-      std::max(1, static_cast<int>(std::ceil(config.phi_max / config.phi_bin_width - 1e-9)));
-  const size_t num_bins = static_cast<size_t>(phi_bins) * config.theta_bins;
-  std::vector<int> counts(num_bins, 0);
-  std::vector<Eigen::Vector3d> point_sums(num_bins, Eigen::Vector3d::Zero());
-
-  for (int index : scene.object_indices) {
-    const Eigen::Vector3f& n = scene.normals_C[index];
-    if (!std::isfinite(n.x())) continue;
-    const ApproachDirection d = UnitVectorToDirection(R_TC * n.cast<double>());
-    if (d.phi > config.phi_max) continue;
-    const int tb = std::min(config.theta_bins - 1, static_cast<int>(d.theta / theta_width));
-    const int pb = std::min(phi_bins - 1, static_cast<int>(d.phi / config.phi_bin_width));
-    const size_t bin = static_cast<size_t>(pb) * config.theta_bins + tb;
-    ++counts[bin];
-    point_sums[bin] += X_TC * scene.cloud.points_C[index].cast<double>();
-  }
-
-  std::vector<int> order;
-  for (size_t b = 0; b < num_bins; ++b) {
-    if (counts[b] > 0) order.push_back(static_cast<int>(b));
-  }
-  const size_t keep = std::min<size_t>(order.size(), static_cast<size_t>(config.m));
-  std::partial_sort(order.begin(), order.begin() + keep, order.end(), [&](int a, int b) {
-    return counts[a] != counts[b] ? counts[a] > counts[b] : a < b;
-  });
-
+  const NormalHistogram histogram = BinObjectNormals(scene, config);
   std::vector<DirectionSeed> seeds;
-  seeds.reserve(keep);
-  for (size_t k = 0; k < keep; ++k) {
-    const int bin = order[k];
-    const int pb = bin / config.theta_bins;
-    const int tb = bin % config.theta_bins;
-    const double phi_lo = pb * config.phi_bin_width;
-    const double phi_hi = std::min(config.phi_max, (pb + 1) * config.phi_bin_width);
-    DirectionSeed out;
-    out.direction.theta = (tb + 0.5) * theta_width;
-    out.direction.phi = std::min(config.phi_max, 0.5 * (phi_lo + phi_hi));
-    out.pixel_index = -1;
-    out.p_T = point_sums[bin] / counts[bin];
-    out.n_T = DirectionToUnitVector(out.direction);
-    out.support = counts[bin];
-    seeds.push_back(out);
+  for (int bin : FullestBins(histogram.counts, config.m)) {
+    seeds.push_back(BinCentreSeed(histogram, bin, config));
   }
   return seeds;
 }

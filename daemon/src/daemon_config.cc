@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
-#include <sstream>
+#include <string>
 
 #include "gads/core/validate.h"
 
@@ -19,58 +19,53 @@ bool IsChannelName(const std::string& s) {
   return true;
 }
 
+// A constraint with its own message (Checker::Nested with no prefix).
+void Expect(Checker* c, bool ok, const std::string& message) { c->Nested("", ok, message); }
+
+void ExpectChannelName(Checker* c, const char* name, const std::string& value) {
+  if (!c->ok()) return;
+  Expect(c, IsChannelName(value),
+         std::string(name) + " = '" + value + "': expected 1 to 128 of [A-Za-z0-9_]");
+}
+
+// Integer range with the bounds printed as integers.
+void ExpectIntRange(Checker* c, const char* name, int value, int lo, int hi) {
+  if (!c->ok()) return;
+  Expect(c, value >= lo && value <= hi,
+         std::string(name) + " = " + std::to_string(value) + ": must be in [" +
+             std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
 }  // namespace
 
 bool DaemonConfig::IsValid(std::string* error) const {
-  std::ostringstream e;
-  std::string limits_error;
-  if (lcm_url.empty()) {
-    e << "lcm_url: must not be empty";
-  } else if (!IsChannelName(depth_channel)) {
-    e << "depth_channel = '" << depth_channel << "': expected 1 to 128 of [A-Za-z0-9_]";
-  } else if (!IsChannelName(plan_channel)) {
-    e << "plan_channel = '" << plan_channel << "': expected 1 to 128 of [A-Za-z0-9_]";
-  } else if (!IsChannelName(status_channel)) {
-    e << "status_channel = '" << status_channel << "': expected 1 to 128 of [A-Za-z0-9_]";
-  } else if (depth_channel == plan_channel || depth_channel == status_channel ||
-             plan_channel == status_channel) {
-    e << "depth_channel, plan_channel and status_channel must differ";
-  } else if (!(std::isfinite(heartbeat_period) && heartbeat_period >= 0.01 &&
-               heartbeat_period <= 3600)) {
-    e << "heartbeat_period = " << heartbeat_period << ": must be in [0.01, 3600] s";
-  } else if (planning_threads < 1 || planning_threads > 64) {
-    e << "planning_threads = " << planning_threads << ": must be in [1, 64]";
-  } else if (max_robots < 1 || max_robots > 1024) {
-    e << "max_robots = " << max_robots << ": must be in [1, 1024]";
-  } else if (!limits().IsValid(&limits_error)) {
-    e << limits_error;
-  } else if (session_capacity < 1 || session_capacity > 1000000) {
-    e << "session_capacity = " << session_capacity << ": must be in [1, 1000000]";
-  } else if (!(std::isfinite(shutdown_grace) && shutdown_grace >= 0 && shutdown_grace <= 0.9)) {
-    e << "shutdown_grace = " << shutdown_grace << ": must be in [0, 0.9] s";
-  } else if (latency_window < 1 || latency_window > 1000000) {
-    e << "latency_window = " << latency_window << ": must be in [1, 1000000]";
-  } else if (log_level != "trace" && log_level != "debug" && log_level != "info" &&
-             log_level != "warn" && log_level != "error" && log_level != "off") {
-    e << "log_level = '" << log_level << "': expected trace, debug, info, warn, error or off";
-  } else {
-    return true;
-  }
-  if (error) *error = e.str();
-  return false;
+  Checker c(error);
+  Expect(&c, !lcm_url.empty(), "lcm_url: must not be empty");
+  ExpectChannelName(&c, "depth_channel", depth_channel);
+  ExpectChannelName(&c, "plan_channel", plan_channel);
+  ExpectChannelName(&c, "status_channel", status_channel);
+  Expect(&c,
+         depth_channel != plan_channel && depth_channel != status_channel &&
+             plan_channel != status_channel,
+         "depth_channel, plan_channel and status_channel must differ");
+  c.Require(std::isfinite(heartbeat_period) && heartbeat_period >= 0.01 && heartbeat_period <= 3600,
+            "heartbeat_period", heartbeat_period, "must be in [0.01, 3600] s");
+  ExpectIntRange(&c, "planning_threads", planning_threads, 1, 64);
+  ExpectIntRange(&c, "max_robots", max_robots, 1, 1024);
+  c.Nested("", limits());
+  ExpectIntRange(&c, "session_capacity", session_capacity, 1, 1000000);
+  c.Require(std::isfinite(shutdown_grace) && shutdown_grace >= 0 && shutdown_grace <= 0.9,
+            "shutdown_grace", shutdown_grace, "must be in [0, 0.9] s");
+  ExpectIntRange(&c, "latency_window", latency_window, 1, 1000000);
+  c.OneOf("log_level", log_level, {"trace", "debug", "info", "warn", "error", "off"});
+  return c.ok();
 }
 
 bool GadsdConfig::IsValid(std::string* error) const {
-  std::string inner;
-  if (!planner.IsValid(&inner)) {
-    if (error) *error = "planner." + inner;
-    return false;
-  }
-  if (!daemon.IsValid(&inner)) {
-    if (error) *error = "daemon." + inner;
-    return false;
-  }
-  return true;
+  Checker c(error);
+  c.Nested("planner.", planner);
+  c.Nested("daemon.", daemon);
+  return c.ok();
 }
 
 namespace yaml {

@@ -1,6 +1,9 @@
 // gadsd: the GADS planner daemon. Serves depth frames arriving over LCM with
-// plans (docs/protocol.md). Flags live here only; everything else is in the
-// gads_daemon library.
+// plans (docs/protocol.md). Flags and process-wide settings (log level, PCL
+// verbosity, signals) live here only; everything else is in the gads_daemon
+// library. Exit status: 0 after SIGINT/SIGTERM, 1 when LCM cannot start,
+// 2 on bad flags or config (InputError), 3 on an internal error (a bug:
+// InvariantError).
 #include <csignal>
 #include <cstdlib>
 #include <iostream>
@@ -14,6 +17,7 @@
 #include <spdlog/spdlog.h>
 
 #include "gads/core/check.h"
+#include "gads/core/scene.h"
 #include "gads/core/validate.h"
 #include "gads/daemon/daemon.h"
 #include "gads/daemon/daemon_config.h"
@@ -38,6 +42,7 @@ int main(int argc, char** argv) {
   // Logs go to stderr so that stdout stays free for --dump-config.
   spdlog::set_default_logger(spdlog::stderr_color_mt("gadsd"));
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
+  gads::QuietPclConsole();
 
   gads::GadsdConfig config;
   try {
@@ -45,15 +50,18 @@ int main(int argc, char** argv) {
     if (!lcm_url.empty()) config.daemon.lcm_url = lcm_url;
     if (!log_level.empty()) config.daemon.log_level = log_level;
     gads::ThrowIfInvalid(config, "config");
+  } catch (const gads::InvariantError& e) {
+    std::cerr << "gadsd: internal error (a bug): " << e.what() << "\n";
+    return gads::kExitInternalError;
   } catch (const gads::InputError& e) {
     std::cerr << "gadsd: " << e.what() << "\n";
-    return 2;
+    return gads::kExitBadInput;
   }
   if (dump_config) {
     std::cout << gads::yaml::DumpGadsdConfig(config);
     return 0;
   }
-  spdlog::set_level(spdlog::level::from_str(config.daemon.log_level));
+  gads::SetDaemonLogLevel(config.daemon.log_level);
 
   // SIGINT / SIGTERM are taken by sigwait() below: block them in every
   // thread (the daemon's threads inherit this mask).
@@ -75,9 +83,12 @@ int main(int argc, char** argv) {
   try {
     daemon = std::make_unique<gads::Daemon>(config, &bus);
     daemon->Start();
+  } catch (const gads::InvariantError& e) {
+    std::cerr << "gadsd: internal error (a bug): " << e.what() << "\n";
+    return gads::kExitInternalError;
   } catch (const gads::InputError& e) {
     std::cerr << "gadsd: " << e.what() << "\n";
-    return 2;
+    return gads::kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "gadsd: internal error: " << e.what() << "\n";
     return 1;

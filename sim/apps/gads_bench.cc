@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "gads/core/check.h"
+#include "gads/core/scene.h"
 #include "gads/sim/bench.h"
 #include "gads/sim/bench_report.h"
 #include "gads/sim/sim_yaml.h"
@@ -56,9 +57,12 @@ int RunMerge(const std::string& out_dir, const std::vector<std::string>& shard_d
   try {
     PrintSummary(gads::sim::MergeBenchShards(shard_dirs, out_dir), out_dir);
     return 0;
+  } catch (const gads::InvariantError& e) {
+    std::cerr << "gads-bench: internal error (a bug): " << e.what() << "\n";
+    return gads::kExitInternalError;
   } catch (const gads::InputError& e) {
     std::cerr << "gads-bench: " << e.what() << "\n";
-    return 2;
+    return gads::kExitBadInput;
   }
 }
 
@@ -110,6 +114,7 @@ int main(int argc, char** argv) {
   merge->add_option("--out", merge_out, "merged results folder")->required();
   merge->add_option("shard_dirs", shard_dirs, "the shard results folders")->required();
   CLI11_PARSE(app, argc, argv);
+  gads::QuietPclConsole();
   if (merge->parsed()) return RunMerge(merge_out, shard_dirs);
   if (options.out_dir.empty()) {
     std::cerr << "gads-bench: --out is required\n" << app.help();
@@ -137,8 +142,11 @@ int main(int argc, char** argv) {
         gads::sim::RunBench(config.planner, config.sim, objects, options, command);
     PrintSummary(result, options.out_dir);
     return 0;
+  } catch (const gads::InvariantError& e) {
+    std::cerr << "gads-bench: internal error (a bug): " << e.what() << "\n";
+    return gads::kExitInternalError;
   } catch (const gads::InputError& e) {
     std::cerr << "gads-bench: " << e.what() << "\n";
-    return 2;
+    return gads::kExitBadInput;
   }
 }

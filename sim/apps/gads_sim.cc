@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "gads/core/check.h"
+#include "gads/json/pose_json.h"
 #include "gads/sim/attempt.h"
 #include "gads/sim/renderer.h"
 #include "gads/sim/scene_gen.h"
@@ -48,6 +49,7 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "print only the summary");
   app.add_flag("--dump-config", dump_config, "print the effective planner: and sim: YAML and exit");
   CLI11_PARSE(app, argc, argv);
+  gads::QuietPclConsole();  // process-wide: set here, never in the libraries
   try {
     namespace fs = std::filesystem;
     using namespace gads::sim;
@@ -74,7 +76,7 @@ int main(int argc, char** argv) {
       lo.timeout_s = timeout;
       backend = MakeLcmBackend(lo);
 #else
-      GADS_THROW("--lcm-url: gads-sim was built without LCM (GADS_BUILD_DAEMON=OFF)");
+      GADS_THROW("--lcm-url: gads-sim was built without LCM (not found when configured)");
 #endif
     }
     fs::create_directories(out_dir);
@@ -136,9 +138,9 @@ int main(int argc, char** argv) {
                          {"lift", r.phase_ms.lift}, {"settle", r.phase_ms.settle}};
         if (r.grasp) {
           const auto& X = r.grasp->X_WG;
-          j["grasp_position"] = {X.translation().x(), X.translation().y(), X.translation().z()};
-          j["grasp_approach"] = {X.linear()(0, 2), X.linear()(1, 2), X.linear()(2, 2)};
-          j["grasp_closing"] = {X.linear()(0, 0), X.linear()(1, 0), X.linear()(2, 0)};
+          j["grasp_position"] = gads::Vector3ToJson(X.translation());
+          j["grasp_approach"] = gads::Vector3ToJson(X.linear().col(2));  // z_G
+          j["grasp_closing"] = gads::Vector3ToJson(X.linear().col(0));   // x_G
           j["width"] = r.grasp->width;
           j["quality"] = r.grasp_quality;
         }
@@ -151,8 +153,11 @@ int main(int argc, char** argv) {
               << (lcm_url.empty() ? "in-process planner" : "gadsd over LCM") << "); pictures and "
               << "attempts.json in " << out_dir << "\n";
     return total > 0 ? 0 : 1;
+  } catch (const gads::InvariantError& e) {
+    std::cerr << "gads-sim: internal error (a bug): " << e.what() << "\n";
+    return gads::kExitInternalError;
   } catch (const gads::InputError& e) {
     std::cerr << "gads-sim: " << e.what() << "\n";
-    return 2;
+    return gads::kExitBadInput;
   }
 }

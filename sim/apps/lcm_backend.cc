@@ -1,15 +1,26 @@
 #include "lcm_backend.h"
 
-#include <chrono>
 #include <optional>
+#include <stdexcept>
 
 #include <lcm/lcm-cpp.hpp>
 
 #include "gads/core/check.h"
-#include "gads/daemon/lcm_convert.h"
+#include "gads/lcm_client/lcm_convert.h"
+#include "gads/lcm_client/planner_client.h"
 
 namespace gads::sim {
 namespace {
+
+PlannerClientOptions ClientOptions(const LcmBackendOptions& o) {
+  PlannerClientOptions c;
+  c.prefix = o.prefix;
+  c.robot = o.robot;
+  c.camera = "wrist";
+  c.encoding.encoding = depth_frame_t::ENCODING_FLOAT32;  // exact metres
+  c.encoding.zlib = true;
+  return c;
+}
 
 class LcmBackend : public PlannerBackend {
  public:
@@ -17,7 +28,7 @@ class LcmBackend : public PlannerBackend {
     GADS_THROW_UNLESS(o.timeout_s > 0, "--timeout = " << o.timeout_s << ": must be > 0");
     GADS_THROW_UNLESS(lcm_.good(), "LCM: cannot start on '" << o.url
                                    << "' (udpm:// needs a multicast route; see docs/simulation.md)");
-    lcm_.subscribe(o.prefix + kPlanChannel, &LcmBackend::OnPlan, this);
+    client_.emplace(&lcm_, ClientOptions(o));
     next_id_ = o.first_request_id;
   }
 
@@ -35,34 +46,21 @@ class LcmBackend : public PlannerBackend {
  private:
   PlanResult Exchange(const DepthImage& image, const Pose& X_WC, const PlanOptions& opt,
                       std::int8_t stage) {
-    FrameEncoding enc;
-    enc.encoding = depth_frame_t::ENCODING_FLOAT32;  // exact metres
-    enc.zlib = true;
-    depth_frame_t frame = MakeDepthFrame(image, &X_WC, enc, current_id_, options_.robot, stage);
-    frame.camera = "wrist";
-    if (opt.method) frame.method = ToString(*opt.method);
-    if (opt.k) frame.k = *opt.k;
-    if (opt.seed) {
-      frame.seed_set = true;
-      frame.seed = SeedToLcm(*opt.seed);
+    std::optional<PlanReply> reply;
+    try {
+      reply = stage == depth_frame_t::STAGE_OVERVIEW
+                  ? client_->PlanOverview(image, &X_WC, current_id_, opt, options_.timeout_s)
+                  : client_->PlanSecondSight(image, &X_WC, current_id_, opt, options_.timeout_s);
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::runtime_error& e) {  // the bus failed
+      GADS_THROW("LCM: " << e.what());
     }
-    reply_.reset();
-    waiting_stage_ = stage;
-    GADS_THROW_UNLESS(lcm_.publish(options_.prefix + kDepthChannel, &frame) == 0,
-                      "LCM: publish on " << options_.prefix << kDepthChannel << " failed");
-    const auto deadline =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.timeout_s);
-    while (!reply_) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                            deadline - std::chrono::steady_clock::now())
-                            .count();
-      GADS_THROW_UNLESS(left > 0, "no plan from gadsd on " << options_.prefix << kPlanChannel
-                                      << " within " << options_.timeout_s << " s (request "
-                                      << current_id_ << ", " << StageName(stage)
-                                      << "): is gadsd running on the same LCM URL?");
-      lcm_.handleTimeout(static_cast<int>(std::min<long long>(left, 1000)));
-    }
-    const plan_t& msg = *reply_;
+    GADS_THROW_UNLESS(reply.has_value(),
+                      "no plan from gadsd on " << client_->plan_channel() << " within "
+                          << options_.timeout_s << " s (request " << current_id_ << ", "
+                          << StageName(stage) << "): is gadsd running on the same LCM URL?");
+    const plan_t& msg = reply->plan;
     if (!IsPlannerStatus(msg.status)) {
       // dropped / invalid / internal error: an attempt without a grasp.
       PlanResult r;
@@ -73,18 +71,10 @@ class LcmBackend : public PlannerBackend {
     return LcmToPlanResult(msg);
   }
 
-  void OnPlan(const lcm::ReceiveBuffer*, const std::string&, const plan_t* msg) {
-    if (msg->request_id != current_id_ || msg->stage != waiting_stage_ ||
-        msg->robot != options_.robot)
-      return;
-    reply_ = *msg;
-  }
-
   LcmBackendOptions options_;
-  lcm::LCM lcm_;
+  lcm::LCM lcm_;                         // declared before client_: outlives it
+  std::optional<PlannerClient> client_;  // on lcm_
   std::int64_t next_id_ = 1, current_id_ = 0;
-  std::int8_t waiting_stage_ = 0;
-  std::optional<plan_t> reply_;
 };
 
 }  // namespace

@@ -1,9 +1,10 @@
 #pragma once
 /// @file
-/// gads-sim's LCM planner backend: publishes depth frames on
-/// <prefix>GADS_DEPTH and waits for the matching gads.plan_t from a running
-/// gadsd on <prefix>GADS_PLAN (two-phase: overview, then second sight with
-/// the same request id). docs/protocol.md, docs/simulation.md.
+/// gads-sim's LCM planner backend: a PlannerBackend on gads::lcm_client's
+/// PlannerClient, which publishes depth frames on <prefix>GADS_DEPTH and
+/// waits for the matching gads.plan_t from a running gadsd on
+/// <prefix>GADS_PLAN (two-phase: overview, then second sight with the same
+/// request id). docs/protocol.md, docs/simulation.md.
 
 #include <cstdint>
 #include <memory>
@@ -23,7 +24,11 @@ struct LcmBackendOptions {
 };
 
 /// Creates the LCM backend; throws InputError when LCM cannot start on the
-/// URL. The backend owns its lcm::LCM instance.
+/// URL. The caller owns the backend; the backend owns its lcm::LCM instance
+/// and the PlannerClient on it. Plan() and PlanSecondSight() throw
+/// InputError when no answer arrives within options.timeout_s or the bus
+/// fails; a non-planner answer (dropped, invalid, internal error) becomes a
+/// NO_GRASP result naming the daemon's status.
 std::unique_ptr<PlannerBackend> MakeLcmBackend(const LcmBackendOptions& options);
 
 }  // namespace gads::sim

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "gads/core/check.h"
+#include "gads/core/colormap.h"
 
 namespace gads::sim {
 namespace {
@@ -368,14 +369,7 @@ cv::Mat AttemptPicture(World* world, Renderer* renderer, const GraspCommand* gra
   world->TeleportGripper(X_home);
   world->Forward();
   if (depth && !depth->depth.empty()) {
-    cv::Mat d8;
-    double lo = 0, hi = 1;
-    cv::minMaxLoc(depth->depth, &lo, &hi, nullptr, nullptr, depth->depth > 0);
-    depth->depth.convertTo(d8, CV_8U, hi > lo ? -255.0 / (hi - lo) : 0,
-                           hi > lo ? 255.0 * hi / (hi - lo) : 0);
-    d8.setTo(0, depth->depth <= 0);
-    cv::Mat colored;
-    cv::applyColorMap(d8, colored, cv::COLORMAP_VIRIDIS);
+    const cv::Mat colored = ColorizeDepth(depth->depth, DepthColormap::kViridis);
     const int w = size / 3, h = w * depth->depth.rows / depth->depth.cols;
     cv::Mat inset;
     cv::resize(colored, inset, cv::Size(w, h), 0, 0, cv::INTER_NEAREST);

@@ -32,16 +32,6 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string Clock(double s) {
-  char buf[32];
-  const int t = static_cast<int>(std::lround(s));
-  if (t >= 3600)
-    std::snprintf(buf, sizeof(buf), "%dh%02dm%02ds", t / 3600, (t / 60) % 60, t % 60);
-  else
-    std::snprintf(buf, sizeof(buf), "%dm%02ds", t / 60, t % 60);
-  return buf;
-}
-
 /// Progress bar on stderr (thread-safe); drawn only when enabled and stderr
 /// is a terminal, so logs never get `\r` lines.
 class Progress {
@@ -247,28 +237,29 @@ Variant ParseVariant(const std::string& name) {
 }
 
 bool BenchOptions::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (protocol != "paper" && protocol != "clutter-removal")
-    why << "protocol = '" << protocol << "': expected paper or clutter-removal";
-  else if (methods.empty()) why << "methods: empty, expected at least one";
-  else if (variants.empty()) why << "variants: empty, expected at least one";
-  else if (scenes < 1) why << "scenes = " << scenes << ": must be >= 1";
-  else if (light_attempts < 1) why << "light_attempts = " << light_attempts << ": must be >= 1";
-  else if (dense_attempts < 1) why << "dense_attempts = " << dense_attempts << ": must be >= 1";
-  else if (max_round_attempts < 1)
-    why << "max_round_attempts = " << max_round_attempts << ": must be >= 1";
-  else if (jobs < 1 || jobs > 64) why << "jobs = " << jobs << ": must be in [1, 64]";
-  else if (pictures < 0) why << "pictures = " << pictures << ": must be >= 0";
-  else if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count)
-    why << "shard = " << shard.index << "/" << shard.count
-        << ": expected I/N with 0 <= I < N (--shard)";
-  else if (shard.count > UnitCount(*this))
-    why << "shard = " << shard.index << "/" << shard.count << ": N = " << shard.count
-        << " exceeds the " << UnitCount(*this) << " work units (scenes x conditions) (--shard)";
-  else if (out_dir.empty()) why << "out_dir: empty, expected a folder";
-  else return true;
-  if (error) *error = why.str();
-  return false;
+  Checker c(error);
+  c.OneOf("protocol", protocol, {"paper", "clutter-removal"});
+  c.Require(!methods.empty(), "methods (count)", 0, "expected at least one method");
+  c.Require(!variants.empty(), "variants (count)", 0, "expected at least one variant");
+  c.Require(scenes >= 1, "scenes", scenes, "must be >= 1");
+  c.Require(light_attempts >= 1, "light_attempts", light_attempts, "must be >= 1");
+  c.Require(dense_attempts >= 1, "dense_attempts", dense_attempts, "must be >= 1");
+  c.Require(max_round_attempts >= 1, "max_round_attempts", max_round_attempts, "must be >= 1");
+  c.InRange("jobs", jobs, 1, 64);
+  c.Require(pictures >= 0, "pictures", pictures, "must be >= 0");
+  if (c.ok() && (shard.count < 1 || shard.index < 0 || shard.index >= shard.count)) {
+    std::ostringstream why;
+    why << "expected I/N with 0 <= I < N (--shard), got " << shard.index << "/" << shard.count;
+    c.Nested("shard: ", false, why.str());
+  }
+  if (c.ok() && shard.count > UnitCount(*this)) {
+    std::ostringstream why;
+    why << "N = " << shard.count << " exceeds the " << UnitCount(*this)
+        << " work units (scenes x conditions) (--shard)";
+    c.Nested("shard: ", false, why.str());
+  }
+  c.Require(!out_dir.empty(), "out_dir (length)", 0, "empty, expected a folder");
+  return c.ok();
 }
 
 double PaperSuccessRate(Method m, const std::string& variant, const std::string& cond) {

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gads/core/check.h"
+#include "gads/json/pose_json.h"
 
 namespace gads::sim {
 namespace fs = std::filesystem;
@@ -137,16 +138,6 @@ std::string MillimetresOrDash(double metres) {
   return std::isnan(metres) ? std::string("-") : Fixed(1000.0 * metres, 1) + " mm";
 }
 
-std::string Clock(double s) {
-  char buf[32];
-  const int t = static_cast<int>(std::lround(s));
-  if (t >= 3600)
-    std::snprintf(buf, sizeof(buf), "%dh%02dm%02ds", t / 3600, (t / 60) % 60, t % 60);
-  else
-    std::snprintf(buf, sizeof(buf), "%dm%02ds", t / 60, t % 60);
-  return buf;
-}
-
 /// The method order of the paper's Table I.
 const std::vector<Method>& TableOrder() {
   static const std::vector<Method> order = {Method::kCemRandom, Method::kNormalHistogram,
@@ -180,14 +171,15 @@ std::vector<std::pair<std::string, double>> TimeProfile(const BenchResult& r) {
 
 json Nullable(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
 
+// gads::json's pose (position, quaternion_wxyz with w >= 0: the plan JSON's
+// convention) plus the row-major rotation matrix, which is what is read back.
 json PoseJson(const Pose& X) {
-  const Eigen::Quaterniond q(X.linear());
+  json pose = PoseToJson(X);
   json rotation = json::array();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) rotation.push_back(X.linear()(i, j));
-  return {{"position", {X.translation().x(), X.translation().y(), X.translation().z()}},
-          {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
-          {"rotation", rotation}};
+  pose["rotation"] = rotation;
+  return pose;
 }
 
 json ShardJson(const BenchShard& s) {
@@ -775,6 +767,17 @@ std::vector<std::string> ShardsInOrder(const std::vector<std::string>& dirs) {
 }
 
 }  // namespace
+
+std::string Clock(double s) {
+  char buf[32];
+  const int t = static_cast<int>(std::lround(s));
+  if (t >= 3600)
+    std::snprintf(buf, sizeof(buf), "%dh%02dm%02ds", t / 3600, (t / 60) % 60, t % 60);
+  else
+    std::snprintf(buf, sizeof(buf), "%dm%02ds", t / 60, t % 60);
+  return buf;
+}
+
 
 const std::vector<Failure>& AllFailures() {
   static const std::vector<Failure> all = {Failure::kNone,           Failure::kPlanFailed,

@@ -734,6 +734,12 @@ void CheckPiece(const ObjectSpec& s, const ObjectPiece& p) {
 }
 }  // namespace
 
+const ObjectSpec& FindObject(const std::string& name, const std::vector<ObjectSpec>& set) {
+  for (const auto& o : set)
+    if (o.name == name) return o;
+  GADS_THROW("object '" << name << "' is not in the object set (built-in or --objects)");
+}
+
 void CheckObjectSpec(const ObjectSpec& s) {
   GADS_THROW_UNLESS(!s.name.empty(), "object: empty name");
   for (char c : s.name)

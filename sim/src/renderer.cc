@@ -19,39 +19,35 @@ namespace gads::sim {
 namespace {
 
 #ifdef GADS_SIM_OSMESA
-/// The OSMesa context of the calling thread (fallback build,
-/// -DGADS_SIM_GL=OSMesa): software rendering into a small client buffer;
-/// MuJoCo draws into its own offscreen framebuffer object.
+/// An OSMesa context (fallback build, -DGADS_SIM_GL=OSMesa): software
+/// rendering into a small client buffer; MuJoCo draws into its own
+/// offscreen framebuffer object. Owned by one Renderer; current on the
+/// thread that created it after construction and MakeCurrent().
 class GlContext {
  public:
-  static void MakeCurrent() { Get(); }
-
- private:
-  static GlContext& Get() {
-    thread_local GlContext context;
-    return context;
-  }
   GlContext() : buffer_(64 * 64 * 4) {
     context_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
     GADS_THROW_UNLESS(context_ != nullptr, "OSMesa: OSMesaCreateContextExt failed");
+    MakeCurrent();
+  }
+  ~GlContext() { OSMesaDestroyContext(context_); }
+  GlContext(const GlContext&) = delete;
+  GlContext& operator=(const GlContext&) = delete;
+  /// Makes this context current on the calling thread.
+  void MakeCurrent() {
     GADS_THROW_UNLESS(OSMesaMakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, 64, 64),
                       "OSMesa: OSMesaMakeCurrent failed");
   }
-  ~GlContext() { OSMesaDestroyContext(context_); }
+
+ private:
   OSMesaContext context_ = nullptr;
   std::vector<unsigned char> buffer_;
 };
 #else
-/// The EGL surfaceless context of the calling thread (created on first use).
+/// An EGL surfaceless context. Owned by one Renderer; current on the
+/// thread that created it after construction and MakeCurrent().
 class GlContext {
  public:
-  static void MakeCurrent() { Get(); }
-
- private:
-  static GlContext& Get() {
-    thread_local GlContext context;
-    return context;
-  }
   GlContext() {
     auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
         eglGetProcAddress("eglGetPlatformDisplayEXT"));
@@ -74,13 +70,24 @@ class GlContext {
     context_ = eglCreateContext(display_, config, EGL_NO_CONTEXT, nullptr);
     GADS_THROW_UNLESS(context_ != EGL_NO_CONTEXT,
                       "EGL: eglCreateContext failed, error 0x" << std::hex << eglGetError());
+    MakeCurrent();
+  }
+  ~GlContext() {
+    if (eglGetCurrentContext() == context_) {
+      eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    }
+    eglDestroyContext(display_, context_);
+  }
+  GlContext(const GlContext&) = delete;
+  GlContext& operator=(const GlContext&) = delete;
+  /// Makes this context current on the calling thread (cheap when it is).
+  void MakeCurrent() {
+    if (eglGetCurrentContext() == context_) return;
     GADS_THROW_UNLESS(eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_) == EGL_TRUE,
                       "EGL: eglMakeCurrent failed, error 0x" << std::hex << eglGetError());
   }
-  ~GlContext() {
-    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-    eglDestroyContext(display_, context_);
-  }
+
+ private:
   EGLDisplay display_ = EGL_NO_DISPLAY;
   EGLContext context_ = EGL_NO_CONTEXT;
 };
@@ -89,6 +96,7 @@ class GlContext {
 }  // namespace
 
 struct Renderer::Impl {
+  GlContext gl;  // first member: created first, destroyed last
   const World* world = nullptr;
   mjvScene scene;
   mjvOption depth_opt, color_opt;
@@ -98,8 +106,7 @@ struct Renderer::Impl {
 };
 
 Renderer::Renderer(const World* world) : impl_(std::make_unique<Impl>()) {
-  GADS_THROW_UNLESS(world != nullptr, "Renderer: world is null");
-  GlContext::MakeCurrent();
+  GADS_INVARIANT(world != nullptr, "Renderer: world is null");
   impl_->world = world;
   mjv_defaultScene(&impl_->scene);
   mjv_defaultOption(&impl_->depth_opt);
@@ -121,6 +128,12 @@ Renderer::Renderer(const World* world) : impl_(std::make_unique<Impl>()) {
 }
 
 Renderer::~Renderer() {
+  // MuJoCo's GL objects belong to this renderer's context.
+  try {
+    impl_->gl.MakeCurrent();
+  } catch (const std::exception&) {
+    // Nothing to free them with: the context goes with impl_ below.
+  }
   mjr_freeContext(&impl_->con);
   mjv_freeScene(&impl_->scene);
 }
@@ -130,6 +143,7 @@ const CameraIntrinsics& Renderer::intrinsics() const {
 }
 
 DepthImage Renderer::RenderDepth() {
+  impl_->gl.MakeCurrent();
   const World& w = *impl_->world;
   const auto& cam_cfg = w.config().camera;
   const int W = cam_cfg.intrinsics.width, H = cam_cfg.intrinsics.height;
@@ -164,6 +178,7 @@ DepthImage Renderer::RenderDepth() {
 }
 
 cv::Mat Renderer::RenderColor(int cam_id, int size) {
+  impl_->gl.MakeCurrent();
   const World& w = *impl_->world;
   mjvCamera cam;
   mjv_defaultCamera(&cam);
@@ -189,7 +204,8 @@ cv::Mat Renderer::RenderColor(int cam_id, int size) {
 }
 
 void ApplyDepthNoise(const DepthNoiseConfig& config, std::mt19937_64* rng, cv::Mat* depth) {
-  GADS_THROW_UNLESS(depth && depth->type() == CV_32FC1, "ApplyDepthNoise: depth must be CV_32FC1");
+  GADS_INVARIANT(depth != nullptr, "ApplyDepthNoise: depth must not be null");
+  GADS_THROW_UNLESS(depth->type() == CV_32FC1, "ApplyDepthNoise: depth must be CV_32FC1");
   if (!config.enabled) return;
   const cv::Mat clean = depth->clone();
   std::normal_distribution<double> gauss(0.0, 1.0);

@@ -12,13 +12,6 @@
 namespace gads::sim {
 namespace {
 
-
-const ObjectSpec& Lookup(const std::vector<ObjectSpec>& catalogue, const std::string& name) {
-  for (const auto& o : catalogue)
-    if (o.name == name) return o;
-  GADS_THROW("scene: object '" << name << "' is not in the object set (built-in or --objects)");
-}
-
 int DefaultCount(const SceneGenConfig& c, Clutter k) {
   return k == Clutter::kLight ? c.light_objects : k == Clutter::kDense ? c.dense_objects : 5;
 }
@@ -140,7 +133,7 @@ std::unique_ptr<World> LoadScene(const SimConfig& config, const GripperConfig& g
                     "scene: " << spec.objects.size() << " objects but " << spec.poses.size()
                               << " poses");
   std::vector<ObjectSpec> objects;
-  for (const auto& name : spec.objects) objects.push_back(Lookup(catalogue, name));
+  for (const auto& name : spec.objects) objects.push_back(FindObject(name, catalogue));
   auto world = std::make_unique<World>(config, gripper, objects);
   ResetScene(spec, world.get());
   return world;

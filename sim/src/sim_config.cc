@@ -1,57 +1,10 @@
 #include "gads/sim/sim_config.h"
 
 #include <cmath>
-#include <initializer_list>
-#include <sstream>
+
+#include "gads/core/validate.h"
 
 namespace gads::sim {
-namespace {
-
-/// Collects the first violated bound's message.
-class Checker {
- public:
-  explicit Checker(std::string* error) : error_(error) {}
-  bool ok() const { return ok_; }
-  void Positive(const char* name, double v) {
-    Require(std::isfinite(v) && v > 0, name, v, "must be finite and > 0");
-  }
-  void NonNegative(const char* name, double v) {
-    Require(std::isfinite(v) && v >= 0, name, v, "must be finite and >= 0");
-  }
-  void Probability(const char* name, double v) {
-    Require(std::isfinite(v) && v >= 0 && v <= 1, name, v, "must be in [0, 1]");
-  }
-  void Require(bool cond, const char* name, double v, const char* what) {
-    if (!ok_ || cond) return;
-    ok_ = false;
-    if (error_) {
-      std::ostringstream s;
-      s << name << " = " << v << ": " << what;
-      *error_ = s.str();
-    }
-  }
-  void OneOf(const char* name, const std::string& v, std::initializer_list<const char*> choices) {
-    if (!ok_) return;
-    std::string list;
-    for (const char* c : choices) {
-      if (v == c) return;
-      list += (list.empty() ? "" : ", ") + std::string(c);
-    }
-    ok_ = false;
-    if (error_) *error_ = std::string(name) + " = '" + v + "': expected one of " + list;
-  }
-  void Nested(const char* prefix, bool valid, const std::string& why) {
-    if (!ok_ || valid) return;
-    ok_ = false;
-    if (error_) *error_ = std::string(prefix) + why;
-  }
-
- private:
-  std::string* error_;
-  bool ok_ = true;
-};
-
-}  // namespace
 
 bool CameraConfig::IsValid(std::string* error) const {
   std::string why;

@@ -18,8 +18,9 @@ using bench::ClutterFrame;
 
 void BM_CloudTableNormals(benchmark::State& state) {
   const DepthImage& image = ClutterFrame();
+  SceneScratch scene_scratch;  // warm, as the planner's
   for (auto _ : state) {
-    Scene scene = AnalyzeScene(image, nullptr, SceneConfig{});
+    Scene scene = AnalyzeScene(image, nullptr, SceneConfig{}, &scene_scratch);
     benchmark::DoNotOptimize(scene.object_indices.data());
   }
 }
@@ -42,10 +43,11 @@ BENCHMARK(BM_Reprojection256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FrontEndWith28Reprojections(benchmark::State& state) {
   const DepthImage& image = ClutterFrame();
+  SceneScratch scene_scratch;
   ReprojectionScratch scratch;
   cv::Mat out;
   for (auto _ : state) {
-    const Scene scene = AnalyzeScene(image, nullptr, SceneConfig{});
+    const Scene scene = AnalyzeScene(image, nullptr, SceneConfig{}, &scene_scratch);
     const auto seeds = SampleSmoothedNormals(scene, SmoothedNormalsConfig{}, 1);
     const Reprojector reprojector(scene, ReprojectionConfig{});
     const Hemisphere hemisphere(scene.X_TC(), HemisphereConfig{});
@@ -65,8 +67,9 @@ void BM_FrontEndWith28ReprojectionsOnPool(benchmark::State& state) {
   ThreadPool pool(0);
   std::vector<ReprojectionScratch> scratch(pool.size());
   std::vector<cv::Mat> out(pool.size());
+  SceneScratch scene_scratch;
   for (auto _ : state) {
-    const Scene scene = AnalyzeScene(image, nullptr, SceneConfig{});
+    const Scene scene = AnalyzeScene(image, nullptr, SceneConfig{}, &scene_scratch);
     const auto seeds = SampleSmoothedNormals(scene, SmoothedNormalsConfig{}, 1);
     const Reprojector reprojector(scene, ReprojectionConfig{});
     const Hemisphere hemisphere(scene.X_TC(), HemisphereConfig{});

@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 
 #include "gads/core/cem.h"
+#include "gads/core/check.h"
 
 namespace gads {
 namespace {
@@ -74,8 +75,8 @@ TEST(CrossEntropy, FindsTheGlobalMaximumOfAMultiModalFunction) {
   int found = 0;
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
     std::mt19937_64 rng(seed);
-    CemConfig config{24, 12, 3, 3, 0.25, phi_max};
-    const auto all = RunCrossEntropy(UniformSeeds(24, phi_max, &rng), config,
+    CemConfig config{24, 12, 3, 3, 0.25};
+    const auto all = RunCrossEntropy(UniformSeeds(24, phi_max, &rng), config, phi_max,
                                      MakeObjective(global, local, nullptr), &rng);
     ApproachDirection best;
     BestQuality(all, &best);
@@ -84,6 +85,45 @@ TEST(CrossEntropy, FindsTheGlobalMaximumOfAMultiModalFunction) {
   // Deterministic for these seeds; CEM is stochastic, so a few runs may
   // settle on the lower mode (0.5 high) when no seed falls near the peak.
   EXPECT_GE(found, 17);
+}
+
+TEST(GaussianMixture, WeightsSumToOneWhenAComponentGetsNoPoints) {
+  // Collinear points: every covariance is `regularization` across the line.
+  // The component fitted to the isolated point alone collapses to
+  // regularization * I, whose determinant (1e-400) underflows to 0: it has
+  // no density anywhere and gets no points in the next E-step. It keeps its
+  // parameters, and the weights are renormalised (they summed to 4/3).
+  const std::vector<Eigen::Vector2d> points{{0, 0}, {1, 0}, {1.1, 0}};
+  for (int iterations : {5, 30}) {
+    for (std::uint64_t seed = 0; seed < 4; ++seed) {
+      std::mt19937_64 rng(seed);
+      const auto gmm = FitGaussianMixture(points, {2, iterations, 1e-200}, &rng);
+      ASSERT_EQ(gmm.weights.size(), 2u);
+      // The scenario did happen: one component sits on the isolated point.
+      const int lone = std::abs(gmm.means[0].x()) < std::abs(gmm.means[1].x()) ? 0 : 1;
+      ASSERT_EQ(gmm.means[lone].x(), 0.0) << "seed " << seed;
+      EXPECT_NEAR(gmm.weights[0] + gmm.weights[1], 1.0, 1e-12)
+          << "iterations " << iterations << " seed " << seed << ": weights " << gmm.weights[0]
+          << ", " << gmm.weights[1];
+      for (double w : gmm.weights) {
+        EXPECT_GT(w, 0.0);
+        EXPECT_LT(w, 1.0);
+      }
+    }
+  }
+}
+
+TEST(GaussianMixture, InvalidFitConfigNamesTheField) {
+  std::mt19937_64 rng(1);
+  const std::vector<Eigen::Vector2d> points{{0, 0}, {1, 0}};
+  EXPECT_THROW(FitGaussianMixture(points, {0, 30, 1e-3}, &rng), InputError);
+  try {
+    FitGaussianMixture(points, {2, 0, 1e-3}, &rng);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("iterations = 0"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(FitGaussianMixture(points, {2, 30, 0.0}, &rng), InputError);
 }
 
 TEST(GaussianMixture, ClusterAcrossTheThetaSeamIsOneMode) {
@@ -113,8 +153,8 @@ TEST(CrossEntropy, FindsAMaximumStraddlingTheThetaSeam) {
     std::vector<ApproachDirection> seeds{{0.3, 0.28}, {2 * M_PI - 0.3, 0.32}, {0.25, 0.38},
                                          {2 * M_PI - 0.25, 0.22}, {M_PI, 0.3}, {1.5, 0.2},
                                          {4.0, 0.1}, {2.5, 0.4}};
-    CemConfig config{8, 12, 3, 2, 0.5, phi_max};
-    const auto all = RunCrossEntropy(seeds, config, MakeObjective(global, local, nullptr), &rng);
+    CemConfig config{8, 12, 3, 2, 0.5};
+    const auto all = RunCrossEntropy(seeds, config, phi_max, MakeObjective(global, local, nullptr), &rng);
     ApproachDirection best;
     const double q = BestQuality(all, &best);
     if ((DirectionToDisk(best) - global).norm() < 0.05 && q > 0.88) ++found;
@@ -126,7 +166,7 @@ TEST(CrossEntropy, EvaluationCountsClampAndDeterminism) {
   const double phi_max = M_PI / 7;
   int calls = 0;
   std::mt19937_64 rng(5);
-  CemConfig config{12, 8, 2, 2, 0.5, phi_max};
+  CemConfig config{12, 8, 2, 2, 0.5};
   // An objective that pulls toward the rim: samples must still respect phi_max.
   BatchObjective toward_rim = [&](const std::vector<ApproachDirection>& d, std::vector<double>* q) {
     for (size_t i = 0; i < d.size(); ++i) {
@@ -135,20 +175,58 @@ TEST(CrossEntropy, EvaluationCountsClampAndDeterminism) {
     }
   };
   const auto seeds = UniformSeeds(12, phi_max, &rng);
-  const auto all = RunCrossEntropy(seeds, config, toward_rim, &rng);
+  const auto all = RunCrossEntropy(seeds, config, phi_max, toward_rim, &rng);
   EXPECT_EQ(all.size(), 28u);  // 12 + 8 + 8, as in the paper
   EXPECT_EQ(calls, 28);
   for (const auto& s : all) EXPECT_LE(s.direction.phi, phi_max + 1e-12);
   EXPECT_EQ(all.back().iteration, 2);
 
   std::mt19937_64 rng_a(9), rng_b(9);
-  const auto a = RunCrossEntropy(seeds, config, toward_rim, &rng_a);
-  const auto b = RunCrossEntropy(seeds, config, toward_rim, &rng_b);
+  const auto a = RunCrossEntropy(seeds, config, phi_max, toward_rim, &rng_a);
+  const auto b = RunCrossEntropy(seeds, config, phi_max, toward_rim, &rng_b);
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].direction.theta, b[i].direction.theta);
     EXPECT_EQ(a[i].direction.phi, b[i].direction.phi);
   }
+}
+
+TEST(CrossEntropy, TakesExactlyMInitialDirections) {
+  const double phi_max = M_PI / 7;
+  std::mt19937_64 rng(3);
+  const CemConfig config{12, 8, 2, 2, 0.5};
+  const BatchObjective flat = [](const std::vector<ApproachDirection>& d, std::vector<double>* q) {
+    q->assign(d.size(), 0.5);
+  };
+  try {
+    RunCrossEntropy(UniformSeeds(11, phi_max, &rng), config, phi_max, flat, &rng);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("m = 12"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(RunCrossEntropy(UniformSeeds(12, phi_max, &rng), config, 0.0, flat, &rng), InputError);
+  EXPECT_EQ(RunCrossEntropy(UniformSeeds(12, phi_max, &rng), config, phi_max, flat, &rng).size(), 28u);
+}
+
+TEST(CrossEntropy, EmIterationsReachTheMixtureFit) {
+  // The same run with 1 and with 30 EM iterations per fit samples different
+  // directions after the seeds (the fit differs), identical seeds.
+  const double phi_max = M_PI / 7;
+  const Eigen::Vector2d global = DirectionToDisk({2.0, 0.3});
+  const Eigen::Vector2d local = DirectionToDisk({5.0, 0.25});
+  std::mt19937_64 seeds_rng(4);
+  const auto seeds = UniformSeeds(24, phi_max, &seeds_rng);
+  CemConfig one{24, 12, 2, 3, 0.25};
+  one.em_iterations = 1;
+  const CemConfig thirty{24, 12, 2, 3, 0.25};
+  EXPECT_EQ(thirty.em_iterations, 30);
+  std::mt19937_64 rng_a(8), rng_b(8);
+  const auto a = RunCrossEntropy(seeds, one, phi_max, MakeObjective(global, local, nullptr), &rng_a);
+  const auto b = RunCrossEntropy(seeds, thirty, phi_max, MakeObjective(global, local, nullptr), &rng_b);
+  ASSERT_EQ(a.size(), b.size());
+  int differ = 0;
+  for (size_t i = 24; i < a.size(); ++i) differ += a[i].direction.theta != b[i].direction.theta;
+  EXPECT_GT(differ, 0);
 }
 
 TEST(CemConfig, NamesTheViolatedField) {
@@ -161,6 +239,14 @@ TEST(CemConfig, NamesTheViolatedField) {
   c.n = 0;
   EXPECT_FALSE(c.IsValid(&error));
   EXPECT_NE(error.find("n = 0"), std::string::npos) << error;
+  c = CemConfig{};
+  EXPECT_EQ(c.em_iterations, 30);
+  c.em_iterations = 0;
+  EXPECT_FALSE(c.IsValid(&error));
+  EXPECT_NE(error.find("em_iterations = 0"), std::string::npos) << error;
+  c.em_iterations = kMaxEmIterations + 1;
+  EXPECT_FALSE(c.IsValid(&error));
+  EXPECT_NE(error.find("em_iterations"), std::string::npos) << error;
 }
 
 }  // namespace

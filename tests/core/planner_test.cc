@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "gads/core/depth_io.h"
+#include "gads/core/limits.h"
 #include "gads/core/planner.h"
 #include "test_util.h"
 
@@ -36,6 +37,65 @@ TEST(PlannerConfig, ValidationNamesTheField) {
   config = PlannerConfig{};
   config.gripper.finger_length = -1;
   EXPECT_THROW(Planner{config}, InputError);
+}
+
+TEST(PlannerConfig, TopKLimitIsKMaxTopK) {
+  PlannerConfig config;
+  config.k = kMaxTopK;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  config.k = kMaxTopK + 1;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("k = 100001"), std::string::npos) << error;
+  EXPECT_NE(error.find("100000"), std::string::npos) << error;
+}
+
+TEST(PlannerConfig, SeedSamplerPhiMaxMustAgreeWithPhiMax) {
+  std::string error;
+  PlannerConfig config;
+  config.phi_max = 0.3;  // samplers left at their default: the planner passes 0.3
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  config.smoothed_normals.phi_max = 0.3;
+  config.normal_histogram.phi_max = 0.3;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  config.normal_histogram.phi_max = 0.35;  // a third value: an error, not silently replaced
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("normal_histogram.phi_max = 0.35"), std::string::npos) << error;
+  config = PlannerConfig{};
+  config.smoothed_normals.phi_max = 0.3;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("smoothed_normals.phi_max = 0.3"), std::string::npos) << error;
+  EXPECT_THROW(Planner{config}, InputError);
+}
+
+TEST(Planner, EveryMethodKeepsToThePlannersPhiMaxAndTheConfigAsGiven) {
+  PlannerConfig config = FastConfig();
+  config.phi_max = 0.25;
+  Planner planner(config);
+  // Nothing in the config is rewritten: the planner passes phi_max on.
+  EXPECT_EQ(planner.config().phi_max, 0.25);
+  EXPECT_EQ(planner.config().smoothed_normals.phi_max, SmoothedNormalsConfig{}.phi_max);
+  EXPECT_EQ(planner.config().normal_histogram.phi_max, NormalHistogramConfig{}.phi_max);
+  const SyntheticScene world = Clutter(4);
+  const auto frame = RenderFrame(world, StraightDownCamera(0.65));
+  for (Method method : {Method::kGads, Method::kCemRandom, Method::kSmoothedNormals,
+                        Method::kNormalHistogram, Method::kRandom}) {
+    PlanOptions options;
+    options.method = method;
+    const PlanResult result = planner.Plan(frame.image, &frame.X_WC, options);
+    ASSERT_FALSE(result.directions.empty()) << ToString(method);
+    for (const auto& d : result.directions) EXPECT_LE(d.direction.phi, 0.25 + 1e-12) << ToString(method);
+  }
+}
+
+TEST(Planner, RequestKBeyondTheLimitIsAnInputError) {
+  Planner planner(FastConfig());
+  const auto frame = RenderFrame(Clutter(2, 3), StraightDownCamera(0.65));
+  PlanOptions options;
+  options.k = kMaxTopK + 1;
+  EXPECT_THROW(planner.Plan(frame.image, &frame.X_WC, options), InputError);
+  options.k = 0;
+  EXPECT_THROW(planner.PlanSecondSight(frame.image, frame.X_WC, {}, options), InputError);
 }
 
 TEST(Method, NamesRoundTrip) {

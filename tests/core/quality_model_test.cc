@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <new>
 #include <random>
 #include <vector>
@@ -285,6 +286,32 @@ TEST(AnalyticModelConfigTest, NamesTheViolatedField) {
   c = {};
   c.layout.stride = 0;
   expect_field(c, "layout.stride");
+}
+
+TEST(AnalyticModelConfigTest, MessagesGiveFieldValueAndBound) {
+  auto message = [](AnalyticModelConfig c) {
+    std::string why;
+    EXPECT_FALSE(c.IsValid(&why));
+    EXPECT_FALSE(c.IsValid(nullptr));
+    return why;
+  };
+  AnalyticModelConfig c;
+  c.friction = 0.0;
+  EXPECT_EQ(message(c), "friction = 0: must be finite and > 0");
+  c = {};
+  c.collision_margin = -0.001;
+  EXPECT_EQ(message(c), "collision_margin = -0.001: must be finite and >= 0");
+  c = {};
+  c.min_insertion = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(message(c), "min_insertion = inf: must be finite and > 0");
+  c = {};
+  c.layout.stride = 0;  // the nested layout's message, prefixed
+  EXPECT_EQ(message(c).rfind("layout.stride = 0: ", 0), 0u) << message(c);
+  // The first violation is reported.
+  c = {};
+  c.friction = -1.0;
+  c.width_margin = -1.0;
+  EXPECT_EQ(message(c), "friction = -1: must be finite and > 0");
 }
 
 TEST(AnalyticQualityModelTest, RejectsBadSetupAndInput) {

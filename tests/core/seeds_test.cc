@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "gads/core/check.h"
+#include "gads/core/limits.h"
 #include "test_util.h"
 
 namespace gads {
@@ -140,6 +141,22 @@ TEST(SeedsConfigTest, InvalidFieldsAreNamed) {
   h = {};
   h.phi_max = 2.0;
   expect_invalid(h, "phi_max");
+}
+
+TEST(SeedsConfigTest, HistogramSizeLimitsAreTheNamedOnes) {
+  std::string error;
+  NormalHistogramConfig h;
+  h.theta_bins = kMaxThetaBins;
+  EXPECT_TRUE(h.IsValid(&error)) << error;
+  h.theta_bins = kMaxThetaBins + 1;
+  EXPECT_FALSE(h.IsValid(&error));
+  EXPECT_NE(error.find("theta_bins = 3601"), std::string::npos) << error;
+  h = {};
+  h.phi_bin_width = h.phi_max / (0.999 * kMaxPhiBins);
+  EXPECT_TRUE(h.IsValid(&error)) << error;
+  h.phi_bin_width = h.phi_max / (2.0 * kMaxPhiBins);
+  EXPECT_FALSE(h.IsValid(&error));
+  EXPECT_NE(error.find("phi_bin_width"), std::string::npos) << error;
 }
 
 TEST(SeedsTest, RejectInvalidConfigAndUnusableScene) {

@@ -1,14 +1,14 @@
-# Tests of the LCM protocol, the daemon and its clients (issue 4). In-process
+# Tests of the daemon and of its clients end to end (issue 4); the LCM
+# conversions and PlannerClient are tested in tests/lcm_client/. In-process
 # tests use memq://; multi-process tests run over udpm:// inside a private
 # network namespace each (unshare -n) and skip when that is not possible.
-gads_add_test(lcm_convert_test lcm_convert_test.cc LIBS gads::lcm_convert)
 gads_add_test(mailbox_test mailbox_test.cc LIBS gads::daemon Threads::Threads)
 gads_add_test(daemon_config_test daemon_config_test.cc LIBS gads::daemon)
 gads_add_test(daemon_memq_test daemon_memq_test.cc LIBS gads::daemon Threads::Threads)
 
 find_package(nlohmann_json 3 REQUIRED)
 gads_add_test(daemon_process_test daemon_process_test.cc
-  LIBS gads::daemon gads::lcm_convert nlohmann_json::nlohmann_json)
+  LIBS gads::daemon gads::lcm_client nlohmann_json::nlohmann_json)
 add_dependencies(daemon_process_test gadsd gads gads-driver gads_proto_lcm_bindings)
 if(GADS_HAVE_JAVA)
   add_dependencies(daemon_process_test gads_examples_java)
@@ -27,7 +27,7 @@ target_compile_definitions(daemon_process_test PRIVATE
   GADS_LUA_DIR="${GADS_LCM_LUA_DIR}"
   GADS_LUA_EXAMPLE="${GADS_LUA_EXAMPLE}")
 
-gads_add_test(python_bindings_test python_bindings_test.cc LIBS gads::lcm_convert)
+gads_add_test(python_bindings_test python_bindings_test.cc LIBS gads::lcm_client)
 add_dependencies(python_bindings_test gads_proto_lcm_bindings)
 target_compile_definitions(python_bindings_test PRIVATE
   GADS_LCM_PYTHON_DIR="${GADS_LCM_PYTHON_DIR}"
@@ -37,4 +37,4 @@ target_compile_definitions(python_bindings_test PRIVATE
 #   sudo build/tests/daemon/gads_bench_daemon [--frames N] [--seconds S]
 add_executable(gads_bench_daemon daemon_bench.cc)
 gads_target_defaults(gads_bench_daemon)
-target_link_libraries(gads_bench_daemon PRIVATE gads::daemon gads::lcm_convert Threads::Threads)
+target_link_libraries(gads_bench_daemon PRIVATE gads::daemon gads::lcm_client Threads::Threads)

@@ -22,9 +22,10 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "gads/core/planner.h"
+#include "gads/core/scene.h"
 #include "gads/core/synthetic_scene.h"
 #include "gads/daemon/daemon.h"
-#include "gads/daemon/lcm_convert.h"
+#include "gads/lcm_client/lcm_convert.h"
 #include "gads/plan_t.hpp"
 
 namespace gads {
@@ -112,6 +113,9 @@ int Main(int argc, char** argv) {
 
   GadsdConfig config;  // default planner, all hardware threads
   config.daemon.log_level = "warn";
+  // Process-wide settings belong to main(): the daemon sets none.
+  SetDaemonLogLevel(config.daemon.log_level);
+  QuietPclConsole();
   std::printf("gads_bench_daemon: %dx%d frame, default planner config, %u hardware threads, "
               "%d frames per measurement\n", K.width, K.height,
               std::thread::hardware_concurrency(), frames);

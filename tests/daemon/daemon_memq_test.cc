@@ -10,6 +10,7 @@
 
 #include "daemon_test_util.h"
 #include "gads/core/analytic_quality_model.h"
+#include "gads/core/check.h"
 #include "gads/daemon/daemon.h"
 
 namespace gads {
@@ -44,6 +45,28 @@ class HeldModel : public QualityModel {
   std::shared_ptr<std::atomic<bool>> hold_;
 };
 
+// The analytic model, made to fail on demand: Evaluate() throws what
+// `fail` says (a bug's InvariantError or an InputError) while it is set.
+class FailingModel : public QualityModel {
+ public:
+  enum class Fail { kNone, kInvariant, kInput };
+  FailingModel(const PlannerConfig& c, std::shared_ptr<std::atomic<Fail>> fail)
+      : inner_(c.gripper, c.model), fail_(std::move(fail)) {}
+  std::string name() const override { return "failing-analytic"; }
+  const QualityLayout& layout() const override { return inner_.layout(); }
+  std::unique_ptr<QualityScratch> MakeScratch() const override { return inner_.MakeScratch(); }
+  void Evaluate(const cv::Mat& depth, const CameraIntrinsics& intrinsics, QualityScratch* scratch,
+                QualityTensor* out, const cv::Mat* centre_mask) const override {
+    GADS_INVARIANT(fail_->load() != Fail::kInvariant, "injected bug: scratch mismatch");
+    GADS_THROW_UNLESS(fail_->load() != Fail::kInput, "injected input error");
+    inner_.Evaluate(depth, intrinsics, scratch, out, centre_mask);
+  }
+
+ private:
+  AnalyticQualityModel inner_;
+  std::shared_ptr<std::atomic<Fail>> fail_;
+};
+
 long RssKb() {
   std::ifstream in("/proc/self/status");
   std::string line;
@@ -57,6 +80,7 @@ class DaemonMemq : public ::testing::Test {
  protected:
   void Start(GadsdConfig config = TestConfig(), std::unique_ptr<QualityModel> model = nullptr) {
     config_ = config;
+    SetDaemonLogLevel(config.daemon.log_level);  // what gadsd's main() does
     lcm_ = std::make_unique<::lcm::LCM>("memq://");
     ASSERT_TRUE(lcm_->good());
     plans_ = std::make_unique<Collector<plan_t>>(lcm_.get(), ".*GADS_PLAN");
@@ -488,6 +512,46 @@ TEST_F(DaemonMemq, TooManyRobotsAreDroppedNotQueued) {
   EXPECT_EQ(Answer(1).status, plan_t::STATUS_OK);
   EXPECT_EQ(Answer(2).status, plan_t::STATUS_OK);
   EXPECT_EQ(daemon_->Status().rejected_too_many_robots, 1);
+}
+
+TEST_F(DaemonMemq, AnInvariantErrorWhilePlanningIsAnInternalErrorNotAnInvalidFrame) {
+  using Fail = FailingModel::Fail;
+  auto fail = std::make_shared<std::atomic<Fail>>(Fail::kInvariant);
+  Start(TestConfig(), std::make_unique<FailingModel>(TestConfig().planner, fail));
+  Publish(Frame(1));
+  const plan_t bug = Answer(1);
+  EXPECT_EQ(bug.status, plan_t::STATUS_INTERNAL_ERROR) << bug.message;
+  EXPECT_NE(bug.message.find("internal error (a bug)"), std::string::npos) << bug.message;
+  EXPECT_NE(bug.message.find("injected bug"), std::string::npos) << bug.message;
+  EXPECT_NE(bug.message.find("daemon_memq_test.cc:"), std::string::npos) << bug.message;
+  EXPECT_FALSE(bug.has_grasp);
+  status_t s = daemon_->Status();
+  EXPECT_EQ(s.frames_failed, 1);
+  EXPECT_EQ(s.rejected_invalid, 0);
+  EXPECT_EQ(s.frames_planned, 0);
+
+  // An InputError from the same call is still the frame's fault.
+  *fail = Fail::kInput;
+  Publish(Frame(2));
+  const plan_t bad = Answer(2);
+  EXPECT_EQ(bad.status, plan_t::STATUS_INVALID_FRAME) << bad.message;
+  EXPECT_NE(bad.message.find("injected input error"), std::string::npos) << bad.message;
+  s = daemon_->Status();
+  EXPECT_EQ(s.frames_failed, 1);
+  EXPECT_EQ(s.rejected_invalid, 1);
+
+  // Still serving.
+  *fail = Fail::kNone;
+  Publish(Frame(3));
+  EXPECT_EQ(Answer(3).status, plan_t::STATUS_OK);
+  EXPECT_EQ(daemon_->Status().frames_ok, 1);
+}
+
+TEST_F(DaemonMemq, CallerBugsAreInvariantErrors) {
+  EXPECT_THROW(Daemon(TestConfig(), nullptr), InvariantError);
+  Start();
+  EXPECT_THROW(daemon_->Start(), InvariantError);
+  EXPECT_THROW(SetDaemonLogLevel("loud"), InputError);
 }
 
 TEST_F(DaemonMemq, HeartbeatReportsCountersAndLatency) {

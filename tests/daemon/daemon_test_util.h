@@ -14,7 +14,7 @@
 
 #include "gads/core/planner.h"
 #include "gads/daemon/daemon_config.h"
-#include "gads/daemon/lcm_convert.h"
+#include "gads/lcm_client/lcm_convert.h"
 #include "gads/plan_t.hpp"
 #include "gads/status_t.hpp"
 #include "test_util.h"

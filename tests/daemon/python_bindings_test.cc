@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "gads/daemon/lcm_convert.h"
+#include "gads/lcm_client/lcm_convert.h"
 #include "test_util.h"
 
 namespace gads {

@@ -16,11 +16,7 @@
 namespace gads::sim {
 namespace {
 
-const ObjectSpec& Builtin(const std::string& name) {
-  for (const auto& o : BuiltinObjects())
-    if (o.name == name) return o;
-  throw std::runtime_error("no object " + name);
-}
+const ObjectSpec& Builtin(const std::string& name) { return FindObject(name); }
 
 /// A box object with half extents `h` [m] and `mass` [kg].
 ObjectSpec BoxObject(const std::string& name, const Eigen::Vector3d& h, double mass) {
@@ -151,12 +147,14 @@ SimConfig Reverted(const std::string& what) {
   if (what == "no_pads") w.pad_rows = 1, w.pad_columns = 1, w.pad_thickness = GripperConfig{}.finger_thickness;
   if (what == "no_priority") w.pad_priority = 0;
   if (what == "no_multiccd") w.multiccd = false;
-  if (what == "legacy") {
+  if (what == "noslip10") w.noslip_iterations = 10;
+  if (what == "legacy" || what == "legacy_noslip10") {
     w.cone = "pyramidal", w.impratio = 1, w.integrator = "Euler", w.timestep = 0.004;
     w.pad_timeconst = 0.01, w.finger_coupling = false, w.pad_rows = 1, w.pad_columns = 1;
     w.pad_thickness = GripperConfig{}.finger_thickness, w.pad_priority = 0;
     w.solver_iterations = 30, w.solver_tolerance = 1e-6, w.multiccd = false;
     c.attempt.close_min_time = c.attempt.close_time;
+    if (what == "legacy_noslip10") w.noslip_iterations = 10;
   }
   return c;
 }
@@ -189,17 +187,19 @@ TEST(SimPhysics, RevertedPadPriorityDropsTheThinPlate) {
   EXPECT_FALSE(PlateLifted(Reverted("no_priority")));
 }
 
-/// Prints every scenario under every reverted setting (the table in
-/// docs/simulation.md); run with --gtest_also_run_disabled_tests.
+/// Prints every scenario under every reverted setting as the Markdown table
+/// of docs/simulation.md (slips and the off-centre error in mm; 1000 when
+/// the box fell); run with --gtest_also_run_disabled_tests.
 TEST(SimPhysics, DISABLED_RevertReport) {
   for (const char* what : {"none", "pyramidal", "impratio1", "euler", "step4ms", "uncoupled",
-                           "no_pads", "no_priority", "no_multiccd", "legacy"}) {
+                           "no_pads", "no_priority", "no_multiccd", "noslip10", "legacy",
+                           "legacy_noslip10"}) {
     const SimConfig c = Reverted(what);
-    std::printf("%-12s box %.4f off %.4f mesh %.4f meshoff %.4f  ", what, BoxSlip(c, false, 0),
-                BoxSlip(c, false, 0.03), BoxSlip(c, true, 0), BoxSlip(c, true, 0.03));
-    std::printf("%-12s slip %.4f  offcentre %.4f  plate %d  sphere %d  cylinder %d  mesh %d\n",
-                what, BoxSlip(c), OffCentreError(c), PlateLifted(c), SphereLifted(c),
-                LyingCylinderLifted(c), MeshLifted(c));
+    std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %s | %s | %s | %s |\n", what,
+                1e3 * BoxSlip(c), 1e3 * BoxSlip(c, false, 0.03), 1e3 * BoxSlip(c, true, 0),
+                1e3 * BoxSlip(c, true, 0.03), 1e3 * OffCentreError(c), PlateLifted(c) ? "yes" : "NO",
+                SphereLifted(c) ? "yes" : "NO", LyingCylinderLifted(c) ? "yes" : "NO",
+                MeshLifted(c) ? "yes" : "NO");
   }
 }
 

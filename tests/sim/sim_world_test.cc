@@ -17,11 +17,7 @@
 namespace gads::sim {
 namespace {
 
-const ObjectSpec& Builtin(const std::string& name) {
-  for (const auto& o : BuiltinObjects())
-    if (o.name == name) return o;
-  throw std::runtime_error("no object " + name);
-}
+const ObjectSpec& Builtin(const std::string& name) { return FindObject(name); }
 
 /// A vertical top-down grasp at (x, y) with the fingertips at height z,
 /// closing along x_W.

@@ -13,7 +13,7 @@
 
 namespace gads {
 
-/// Parameters of the analytic model.
+/// Parameters of the analytic model (SI units).
 struct AnalyticModelConfig {
   QualityLayout layout;          ///< tensor layout
   double friction = 0.5;         ///< mu: friction coefficient, > 0
@@ -21,7 +21,8 @@ struct AnalyticModelConfig {
   double min_insertion = 0.01;   ///< shallowest useful insertion [m], > 0
   double width_margin = 0.01;    ///< opening beyond the object width [m], >= 0
 
-  /// Checks every bound above; names the violated field.
+  /// Checks every bound above (gads::Checker); on failure writes the first
+  /// violation to `*error` (may be null) as "field = value: what".
   bool IsValid(std::string* error) const;
 };
 
@@ -31,9 +32,17 @@ class AnalyticQualityModel : public QualityModel {
   /// Validates both configs (throws InputError).
   AnalyticQualityModel(const GripperConfig& gripper,
                        const AnalyticModelConfig& config);
+  /// "analytic".
   std::string name() const override { return "analytic"; }
+  /// The tensor layout (config().layout).
   const QualityLayout& layout() const override { return config_.layout; }
+  /// Working memory for one worker: sized on the first Evaluate(), reused
+  /// without allocation by later calls with the same sizes.
   std::unique_ptr<QualityScratch> MakeScratch() const override;
+  /// The dense qualities of docs/quality-model.md (QualityModel::Evaluate).
+  /// Throws InputError on a null `out`, a scratch from another model, bad
+  /// intrinsics, a depth map that does not match them or is smaller than the
+  /// stride, or a centre_mask that is not CV_8UC1 of the grid's size.
   void Evaluate(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
                 QualityScratch* scratch, QualityTensor* out,
                 const cv::Mat* centre_mask = nullptr) const override;

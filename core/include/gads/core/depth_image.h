@@ -27,7 +27,8 @@ struct DepthImage {
 };
 
 /// Sets every pixel that is 0, NaN, +-inf or outside `range` to 0 (missing)
-/// in place. `depth` must be CV_32FC1. Returns the number of valid pixels.
+/// in place. `depth` (borrowed; null is an InvariantError) must be CV_32FC1
+/// (else InputError). Returns the number of valid pixels.
 int SanitizeDepth(const DepthRange& range, cv::Mat* depth);
 
 /// Throws InputError naming `what` unless `depth` is CV_32FC1 and its size

@@ -4,6 +4,7 @@
 /// (paper Sections III-IV). Immutable once built and safe to call from many
 /// threads; it owns one long-lived worker pool and one scratch per worker.
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,6 +19,7 @@
 #include "gads/core/direction.h"
 #include "gads/core/gripper.h"
 #include "gads/core/hemisphere.h"
+#include "gads/core/limits.h"
 #include "gads/core/pose.h"
 #include "gads/core/quality_model.h"
 #include "gads/core/reprojection.h"
@@ -47,24 +49,30 @@ std::vector<Method> AllMethods();
 /// Every planner parameter (YAML: docs/configuration.md).
 struct PlannerConfig {
   Method method = Method::kGads;  ///< default method
-  int k = 10;                  ///< top-k for direction quality, >= 1
+  int k = 10;                  ///< top-k for direction quality, in [1, kMaxTopK]
   std::uint64_t seed = 0;      ///< seed of every random choice of a plan
-  int num_workers = 0;         ///< worker threads (0: hardware threads)
-  int top_n = 5;               ///< distinct grasps returned, >= 1
+  int num_workers = 0;         ///< worker threads, in [0, kMaxWorkers] (0: hardware threads)
+  int top_n = 5;               ///< distinct grasps returned, in [1, kMaxTopN]
   double min_grasp_separation = 0.02;  ///< distinct grasps are this far apart [m]
   double min_quality = 0.05;   ///< best grasp below this = no_grasp, [0, 1)
-  double phi_max = 0.448798950512827605;  ///< pi/7 inclination limit [rad]
+  /// pi/7 inclination limit [rad], (0, pi/2]: the one limit of every stage
+  /// (seeds, uniform directions, CEM samples); the planner passes it to each.
+  double phi_max = 0.448798950512827605;
   SceneConfig scene;                      ///< front end
   HemisphereConfig hemisphere;            ///< hemisphere centre height
   ReprojectionConfig reprojection;        ///< virtual views
-  SmoothedNormalsConfig smoothed_normals; ///< Algorithm 2 (m, epsilon)
-  NormalHistogramConfig normal_histogram; ///< histogram baseline
-  CemConfig gads_cem{12, 8, 2, 2, 0.5};   ///< GADS CEM (m, c, r, n, p)
-  CemConfig random_cem{24, 12, 2, 3, 0.25};  ///< CEM with random seeds
+  /// Algorithm 2 (epsilon, max_tries; m for method smoothed-normals). Its
+  /// phi_max must be left at the default or equal phi_max.
+  SmoothedNormalsConfig smoothed_normals;
+  /// Histogram baseline. Its phi_max must be left at the default or equal phi_max.
+  NormalHistogramConfig normal_histogram;
+  CemConfig gads_cem{12, 8, 2, 2, 0.5};   ///< GADS CEM (m, c, r, n, p), from m smoothed-normal seeds
+  CemConfig random_cem{24, 12, 2, 3, 0.25};  ///< CEM from m uniform seeds
   GripperConfig gripper;                  ///< gripper geometry
   AnalyticModelConfig model;              ///< analytic quality model
 
-  /// Checks every member; names the violated field (e.g. "k = 0: must be >= 1").
+  /// Checks every member; names the violated field (e.g. "k = 0: must be in
+  /// [1, 100000]").
   bool IsValid(std::string* error) const;
 };
 
@@ -135,8 +143,9 @@ struct PlanResult {
 class Planner {
  public:
   /// Validates `config` (throws InputError naming the field) and starts the
-  /// worker pool. `model`: the quality model (nullptr: the analytic model
-  /// from config.gripper/config.model); the planner takes ownership.
+  /// worker pool; the config is used as given (nothing in it is rewritten).
+  /// `model`: the quality model (nullptr: the analytic model from
+  /// config.gripper/config.model); the planner takes ownership.
   explicit Planner(const PlannerConfig& config,
                    std::unique_ptr<QualityModel> model = nullptr);
   ~Planner();
@@ -156,10 +165,6 @@ class Planner {
   PlanResult PlanSecondSight(const DepthImage& image, const Pose& X_WV,
                              const ApproachDirection& direction,
                              const PlanOptions& options = {}) const;
-
-  /// Scores one direction of an analysed scene (for tests and tools).
-  double EvaluateDirection(const Scene& scene, const ApproachDirection& v,
-                           int k) const;
 
   /// The configuration in use.
   const PlannerConfig& config() const { return config_; }

@@ -43,7 +43,8 @@ struct ReprojectionScratch {
 /// Renders virtual depth maps of one scene.
 class Reprojector {
  public:
-  /// Copies the valid points of `scene` (status must not be kNoTable).
+  /// Copies the valid points of `scene` (status must not be kNoTable:
+  /// InvariantError; callers check the status first).
   /// `virtual_intrinsics`: camera matrix of the virtual view; nullptr means
   /// the input intrinsics scaled to config's size.
   Reprojector(const Scene& scene, const ReprojectionConfig& config,
@@ -54,6 +55,8 @@ class Reprojector {
   /// (nearest wins), nearest-neighbour hole filling within the radius, then
   /// the table plane's depth along each remaining pixel's ray. `out` must
   /// not alias scratch->depth. No allocation once scratch and out are sized.
+  /// `scratch` and `out` (borrowed, caller-owned) must not be null; a null
+  /// or aliased one is an InvariantError.
   void Render(const Pose& X_TV, ReprojectionScratch* scratch,
               cv::Mat* out) const;
 

@@ -6,6 +6,7 @@
 /// immutable afterwards; the planner's workers read it concurrently.
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -111,14 +112,59 @@ struct Scene {
   }
 };
 
+/// Work buffers of AnalyzeScene, reused from frame to frame (about 15 MB for
+/// VGA: the PCL cloud, the normal estimator's integral image, index lists).
+/// Freshly allocated buffers of that size cost more in page faults than the
+/// whole computation on the development VM (a fresh estimator per frame:
+/// ~115 ms; reused: ~16 ms), so a caller that analyses many frames keeps
+/// one per worker. Holds no result: a Scene never points into its scratch.
+/// Not thread-safe: one scratch serves one AnalyzeScene call at a time. A
+/// moved-from scratch may only be assigned to or destroyed.
+class SceneScratch {
+ public:
+  /// Empty buffers (owned by the scratch); they grow to the frame size on
+  /// first use.
+  SceneScratch();
+  /// Frees the buffers.
+  ~SceneScratch();
+  /// Takes over `other`'s buffers (`other` is left moved-from).
+  SceneScratch(SceneScratch&& other) noexcept;
+  /// Frees this scratch's buffers and takes over `other`'s.
+  SceneScratch& operator=(SceneScratch&& other) noexcept;
+  SceneScratch(const SceneScratch&) = delete;
+  SceneScratch& operator=(const SceneScratch&) = delete;
+
+ private:
+  friend Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
+                            const SceneConfig& config, SceneScratch* scratch);
+  struct Buffers;                     // defined in scene.cc
+  std::unique_ptr<Buffers> buffers_;  // owned; null only once moved from
+};
+
 /// Runs the front end: sanitize depth, cloud, RANSAC plane, table frame T
 /// (z along the plane normal toward the camera, origin where the optical
 /// axis meets the plane, x along the camera's x projected onto the plane),
 /// object points, normals. `X_WC` is the camera pose when known (nullptr:
-/// the world frame is T). Throws InputError on invalid config or a depth
-/// map that does not match the intrinsics; a frame without table or objects
-/// is a status, not an exception.
+/// the world frame is T; borrowed for the call). `scratch`: the caller's
+/// work buffers (borrowed for the call; null is an InvariantError); the
+/// result does not depend on what the scratch held before. Throws
+/// InputError on invalid config or a depth map that does not match the
+/// intrinsics; a frame without table or objects is a status, not an
+/// exception.
+Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
+                   const SceneConfig& config, SceneScratch* scratch);
+
+/// AnalyzeScene() with a scratch of its own for this one call (its buffers,
+/// about 15 MB for VGA, are allocated and freed each call: for one-shot
+/// callers; callers that analyse frame after frame keep a SceneScratch, as
+/// the Planner does).
 Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
                    const SceneConfig& config);
+
+/// Sets PCL's process-wide console verbosity to "always" only, so that the
+/// degenerate samples RANSAC rejects (expected here) are not printed to
+/// stderr one line each. Process-wide state: programs call it from main();
+/// library code never does.
+void QuietPclConsole();
 
 }  // namespace gads

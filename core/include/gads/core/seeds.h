@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "gads/core/direction.h"
+#include "gads/core/limits.h"
 #include "gads/core/scene.h"
 
 namespace gads {
@@ -19,7 +20,9 @@ namespace gads {
 struct SmoothedNormalsConfig {
   int m = 12;                 ///< number of seeds, >= 1
   double epsilon = 0.015;     ///< neighbourhood radius [m], > 0
-  double phi_max = 0.448798950512827605;  ///< pi / 7 [rad], (0, pi/2]
+  /// pi / 7 [rad], (0, pi/2]. Within a PlannerConfig: left at this default
+  /// or equal to PlannerConfig::phi_max (which the planner passes here).
+  double phi_max = 0.448798950512827605;
   int max_tries = 50;         ///< draws per seed before giving up, >= 1
 
   /// Checks every bound above; names the violated field.
@@ -29,9 +32,12 @@ struct SmoothedNormalsConfig {
 /// Parameters of the Surface Normal Histogram baseline.
 struct NormalHistogramConfig {
   int m = 12;                          ///< number of top bins returned, >= 1
-  int theta_bins = 16;                 ///< bins over [0, 2 pi), >= 1
-  double phi_bin_width = 0.0628318530717958648;  ///< 0.02 pi [rad], > 0
-  double phi_max = 0.448798950512827605;         ///< pi / 7 [rad]
+  int theta_bins = 16;                 ///< bins over [0, 2 pi), in [1, kMaxThetaBins]
+  /// 0.02 pi [rad], > 0, at most kMaxPhiBins bins up to phi_max.
+  double phi_bin_width = 0.0628318530717958648;
+  /// pi / 7 [rad], (0, pi/2]. Within a PlannerConfig: left at this default
+  /// or equal to PlannerConfig::phi_max (which the planner passes here).
+  double phi_max = 0.448798950512827605;
 
   /// Checks every bound above; names the violated field.
   bool IsValid(std::string* error) const;

@@ -8,7 +8,17 @@
 /// frames from the mailbox and plan them on the planner's worker pool. Every
 /// frame gets exactly one plan_t answer (docs/protocol.md). Publishing is
 /// serialised by a mutex. No exception escapes an LCM callback: errors are
-/// answered INTERNAL_ERROR, counted and logged.
+/// answered INTERNAL_ERROR, counted and logged. An InputError while
+/// planning (what the robot sent) is answered INVALID_FRAME; an
+/// InvariantError (a bug) INTERNAL_ERROR, counted in frames_failed.
+///
+/// The daemon sets no process-wide state: the program's main() sets the
+/// log level (SetDaemonLogLevel) and PCL's verbosity (QuietPclConsole).
+///
+/// Inside (daemon/src/): receiver (receive and validate), scheduler
+/// (latest-frame mailbox, frames in flight), planning (planner and
+/// planning threads), publisher (answers and heartbeats on the bus),
+/// stats and heartbeat (counters, latency window, status_t).
 
 #include <memory>
 #include <string>
@@ -28,12 +38,18 @@ namespace gads {
 /// plan_t and status_t.
 const char* DaemonVersion();
 
+/// Sets spdlog's process-wide level to `level` (one of DaemonConfig's
+/// log_level values; throws InputError otherwise). Process-wide state: for
+/// a program's main() (gadsd, benchmarks); the Daemon never calls it.
+void SetDaemonLogLevel(const std::string& level);
+
 /// The planner daemon.
 class Daemon {
  public:
   /// Validates `config` (throws InputError naming the field) and builds the
   /// planner (`model`: its quality model, nullptr = analytic; the daemon
-  /// takes ownership). `lcm`: the bus (not owned; must outlive the daemon).
+  /// takes ownership). `lcm`: the bus (borrowed, must outlive the daemon;
+  /// null is an InvariantError, an unusable one an InputError).
   /// While the daemon runs, its receive thread is the only caller of
   /// lcm->handle(): subscriptions the caller adds on the same instance (as
   /// in-process memq:// tests do) are dispatched on that thread.
@@ -47,7 +63,8 @@ class Daemon {
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
 
-  /// Subscribes and starts the receive and planning threads. Once only.
+  /// Subscribes and starts the receive and planning threads. Once only (a
+  /// second call is an InvariantError).
   void Start();
 
   /// Stops receiving, answers the frames still waiting SHUTTING_DOWN, gives

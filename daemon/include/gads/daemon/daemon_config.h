@@ -10,7 +10,7 @@
 #include <string>
 
 #include "gads/core/planner.h"
-#include "gads/daemon/lcm_convert.h"
+#include "gads/lcm_client/lcm_convert.h"
 #include "gads/yaml/config_yaml.h"
 
 namespace gads {
@@ -34,8 +34,9 @@ struct DaemonConfig {
   double shutdown_grace = 0.5;     ///< seconds a plan in flight may still take
                                    ///< at SIGINT/SIGTERM, [0, 0.9]
   int latency_window = 1000;       ///< answers behind latency mean / p95, [1, 1000000]
-  std::string log_level = "info";  ///< trace, debug, info, warn, error, off (the
-                                   ///< Daemon sets spdlog's process-wide level)
+  std::string log_level = "info";  ///< trace, debug, info, warn, error, off (gadsd's
+                                   ///< main() sets spdlog's process-wide level
+                                   ///< with SetDaemonLogLevel; the Daemon does not)
 
   /// The frame limits these settings imply.
   FrameLimits limits() const { return {max_frame_bytes, max_width, max_height}; }

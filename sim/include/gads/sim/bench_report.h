@@ -71,4 +71,7 @@ BenchResult ReadBenchResult(const std::string& path);
 BenchResult MergeBenchShards(const std::vector<std::string>& shard_dirs,
                              const std::string& out_dir);
 
+/// A duration [s] as "1h02m03s" or "2m03s" (results.md, the progress bar).
+std::string Clock(double seconds);
+
 }  // namespace gads::sim

@@ -45,6 +45,11 @@ struct ObjectSpec {
 /// book, cube, L bracket, ...), with realistic sizes, masses and friction.
 const std::vector<ObjectSpec>& BuiltinObjects();
 
+/// The object called `name` in `set` (default: the built-in set); throws
+/// InputError naming it when the set has none. The reference points into `set`.
+const ObjectSpec& FindObject(const std::string& name,
+                             const std::vector<ObjectSpec>& set = BuiltinObjects());
+
 /// How mesh folders become objects (LoadMeshObjects(), LoadObjectSets()).
 struct MeshObjectOptions {
   /// Mass of an object without object.yaml `mass` or mass.txt: density times

@@ -3,8 +3,9 @@
 /// Headless rendering of a World on the CPU: an EGL surfaceless context
 /// (Mesa llvmpipe; or OSMesa when built with -DGADS_SIM_GL=OSMesa),
 /// MuJoCo's offscreen buffer with MSAA off, the depth
-/// buffer linearised to metres (docs/simulation.md). One Renderer per
-/// thread: the GL context is current on the thread that created it.
+/// buffer linearised to metres (docs/simulation.md). Each Renderer owns its
+/// GL context; use a Renderer only on the thread that created it (one per
+/// worker thread; several on one thread are fine).
 
 #include <cstdint>
 #include <memory>
@@ -21,10 +22,12 @@ namespace gads::sim {
 /// Renders depth and colour images of one World.
 class Renderer {
  public:
-  /// Creates (once per thread) the EGL context and uploads `world`'s model.
-  /// `world` must outlive the renderer. Throws InputError when no headless
-  /// GL context can be created (the EGL/Mesa error named).
+  /// Creates the renderer's own EGL context (current on the calling thread
+  /// from now on) and uploads `world`'s model. `world` (borrowed, not null:
+  /// InvariantError) must outlive the renderer. Throws InputError when no
+  /// headless GL context can be created (the EGL/Mesa error named).
   explicit Renderer(const World* world);
+  /// Frees MuJoCo's GL objects, then the GL context.
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
@@ -47,7 +50,8 @@ class Renderer {
 };
 
 /// Applies the depth-noise model in place (see DepthNoiseConfig). `rng`
-/// drives every random choice.
+/// (borrowed) drives every random choice; `depth` (borrowed, not null:
+/// InvariantError) must be CV_32FC1.
 void ApplyDepthNoise(const DepthNoiseConfig& config, std::mt19937_64* rng, cv::Mat* depth);
 
 /// Reference depth by ray casting (mj_ray) through pixel (u, v) of the wrist

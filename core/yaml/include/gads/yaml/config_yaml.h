@@ -67,6 +67,7 @@ template <class A> void Serialize(A* a, CemConfig* c) {
   a->Visit("n", &c->n);
   a->Visit("p", &c->p);
   a->Visit("regularization", &c->regularization);
+  a->Visit("em_iterations", &c->em_iterations);
 }
 template <class A> void Serialize(A* a, GripperConfig* c) {
   a->Visit("max_opening", &c->max_opening);

@@ -1,4 +1,4 @@
-#include "gads/daemon/lcm_convert.h"
+#include "gads/lcm_client/lcm_convert.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,9 +1,10 @@
 #pragma once
 /// @file
 /// Conversions between the gads LCM messages (proto_lcm/gads/*.lcm) and the
-/// core types, shared by the daemon, the `gads` LCM clients, gads-driver and
-/// the simulator's LCM mode. Only daemon/, client/ and sim/ may convert
-/// between LCM and core types; they all do it through this header.
+/// core types (part of gads::lcm_client), shared by the daemon, the `gads`
+/// LCM clients, gads-driver and the simulator's LCM mode. core/ never sees
+/// LCM; every conversion between LCM and core types goes through this header.
+/// The client side of the two-phase protocol is gads/lcm_client/planner_client.h.
 ///
 /// Incoming frames are untrusted: DecodeDepthFrame() walks the wire format
 /// before lcm-gen's decoder runs (that decoder allocates whatever a length

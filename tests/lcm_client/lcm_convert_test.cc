@@ -1,12 +1,12 @@
-// gads::lcm_convert: frame encoding and decoding, validation of untrusted
-// payloads, plan and pose conversions.
+// gads::lcm_client's conversions (lcm_convert.h): frame encoding and
+// decoding, validation of untrusted payloads, plan and pose conversions.
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "gads/core/check.h"
-#include "gads/daemon/lcm_convert.h"
+#include "gads/lcm_client/lcm_convert.h"
 #include "test_util.h"
 
 namespace gads {

@@ -1,0 +1,182 @@
+#include "gads/lcm_client/planner_client.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <stdexcept>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "gads/core/check.h"
+
+namespace gads {
+namespace {
+
+// plan_t payloads are decoded only when they carry plan_t's fingerprint, so
+// other messages on the channel are skipped without a decode attempt.
+bool HasFingerprint(const ::lcm::ReceiveBuffer* rbuf, std::int64_t hash) {
+  if (rbuf->data_size < 8) return false;
+  const auto* p = static_cast<const std::uint8_t*>(rbuf->data);
+  std::uint64_t x = 0;
+  for (int i = 0; i < 8; ++i) x = (x << 8) | p[i];
+  return static_cast<std::int64_t>(x) == hash;
+}
+
+// Milliseconds from now to `deadline`, rounded up, at least 0.
+template <typename TimePoint>
+long long MillisecondsLeft(TimePoint deadline) {
+  const auto left = deadline - TimePoint::clock::now();
+  if (left <= TimePoint::duration::zero()) return 0;
+  return std::chrono::ceil<std::chrono::milliseconds>(left).count();
+}
+
+template <typename Clock>
+typename Clock::time_point After(double seconds) {
+  return Clock::now() +
+         std::chrono::duration_cast<typename Clock::duration>(std::chrono::duration<double>(seconds));
+}
+
+}  // namespace
+
+depth_frame_t MakeClientFrame(const PlannerClientOptions& options, const DepthImage& image,
+                              const Pose* X_WC, std::int64_t request_id, std::int8_t stage,
+                              const PlanOptions& overrides) {
+  depth_frame_t f =
+      MakeDepthFrame(image, X_WC, options.encoding, request_id, options.robot, stage);
+  f.camera = options.camera;
+  f.method = overrides.method ? ToString(*overrides.method) : "";
+  f.k = overrides.k.value_or(0);
+  f.seed_set = overrides.seed.has_value();
+  f.seed = overrides.seed ? SeedToLcm(*overrides.seed) : 0;
+  return f;
+}
+
+bool AcceptsSecondSight(const plan_t& overview) {
+  return overview.stage == depth_frame_t::STAGE_OVERVIEW &&
+         (overview.status == plan_t::STATUS_OK || overview.status == plan_t::STATUS_NO_GRASP);
+}
+
+PlannerClient::PlannerClient(::lcm::LCM* bus, PlannerClientOptions options)
+    : bus_(bus),
+      options_(std::move(options)),
+      depth_channel_(options_.prefix + kDepthChannel),
+      plan_channel_(options_.prefix + kPlanChannel) {
+  GADS_THROW_UNLESS(bus_ != nullptr, "PlannerClient: no LCM bus");
+  GADS_THROW_UNLESS(bus_->good(), "PlannerClient: the LCM bus is not good (udpm:// needs a "
+                                  "multicast route)");
+  subscription_ = bus_->subscribe(plan_channel_, &PlannerClient::OnPlan, this);
+  GADS_THROW_UNLESS(subscription_ != nullptr,
+                    "PlannerClient: cannot subscribe to " << plan_channel_);
+}
+
+PlannerClient::~PlannerClient() {
+  if (subscription_) bus_->unsubscribe(subscription_);
+}
+
+depth_frame_t PlannerClient::MakeFrame(const DepthImage& image, const Pose* X_WC,
+                                       std::int64_t request_id, std::int8_t stage,
+                                       const PlanOptions& overrides) const {
+  return MakeClientFrame(options_, image, X_WC, request_id, stage, overrides);
+}
+
+void PlannerClient::Send(const depth_frame_t& frame) {
+  GADS_THROW_UNLESS(frame.robot == options_.robot,
+                    "PlannerClient: frame robot '" << frame.robot << "' is not the client's '"
+                                                   << options_.robot << "'");
+  const Key key{frame.request_id, frame.stage};
+  // Expected before publishing: over memq:// the answer may come at once.
+  pending_[key] = Clock::now();
+  if (bus_->publish(depth_channel_, &frame) != 0) {
+    pending_.erase(key);
+    throw std::runtime_error("publishing on " + depth_channel_ + " failed");
+  }
+}
+
+std::vector<PlanReply> PlannerClient::Poll(double timeout_s) {
+  GADS_THROW_UNLESS(timeout_s >= 0 && std::isfinite(timeout_s),
+                    "PlannerClient::Poll: timeout " << timeout_s << " s must be >= 0");
+  const auto deadline = After<Clock>(timeout_s);
+  do {
+    if (!ready_.empty()) break;
+    HandleFor(static_cast<int>(std::min<long long>(MillisecondsLeft(deadline), 100)));
+  } while (ready_.empty() && MillisecondsLeft(deadline) > 0);
+  std::vector<PlanReply> out;
+  out.reserve(ready_.size());
+  for (auto& [key, reply] : ready_) out.push_back(std::move(reply));
+  ready_.clear();
+  return out;
+}
+
+std::optional<PlanReply> PlannerClient::Exchange(const depth_frame_t& frame, double timeout_s) {
+  GADS_THROW_UNLESS(timeout_s > 0 && std::isfinite(timeout_s),
+                    "PlannerClient::Exchange: timeout " << timeout_s << " s must be > 0");
+  const Key key{frame.request_id, frame.stage};
+  Send(frame);
+  const auto deadline = After<Clock>(timeout_s);
+  while (true) {
+    const auto it = std::find_if(ready_.begin(), ready_.end(),
+                                 [&](const auto& entry) { return entry.first == key; });
+    if (it != ready_.end()) {
+      PlanReply reply = std::move(it->second);
+      ready_.erase(it);
+      return reply;
+    }
+    const long long left = MillisecondsLeft(deadline);
+    if (left <= 0) {
+      pending_.erase(key);  // a late answer is ignored
+      return std::nullopt;
+    }
+    HandleFor(static_cast<int>(std::min<long long>(left, 100)));
+  }
+}
+
+std::optional<PlanReply> PlannerClient::PlanOverview(const DepthImage& image, const Pose* X_WC,
+                                                     std::int64_t request_id,
+                                                     const PlanOptions& overrides,
+                                                     double timeout_s) {
+  return Exchange(MakeFrame(image, X_WC, request_id, depth_frame_t::STAGE_OVERVIEW, overrides),
+                  timeout_s);
+}
+
+std::optional<PlanReply> PlannerClient::PlanSecondSight(const DepthImage& image,
+                                                        const Pose* X_WC,
+                                                        std::int64_t request_id,
+                                                        const PlanOptions& overrides,
+                                                        double timeout_s) {
+  return Exchange(
+      MakeFrame(image, X_WC, request_id, depth_frame_t::STAGE_SECOND_SIGHT, overrides),
+      timeout_s);
+}
+
+bool PlannerClient::IsPending(std::int64_t request_id, std::int8_t stage) const {
+  return pending_.count(Key{request_id, stage}) > 0;
+}
+
+void PlannerClient::HandleFor(int timeout_ms) {
+  if (bus_->handleTimeout(std::max(timeout_ms, 0)) < 0 && errno != EINTR) {
+    throw std::runtime_error("LCM handle failed on " + plan_channel_);
+  }
+}
+
+void PlannerClient::OnPlan(const ::lcm::ReceiveBuffer* rbuf, const std::string&) {
+  // No exception may leave an LCM callback: a message that does not decode
+  // or matches nothing is ignored.
+  try {
+    if (!HasFingerprint(rbuf, plan_t::getHash())) return;
+    plan_t plan;
+    if (plan.decode(rbuf->data, 0, rbuf->data_size) != static_cast<int>(rbuf->data_size)) return;
+    if (plan.robot != options_.robot) return;
+    const Key key{plan.request_id, plan.stage};
+    const auto it = pending_.find(key);
+    if (it == pending_.end()) return;  // not ours, answered already, or given up
+    PlanReply reply;
+    reply.round_trip_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - it->second).count();
+    reply.plan = std::move(plan);
+    ready_.emplace_back(key, std::move(reply));
+    pending_.erase(it);
+  } catch (...) {
+  }
+}
+
+}  // namespace gads
