@@ -4,7 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <pcl/console/print.h>
@@ -21,6 +25,9 @@ namespace gads {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+using PclCloud = pcl::PointCloud<pcl::PointXYZ>;
+using NormalEstimator = pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal>;
 
 // RANSAC hypotheses are scored on at most this many valid points, spread
 // evenly over the image; the winning plane is then refined by least squares
@@ -140,8 +147,8 @@ std::string Percent(double fraction) {
 // The work buffers behind a SceneScratch (see scene.h for why they are
 // reused).
 struct SceneScratch::Buffers {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
+  PclCloud::Ptr cloud = std::make_shared<PclCloud>();
+  NormalEstimator estimator;
   pcl::PointCloud<pcl::Normal> normals;
   pcl::IndicesPtr indices = std::make_shared<pcl::Indices>();
   std::vector<int> valid;      // pixel indices with valid depth
@@ -247,6 +254,335 @@ OrganizedCloud DepthToOrganizedCloud(const cv::Mat& depth,
   return cloud;
 }
 
+// The stages of AnalyzeScene, in the order it runs them. Each takes the
+// scratch buffers it works in, so that a reused scratch stays allocation-free.
+namespace {
+
+// Throws InputError unless the config, intrinsics, depth size and camera pose are valid.
+void ValidateInputs(const DepthImage& image, const Pose* X_WC, const SceneConfig& config) {
+  ThrowIfInvalid(config, "scene config");
+  std::string error;
+  GADS_THROW_UNLESS(image.intrinsics.IsValid(&error), "AnalyzeScene: intrinsics: " << error);
+  CheckDepthMatchesIntrinsics(image.depth, image.intrinsics, "AnalyzeScene");
+  if (X_WC != nullptr) {
+    GADS_THROW_UNLESS(X_WC->matrix().allFinite() && IsRigid(*X_WC, 1e-3),
+                      "AnalyzeScene: camera pose X_WC must be a finite rigid transform "
+                      "(rotation orthonormal within 1e-3)");
+  }
+}
+
+// A scene with the sanitized depth and its organized cloud; NaN normals, empty mask, no table.
+Scene SanitizedScene(const DepthImage& image, const Pose* X_WC, const DepthRange& range) {
+  Scene scene;
+  scene.intrinsics = image.intrinsics;
+  scene.depth = image.depth.clone();
+  scene.valid_points = SanitizeDepth(range, &scene.depth);
+  scene.cloud = DepthToOrganizedCloud(scene.depth, scene.intrinsics);
+  scene.normals_C.assign(scene.cloud.points_C.size(), Eigen::Vector3f(kNaN, kNaN, kNaN));
+  scene.object_mask = cv::Mat::zeros(scene.cloud.height, scene.cloud.width, CV_8UC1);
+  scene.has_world_pose = X_WC != nullptr;
+  if (X_WC != nullptr) scene.X_WC = *X_WC;
+  return scene;
+}
+
+// Sets the scene's outcome.
+void SetOutcome(SceneStatus status, std::string message, Scene* scene) {
+  scene->status = status;
+  scene->message = std::move(message);
+}
+
+// Fills `valid` with the pixel indices whose point is finite (valid depth).
+void CollectValidPixels(const std::vector<Eigen::Vector3f>& points, std::vector<int>* valid) {
+  valid->clear();
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (std::isfinite(points[i].z())) valid->push_back(static_cast<int>(i));
+  }
+}
+
+// The fewest inliers a table plane may have: min_table_fraction of the valid points, >= 3.
+int MinTableInliers(double min_table_fraction, size_t num_valid) {
+  return std::max(
+      3, static_cast<int>(std::ceil(min_table_fraction * static_cast<double>(num_valid))));
+}
+
+// Copies the organized cloud into the PCL cloud (organized, NaN where depth is missing).
+void FillPclCloud(const OrganizedCloud& cloud, PclCloud* pcl_cloud) {
+  pcl_cloud->width = static_cast<std::uint32_t>(cloud.width);
+  pcl_cloud->height = static_cast<std::uint32_t>(cloud.height);
+  pcl_cloud->is_dense = false;
+  pcl_cloud->points.resize(cloud.points_C.size());
+  for (size_t i = 0; i < cloud.points_C.size(); ++i) {
+    pcl_cloud->points[i].getVector3fMap() = cloud.points_C[i];
+  }
+}
+
+// Fills `subsample` with the RANSAC subsample: every stride-th valid pixel.
+void SubsampleForRansac(const std::vector<int>& valid, pcl::Indices* subsample) {
+  const size_t stride = std::max<size_t>(1, valid.size() / kRansacPoints);
+  subsample->clear();
+  for (size_t k = 0; k < valid.size(); k += stride) subsample->push_back(valid[k]);
+}
+
+// Flips the plane so that its normal points toward the camera at the origin of C.
+void OrientTowardCamera(Plane* plane) {
+  if (plane->d < 0) {
+    plane->n = -plane->n;
+    plane->d = -plane->d;
+  }
+}
+
+// One seeded RANSAC plane on `subsample`, oriented toward the camera; nullopt when none.
+std::optional<Plane> SeededRansacPlane(const PclCloud::Ptr& cloud, const pcl::Indices& subsample,
+                                       unsigned seed, const TableConfig& tc) {
+  auto model = std::make_shared<SeededPlaneModel>(cloud, subsample, seed);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model);
+  ransac.setDistanceThreshold(tc.ransac_distance);
+  ransac.setMaxIterations(tc.ransac_iterations);
+  if (!ransac.computeModel()) return std::nullopt;
+  Eigen::VectorXf coeffs;
+  ransac.getModelCoefficients(coeffs);
+  if (coeffs.size() != 4 || !coeffs.allFinite()) return std::nullopt;
+  Plane plane;
+  plane.n = coeffs.head<3>().cast<double>();
+  const double norm = plane.n.norm();
+  if (!(norm > 1e-9)) return std::nullopt;
+  plane.n /= norm;
+  plane.d = coeffs[3] / norm;
+  OrientTowardCamera(&plane);
+  return plane;
+}
+
+// Removes the plane's inliers from `subsample` before any later attempt (`rest`: swap buffer).
+void RemoveSubsampleInliers(const std::vector<Eigen::Vector3f>& points, const Plane& plane,
+                            double threshold, pcl::Indices* subsample, pcl::Indices* rest) {
+  rest->clear();
+  for (int i : *subsample) {
+    if (std::abs(plane.Distance(points[i])) > threshold) rest->push_back(i);
+  }
+  subsample->swap(*rest);
+}
+
+// Least-squares refinement of the RANSAC plane on every valid point, re-oriented toward the camera.
+void RefineTablePlane(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& valid,
+                      double threshold, Plane* plane) {
+  for (int pass = 0; pass < kRefinePasses; ++pass) {
+    if (!RefinePlane(points, valid, threshold, plane)) break;
+  }
+  OrientTowardCamera(plane);
+}
+
+// A refined candidate plane: the table, too small (stop looking) or rejected (try the next).
+enum class Candidate { kTable, kTooSmall, kRejected };
+
+// Judges a refined candidate; records the first rejection's reason in `rejection`.
+Candidate JudgeCandidate(const Plane& plane, const PlaneCounts& counts, size_t num_valid,
+                         int min_inliers, const TableConfig& tc, std::string* rejection) {
+  const double fraction = static_cast<double>(counts.inliers) / num_valid;
+  if (counts.inliers < min_inliers) {
+    if (rejection->empty()) {
+      *rejection = "largest plane holds " + Percent(fraction) + " of " + std::to_string(num_valid) +
+                   " valid points (table.min_table_fraction = " + Percent(tc.min_table_fraction) +
+                   ")";
+    }
+    return Candidate::kTooSmall;
+  }
+  const double tilt = std::acos(std::clamp(-plane.n.z(), -1.0, 1.0));
+  if (tilt > tc.max_table_tilt) {
+    std::ostringstream s;
+    s << "plane with " << Percent(fraction) << " of the points is tilted " << tilt
+      << " rad from the optical axis (table.max_table_tilt = " << tc.max_table_tilt << ")";
+    if (rejection->empty()) *rejection = s.str();
+    return Candidate::kRejected;
+  }
+  if (counts.below > counts.above &&
+      counts.below > kMaxBelowFraction * static_cast<double>(num_valid)) {
+    if (rejection->empty()) {
+      *rejection = "plane with " + Percent(fraction) + " of the points has " +
+                   Percent(static_cast<double>(counts.below) / num_valid) +
+                   " of the points behind it (an object face, not the table)";
+    }
+    return Candidate::kRejected;
+  }
+  return Candidate::kTable;
+}
+
+// The table plane and its counts on all valid points.
+struct TableFit {
+  Plane plane;
+  PlaneCounts counts;
+};
+
+// Candidate planes, largest first: the first one that is big enough, not too tilted and not an
+// object face over the table is the table (nullopt: none; `rejection` says why). `subsample`
+// holds the RANSAC subsample and loses each candidate's inliers; `rest` is its swap buffer.
+std::optional<TableFit> FindTable(const PclCloud::Ptr& cloud,
+                                  const std::vector<Eigen::Vector3f>& points,
+                                  const std::vector<int>& valid, int min_inliers,
+                                  const TableConfig& tc, pcl::Indices* subsample,
+                                  pcl::Indices* rest, std::string* rejection) {
+  const double thr = tc.ransac_distance;
+  for (int attempt = 0; attempt < kMaxPlaneCandidates && subsample->size() >= 3; ++attempt) {
+    std::optional<Plane> plane =
+        SeededRansacPlane(cloud, *subsample, FoldSeed(tc.seed, attempt), tc);
+    if (!plane) break;
+    RemoveSubsampleInliers(points, *plane, thr, subsample, rest);
+    RefineTablePlane(points, valid, thr, &*plane);
+    const PlaneCounts counts = CountAroundPlane(points, valid, *plane, thr);
+    const Candidate verdict =
+        JudgeCandidate(*plane, counts, valid.size(), min_inliers, tc, rejection);
+    if (verdict == Candidate::kTable) return TableFit{*plane, counts};
+    if (verdict == Candidate::kTooSmall) break;
+  }
+  return std::nullopt;
+}
+
+// Table frame T in C: z along the plane normal, origin where the optical axis meets the plane,
+// x along the camera's x projected onto the plane.
+Pose TableFrame(const Plane& table) {
+  const Eigen::Vector3d z_T = table.n;
+  const double t_axis = -table.d / table.n.z();  // optical-axis ray (0, 0, t)
+  const Eigen::Vector3d origin(0.0, 0.0, t_axis);
+  Eigen::Vector3d x_T = Eigen::Vector3d::UnitX() - z_T.x() * z_T;
+  x_T.normalize();
+  const Eigen::Vector3d y_T = z_T.cross(x_T);
+  Pose X_CT = Pose::Identity();
+  X_CT.linear().col(0) = x_T;
+  X_CT.linear().col(1) = y_T;
+  X_CT.linear().col(2) = z_T;
+  X_CT.translation() = origin;
+  return X_CT;
+}
+
+// Records the table in the scene: plane, inliers, table frame T (and W = T without a camera pose).
+void SetTable(const TableFit& table, const Pose* X_WC, Scene* scene) {
+  scene->plane_C << table.plane.n, table.plane.d;
+  scene->table_inliers = table.counts.inliers;
+  scene->X_CT = TableFrame(table.plane);
+  if (X_WC == nullptr) scene->X_WC = scene->X_TC();
+}
+
+// The optional workspace box as a test on points in C (everything passes without a box).
+class WorkspaceTest {
+ public:
+  WorkspaceTest(const std::optional<WorkspaceBox>& box, const Pose& X_TC)
+      : active_(box.has_value()),
+        R_TC_(X_TC.linear().cast<float>()),
+        p_TC_(X_TC.translation().cast<float>()),
+        min_T_(box ? Eigen::Vector3f(box->min_T.cast<float>()) : Eigen::Vector3f::Zero()),
+        max_T_(box ? Eigen::Vector3f(box->max_T.cast<float>()) : Eigen::Vector3f::Zero()) {}
+
+  // True when there is no box or p_C lies inside it (bounds included).
+  bool Contains(const Eigen::Vector3f& p_C) const {
+    if (!active_) return true;
+    const Eigen::Vector3f p_T = R_TC_ * p_C + p_TC_;
+    return (p_T.array() >= min_T_.array()).all() && (p_T.array() <= max_T_.array()).all();
+  }
+
+ private:
+  bool active_;
+  Eigen::Matrix3f R_TC_;
+  Eigen::Vector3f p_TC_;
+  Eigen::Vector3f min_T_;
+  Eigen::Vector3f max_T_;
+};
+
+// Object points: valid pixels between object_margin and max_object_height above the table and
+// inside the workspace box, into `object_indices` and (255) `object_mask` (continuous, zeroed).
+void SelectObjectPoints(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& valid,
+                        const Plane& table, const Pose& X_TC, const TableConfig& tc,
+                        std::vector<int>* object_indices, cv::Mat* object_mask) {
+  const WorkspaceTest workspace(tc.workspace, X_TC);
+  object_indices->clear();
+  for (int i : valid) {
+    const double h = table.Distance(points[i]);
+    if (!(h > tc.object_margin && h < tc.max_object_height)) continue;
+    if (!workspace.Contains(points[i])) continue;
+    object_indices->push_back(i);
+    object_mask->data[i] = 255;
+  }
+}
+
+// Runs the reused normal estimator on the PCL cloud at the object pixels, into `normals`
+// (`indices`: the estimator's index buffer).
+//
+// Algorithm 2 needs normals on the object points P_O only; elsewhere they stay NaN (the
+// table's normal is plane_C). SIMPLE_3D_GRADIENT needs one first-order integral image that the
+// reused estimator keeps between frames. Measured on this 2-core VM, VGA, 20 % object pixels:
+// SIMPLE_3D_GRADIENT 5 ms, COVARIANCE_MATRIX 21 ms (9-channel integral image),
+// AVERAGE_3D_GRADIENT 48 ms: it reallocates two 4.9 MB gradient images in every call and
+// spends most of its time in page faults. On the real PrimeSense frames all three agree
+// (median 0.4 deg on the table); on exact synthetic data SIMPLE_3D_GRADIENT and
+// AVERAGE_3D_GRADIENT are exact on planes.
+void EstimateObjectNormals(const NormalConfig& config, const PclCloud::Ptr& cloud,
+                           const std::vector<int>& object_indices, NormalEstimator* estimator,
+                           const pcl::IndicesPtr& indices, pcl::PointCloud<pcl::Normal>* normals) {
+  estimator->setNormalEstimationMethod(estimator->SIMPLE_3D_GRADIENT);
+  estimator->setMaxDepthChangeFactor(static_cast<float>(config.max_depth_change_factor));
+  estimator->setNormalSmoothingSize(static_cast<float>(config.smoothing_size));
+  estimator->setViewPoint(0.0f, 0.0f, 0.0f);
+  estimator->setInputCloud(cloud);
+  indices->assign(object_indices.begin(), object_indices.end());
+  estimator->setIndices(indices);
+  estimator->compute(*normals);
+}
+
+// Stores the estimated normals as unit vectors toward the camera at their object pixels
+// (skipping non-finite or zero ones; nothing when the counts disagree).
+void StoreObjectNormals(const pcl::PointCloud<pcl::Normal>& normals,
+                        const std::vector<int>& object_indices,
+                        const std::vector<Eigen::Vector3f>& points,
+                        std::vector<Eigen::Vector3f>* normals_C) {
+  if (normals.size() != object_indices.size()) return;
+  for (size_t k = 0; k < normals.size(); ++k) {
+    const int i = object_indices[k];
+    const auto& pn = normals.points[k];
+    Eigen::Vector3f n(pn.normal_x, pn.normal_y, pn.normal_z);
+    if (!n.allFinite()) continue;
+    const float len = n.norm();
+    if (!(len > 1e-6f)) continue;
+    n /= len;
+    if (n.dot(points[i]) > 0) n = -n;  // toward the camera: n . (0 - p) > 0
+    (*normals_C)[i] = n;
+  }
+}
+
+// False (status kNoTable) when the frame has fewer valid pixels than a table needs inliers.
+bool EnoughValidPixels(size_t num_valid, int min_inliers, Scene* scene) {
+  if (static_cast<int>(num_valid) >= min_inliers) return true;
+  SetOutcome(SceneStatus::kNoTable,
+             "no table: only " + std::to_string(num_valid) + " valid depth pixels (need at least " +
+                 std::to_string(min_inliers) + ")",
+             scene);
+  return false;
+}
+
+// The kNoTable message after the candidate planes (`rejection`: the first one's reason).
+std::string NoTableMessage(const std::string& rejection) {
+  return "no table: " + (rejection.empty() ? std::string("RANSAC found no plane") : rejection);
+}
+
+// False (status kNoObjects) when the scene has fewer than min_object_points object points.
+bool EnoughObjectPoints(int min_object_points, Scene* scene) {
+  const size_t num_objects = scene->object_indices.size();
+  if (static_cast<int>(num_objects) >= min_object_points) return true;
+  SetOutcome(SceneStatus::kNoObjects,
+             "no objects: " + std::to_string(num_objects) +
+                 " points above the table (table.min_object_points = " +
+                 std::to_string(min_object_points) + ")",
+             scene);
+  return false;
+}
+
+// The kOk message.
+std::string OkMessage(int table_inliers, size_t num_valid, size_t num_objects) {
+  std::ostringstream msg;
+  msg << "ok: table with " << table_inliers << " of " << num_valid << " valid points, "
+      << num_objects << " object points";
+  return msg.str();
+}
+
+}  // namespace
+
 Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config) {
   SceneScratch scratch;
   return AnalyzeScene(image, X_WC, config, &scratch);
@@ -258,231 +594,37 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
                  "AnalyzeScene: scratch must not be null (or moved from)");
   // RANSAC rejects degenerate samples here, as expected; PCL prints each
   // one unless the program called QuietPclConsole() in main().
-  ThrowIfInvalid(config, "scene config");
-  std::string error;
-  GADS_THROW_UNLESS(image.intrinsics.IsValid(&error), "AnalyzeScene: intrinsics: " << error);
-  CheckDepthMatchesIntrinsics(image.depth, image.intrinsics, "AnalyzeScene");
-  if (X_WC != nullptr) {
-    GADS_THROW_UNLESS(X_WC->matrix().allFinite() && IsRigid(*X_WC, 1e-3),
-                      "AnalyzeScene: camera pose X_WC must be a finite rigid transform "
-                      "(rotation orthonormal within 1e-3)");
-  }
-
-  Scene scene;
-  scene.intrinsics = image.intrinsics;
-  scene.depth = image.depth.clone();
-  scene.valid_points = SanitizeDepth(config.range, &scene.depth);
-  scene.cloud = DepthToOrganizedCloud(scene.depth, scene.intrinsics);
-  const int width = scene.cloud.width;
-  const int height = scene.cloud.height;
-  const size_t num_pixels = scene.cloud.points_C.size();
-  scene.normals_C.assign(num_pixels, Eigen::Vector3f(kNaN, kNaN, kNaN));
-  scene.object_mask = cv::Mat::zeros(height, width, CV_8UC1);
-  scene.has_world_pose = X_WC != nullptr;
-  if (X_WC != nullptr) scene.X_WC = *X_WC;
-
+  ValidateInputs(image, X_WC, config);
+  Scene scene = SanitizedScene(image, X_WC, config.range);
   const std::vector<Eigen::Vector3f>& points = scene.cloud.points_C;
   SceneScratch::Buffers& scratch = *scene_scratch->buffers_;
-  std::vector<int>& valid = scratch.valid;
-  valid.clear();
-  for (size_t i = 0; i < num_pixels; ++i) {
-    if (std::isfinite(points[i].z())) valid.push_back(static_cast<int>(i));
-  }
+  const std::vector<int>& valid = scratch.valid;
   const TableConfig& tc = config.table;
-  const int min_inliers = std::max(
-      3, static_cast<int>(std::ceil(tc.min_table_fraction * static_cast<double>(valid.size()))));
-  if (static_cast<int>(valid.size()) < min_inliers) {
-    scene.status = SceneStatus::kNoTable;
-    scene.message = "no table: only " + std::to_string(valid.size()) +
-                    " valid depth pixels (need at least " + std::to_string(min_inliers) + ")";
-    return scene;
-  }
+  CollectValidPixels(points, &scratch.valid);
+  const int min_inliers = MinTableInliers(tc.min_table_fraction, valid.size());
+  if (!EnoughValidPixels(valid.size(), min_inliers, &scene)) return scene;
 
-  // The PCL cloud: organized, NaN where depth is missing (used by RANSAC on a
-  // subsample and by the integral-image normal estimator).
-  pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_cloud = scratch.cloud;
-  pcl_cloud->width = static_cast<std::uint32_t>(width);
-  pcl_cloud->height = static_cast<std::uint32_t>(height);
-  pcl_cloud->is_dense = false;
-  pcl_cloud->points.resize(num_pixels);
-  for (size_t i = 0; i < num_pixels; ++i) {
-    pcl_cloud->points[i].getVector3fMap() = points[i];
-  }
-
-  // RANSAC subsample: every stride-th valid pixel.
-  const size_t stride = std::max<size_t>(1, valid.size() / kRansacPoints);
-  pcl::Indices& remaining = scratch.ransac_points;
-  remaining.clear();
-  for (size_t k = 0; k < valid.size(); k += stride) remaining.push_back(valid[k]);
-
-  // Candidate planes, largest first: the first one that is big enough, not
-  // too tilted and not an object face over the table is the table.
-  const double thr = tc.ransac_distance;
-  bool found = false;
-  Plane table;
-  PlaneCounts table_counts;
+  FillPclCloud(scene.cloud, scratch.cloud.get());
+  SubsampleForRansac(valid, &scratch.ransac_points);
   std::string rejection;
-  for (int attempt = 0; attempt < kMaxPlaneCandidates && remaining.size() >= 3; ++attempt) {
-    auto model = std::make_shared<SeededPlaneModel>(pcl_cloud, remaining,
-                                                    FoldSeed(tc.seed, attempt));
-    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model);
-    ransac.setDistanceThreshold(thr);
-    ransac.setMaxIterations(tc.ransac_iterations);
-    if (!ransac.computeModel()) break;
-    Eigen::VectorXf coeffs;
-    ransac.getModelCoefficients(coeffs);
-    if (coeffs.size() != 4 || !coeffs.allFinite()) break;
-    Plane plane;
-    plane.n = coeffs.head<3>().cast<double>();
-    const double norm = plane.n.norm();
-    if (!(norm > 1e-9)) break;
-    plane.n /= norm;
-    plane.d = coeffs[3] / norm;
-    if (plane.d < 0) {  // orient toward the camera at the origin of C
-      plane.n = -plane.n;
-      plane.d = -plane.d;
-    }
-    // Remove this plane's subsample inliers before any later attempt.
-    pcl::Indices& rest = scratch.ransac_rest;
-    rest.clear();
-    for (int i : remaining) {
-      if (std::abs(plane.Distance(points[i])) > thr) rest.push_back(i);
-    }
-    remaining.swap(rest);
-
-    for (int pass = 0; pass < kRefinePasses; ++pass) {
-      if (!RefinePlane(points, valid, thr, &plane)) break;
-    }
-    if (plane.d < 0) {
-      plane.n = -plane.n;
-      plane.d = -plane.d;
-    }
-    const PlaneCounts counts = CountAroundPlane(points, valid, plane, thr);
-    const double fraction = static_cast<double>(counts.inliers) / valid.size();
-    if (counts.inliers < min_inliers) {
-      if (rejection.empty()) {
-        rejection = "largest plane holds " + Percent(fraction) + " of " +
-                    std::to_string(valid.size()) +
-                    " valid points (table.min_table_fraction = " +
-                    Percent(tc.min_table_fraction) + ")";
-      }
-      break;
-    }
-    const double tilt = std::acos(std::clamp(-plane.n.z(), -1.0, 1.0));
-    if (tilt > tc.max_table_tilt) {
-      std::ostringstream s;
-      s << "plane with " << Percent(fraction) << " of the points is tilted " << tilt
-        << " rad from the optical axis (table.max_table_tilt = " << tc.max_table_tilt << ")";
-      if (rejection.empty()) rejection = s.str();
-      continue;
-    }
-    if (counts.below > counts.above &&
-        counts.below > kMaxBelowFraction * static_cast<double>(valid.size())) {
-      if (rejection.empty()) {
-        rejection = "plane with " + Percent(fraction) + " of the points has " +
-                    Percent(static_cast<double>(counts.below) / valid.size()) +
-                    " of the points behind it (an object face, not the table)";
-      }
-      continue;
-    }
-    table = plane;
-    table_counts = counts;
-    found = true;
-    break;
-  }
-  if (!found) {
-    scene.status = SceneStatus::kNoTable;
-    scene.message = "no table: " + (rejection.empty() ? std::string("RANSAC found no plane")
-                                                      : rejection);
+  const std::optional<TableFit> table = FindTable(scratch.cloud, points, valid, min_inliers, tc,
+                                                  &scratch.ransac_points, &scratch.ransac_rest,
+                                                  &rejection);
+  if (!table) {
+    SetOutcome(SceneStatus::kNoTable, NoTableMessage(rejection), &scene);
     return scene;
   }
-  scene.plane_C << table.n, table.d;
-  scene.table_inliers = table_counts.inliers;
+  SetTable(*table, X_WC, &scene);
 
-  // Table frame T in C.
-  const Eigen::Vector3d z_T = table.n;
-  const double t_axis = -table.d / table.n.z();  // optical-axis ray (0, 0, t)
-  const Eigen::Vector3d origin(0.0, 0.0, t_axis);
-  Eigen::Vector3d x_T = Eigen::Vector3d::UnitX() - z_T.x() * z_T;
-  x_T.normalize();
-  const Eigen::Vector3d y_T = z_T.cross(x_T);
-  scene.X_CT = Pose::Identity();
-  scene.X_CT.linear().col(0) = x_T;
-  scene.X_CT.linear().col(1) = y_T;
-  scene.X_CT.linear().col(2) = z_T;
-  scene.X_CT.translation() = origin;
-  if (X_WC == nullptr) scene.X_WC = scene.X_TC();
+  SelectObjectPoints(points, valid, table->plane, scene.X_TC(), tc, &scene.object_indices,
+                     &scene.object_mask);
+  if (!EnoughObjectPoints(tc.min_object_points, &scene)) return scene;
 
-  // Object points.
-  const Pose X_TC = scene.X_TC();
-  const Eigen::Matrix3f R_TC = X_TC.linear().cast<float>();
-  const Eigen::Vector3f p_TC = X_TC.translation().cast<float>();
-  const std::optional<WorkspaceBox>& box = tc.workspace;
-  const Eigen::Vector3f box_min =
-      box ? Eigen::Vector3f(box->min_T.cast<float>()) : Eigen::Vector3f::Zero();
-  const Eigen::Vector3f box_max =
-      box ? Eigen::Vector3f(box->max_T.cast<float>()) : Eigen::Vector3f::Zero();
-  scene.object_indices.clear();
-  for (int i : valid) {
-    const double h = table.Distance(points[i]);
-    if (!(h > tc.object_margin && h < tc.max_object_height)) continue;
-    if (box) {
-      const Eigen::Vector3f p_T = R_TC * points[i] + p_TC;
-      if (!((p_T.array() >= box_min.array()).all() && (p_T.array() <= box_max.array()).all())) {
-        continue;
-      }
-    }
-    scene.object_indices.push_back(i);
-    scene.object_mask.data[i] = 255;  // continuous: created above
-  }
-  if (static_cast<int>(scene.object_indices.size()) < tc.min_object_points) {
-    scene.status = SceneStatus::kNoObjects;
-    scene.message = "no objects: " + std::to_string(scene.object_indices.size()) +
-                    " points above the table (table.min_object_points = " +
-                    std::to_string(tc.min_object_points) + ")";
-    return scene;
-  }
-
-  // Normals (Algorithm 2 needs them on the object points P_O only): PCL's
-  // integral-image estimator on the organized cloud, evaluated at the object
-  // pixels; NaN elsewhere (the table's normal is plane_C). SIMPLE_3D_GRADIENT
-  // needs one first-order integral image that the reused estimator keeps
-  // between frames. Measured on this 2-core VM, VGA, 20 % object pixels:
-  // SIMPLE_3D_GRADIENT 5 ms, COVARIANCE_MATRIX 21 ms (9-channel integral
-  // image), AVERAGE_3D_GRADIENT 48 ms: it reallocates two 4.9 MB gradient
-  // images in every call and spends most of its time in page faults. On the
-  // real PrimeSense frames all three agree (median 0.4 deg on the table);
-  // on exact synthetic data SIMPLE_3D_GRADIENT and AVERAGE_3D_GRADIENT are
-  // exact on planes.
-  auto& estimator = scratch.estimator;
-  estimator.setNormalEstimationMethod(estimator.SIMPLE_3D_GRADIENT);
-  estimator.setMaxDepthChangeFactor(static_cast<float>(config.normals.max_depth_change_factor));
-  estimator.setNormalSmoothingSize(static_cast<float>(config.normals.smoothing_size));
-  estimator.setViewPoint(0.0f, 0.0f, 0.0f);
-  estimator.setInputCloud(pcl_cloud);
-  scratch.indices->assign(scene.object_indices.begin(), scene.object_indices.end());
-  estimator.setIndices(scratch.indices);
-  pcl::PointCloud<pcl::Normal>& normals = scratch.normals;
-  estimator.compute(normals);
-  if (normals.size() == scene.object_indices.size()) {
-    for (size_t k = 0; k < normals.size(); ++k) {
-      const int i = scene.object_indices[k];
-      const auto& pn = normals.points[k];
-      Eigen::Vector3f n(pn.normal_x, pn.normal_y, pn.normal_z);
-      if (!n.allFinite()) continue;
-      const float len = n.norm();
-      if (!(len > 1e-6f)) continue;
-      n /= len;
-      if (n.dot(points[i]) > 0) n = -n;  // toward the camera: n . (0 - p) > 0
-      scene.normals_C[i] = n;
-    }
-  }
-
-  scene.status = SceneStatus::kOk;
-  std::ostringstream msg;
-  msg << "ok: table with " << table_counts.inliers << " of " << valid.size()
-      << " valid points, " << scene.object_indices.size() << " object points";
-  scene.message = msg.str();
+  EstimateObjectNormals(config.normals, scratch.cloud, scene.object_indices, &scratch.estimator,
+                        scratch.indices, &scratch.normals);
+  StoreObjectNormals(scratch.normals, scene.object_indices, points, &scene.normals_C);
+  SetOutcome(SceneStatus::kOk,
+             OkMessage(table->counts.inliers, valid.size(), scene.object_indices.size()), &scene);
   return scene;
 }
 

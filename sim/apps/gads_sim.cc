@@ -20,139 +20,182 @@
 #include "lcm_backend.h"
 #endif
 
-int main(int argc, char** argv) {
-  CLI::App app{"gads-sim: grasp attempts in the MuJoCo clutter world"};
+namespace {
+
+namespace fs = std::filesystem;
+using namespace gads::sim;
+
+/// The command line of gads-sim.
+struct SimOptions {
   std::string config_path, objects_dir, scene_file, out_dir = "gads-sim-out", clutter = "light",
-              method, lcm_url, robot = "gads_sim", prefix;
+      method, lcm_url, robot = "gads_sim", prefix;
   int scenes = 1, first_scene = 0, attempts = 0, k = 0;
   std::uint64_t seed = 0;
   bool no_second_sight = false, quiet = false, dump_config = false;
   double timeout = 60.0;
-  app.add_option("--config", config_path, "YAML file with planner: and sim: keys");
-  app.add_option("--clutter", clutter, "light | dense | pile")->capture_default_str();
-  app.add_option("--scenes", scenes, "number of scenes")->capture_default_str();
-  app.add_option("--first-scene", first_scene, "index of the first scene")->capture_default_str();
-  app.add_option("--seed", seed, "base seed")->capture_default_str();
-  app.add_option("--attempts", attempts, "attempts per scene (0: 6 light, 8 dense, 10 pile)");
-  app.add_option("--method", method, "planner method override");
-  app.add_option("--k", k, "top-k override (0: configured)");
-  app.add_flag("--no-second-sight", no_second_sight, "execute the overview plan's grasp");
-  app.add_option("--objects", objects_dir,
-                 "object sets, comma-separated: 'builtin' and/or folders of meshes (default builtin)");
-  app.add_option("--scene-file", scene_file, "load this saved scene instead of generating");
-  app.add_option("--out", out_dir, "folder for pictures, scenes and attempts.json")
+};
+
+/// Declares every flag of gads-sim on `app`, writing into `o` (both borrowed).
+void AddOptions(CLI::App* app, SimOptions* o) {
+  app->add_option("--config", o->config_path, "YAML file with planner: and sim: keys");
+  app->add_option("--clutter", o->clutter, "light | dense | pile")->capture_default_str();
+  app->add_option("--scenes", o->scenes, "number of scenes")->capture_default_str();
+  app->add_option("--first-scene", o->first_scene, "index of the first scene")->capture_default_str();
+  app->add_option("--seed", o->seed, "base seed")->capture_default_str();
+  app->add_option("--attempts", o->attempts, "attempts per scene (0: 6 light, 8 dense, 10 pile)");
+  app->add_option("--method", o->method, "planner method override");
+  app->add_option("--k", o->k, "top-k override (0: configured)");
+  app->add_flag("--no-second-sight", o->no_second_sight, "execute the overview plan's grasp");
+  app->add_option("--objects", o->objects_dir,
+                  "object sets, comma-separated: 'builtin' and/or folders of meshes (default builtin)");
+  app->add_option("--scene-file", o->scene_file, "load this saved scene instead of generating");
+  app->add_option("--out", o->out_dir, "folder for pictures, scenes and attempts.json")
       ->capture_default_str();
-  app.add_option("--lcm-url", lcm_url, "plan with a running gadsd over LCM at this URL");
-  app.add_option("--robot", robot, "robot name in the LCM frames")->capture_default_str();
-  app.add_option("--channel-prefix", prefix, "LCM channel prefix");
-  app.add_option("--timeout", timeout, "seconds to wait for one plan (LCM)")->capture_default_str();
-  app.add_flag("--quiet", quiet, "print only the summary");
-  app.add_flag("--dump-config", dump_config, "print the effective planner: and sim: YAML and exit");
+  app->add_option("--lcm-url", o->lcm_url, "plan with a running gadsd over LCM at this URL");
+  app->add_option("--robot", o->robot, "robot name in the LCM frames")->capture_default_str();
+  app->add_option("--channel-prefix", o->prefix, "LCM channel prefix");
+  app->add_option("--timeout", o->timeout, "seconds to wait for one plan (LCM)")->capture_default_str();
+  app->add_flag("--quiet", o->quiet, "print only the summary");
+  app->add_flag("--dump-config", o->dump_config, "print the effective planner: and sim: YAML and exit");
+}
+
+/// The planner backend: in process (the planner goes to `*planner`, owned by
+/// the caller) or a running gadsd over LCM.
+std::unique_ptr<PlannerBackend> MakeBackend(const SimOptions& o, const SimFileConfig& config,
+                                            std::unique_ptr<gads::Planner>* planner) {
+  if (o.lcm_url.empty()) {
+    *planner = std::make_unique<gads::Planner>(config.planner);
+    return std::make_unique<InProcessBackend>(planner->get());
+  }
+#ifdef GADS_SIM_HAVE_LCM
+  LcmBackendOptions lo;
+  lo.url = o.lcm_url;
+  lo.robot = o.robot;
+  lo.prefix = o.prefix;
+  lo.timeout_s = o.timeout;
+  return MakeLcmBackend(lo);
+#else
+  GADS_THROW("--lcm-url: gads-sim was built without LCM (not found when configured)");
+#endif
+}
+
+/// Scene `s` of the run: the --scene-file, or generated from the seed.
+std::unique_ptr<World> MakeScene(const SimOptions& o, const SimFileConfig& config,
+                                 const std::vector<ObjectSpec>& objects, int s, SceneSpec* spec) {
+  if (!o.scene_file.empty()) {
+    *spec = LoadSceneFile(o.scene_file);
+    return LoadScene(config.sim, config.planner.gripper, objects, *spec);
+  }
+  SceneRequest req;
+  req.protocol = "gads-sim";
+  req.clutter = ParseClutter(o.clutter);
+  req.index = o.first_scene + s;
+  req.seed = o.seed;
+  return GenerateScene(config.sim, config.planner.gripper, objects, req, spec);
+}
+
+/// One attempt as a JSON line of attempts.json.
+nlohmann::json AttemptJson(const AttemptRecord& r, const World& world, const std::string& scene,
+                           int attempt, const std::string& picture) {
+  nlohmann::json j = {{"scene", scene}, {"attempt", attempt}, {"outcome", ToString(r.outcome)},
+                      {"plan_status", r.plan_status}, {"plan_message", r.plan_message},
+                      {"second_status", r.second_status},
+                      {"theta", r.direction.theta}, {"phi", r.direction.phi},
+                      {"approach_blocked", r.approach_blocked},
+                      {"approach_depth", r.approach_depth},
+                      {"closed_width", r.closed_width}, {"lifted_width", r.lifted_width},
+                      {"plan_ms", r.plan_ms}, {"second_ms", r.second_ms},
+                      {"sim_ms", r.sim_wall_ms}, {"picture", picture}};
+  std::vector<std::string> held;
+  for (int i : r.held) held.push_back(world.objects()[i].name);
+  j["held"] = held;
+  j["failure"] = ToString(r.failure);
+  j["target"] = r.target >= 0 ? world.objects()[r.target].name : std::string();
+  if (r.blocked)
+    j["blocked"] = {{"part", r.blocked->part}, {"obstacle", r.blocked->obstacle},
+                    {"object", r.blocked->object}, {"shortfall", r.blocked->shortfall}};
+  j["slip"] = r.slip;
+  j["phase_ms"] = {{"render", r.phase_ms.render}, {"plan", r.phase_ms.plan},
+                   {"approach", r.phase_ms.approach}, {"close", r.phase_ms.close},
+                   {"lift", r.phase_ms.lift}, {"settle", r.phase_ms.settle}};
+  if (r.grasp) {
+    const auto& X = r.grasp->X_WG;
+    j["grasp_position"] = gads::Vector3ToJson(X.translation());
+    j["grasp_approach"] = gads::Vector3ToJson(X.linear().col(2));  // z_G
+    j["grasp_closing"] = gads::Vector3ToJson(X.linear().col(0));   // x_G
+    j["width"] = r.grasp->width;
+    j["quality"] = r.grasp_quality;
+  }
+  return j;
+}
+
+/// Runs the attempts of scene `s` (pictures into out_dir); appends them to
+/// `log` and counts them.
+void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vector<ObjectSpec>& objects,
+              int s, PlannerBackend* backend, nlohmann::json* log, int* total, int* successes) {
+  SceneSpec spec;
+  const std::unique_ptr<World> world = MakeScene(o, config, objects, s, &spec);
+  const std::string name =
+      std::string(ToString(spec.request.clutter)) + "_" + std::to_string(spec.request.index);
+  SaveSceneFile(spec, (fs::path(o.out_dir) / (name + ".yaml")).string());
+  Renderer renderer(world.get());
+  const int budget = o.attempts > 0 ? o.attempts
+                     : spec.request.clutter == Clutter::kLight ? 6
+                     : spec.request.clutter == Clutter::kDense ? 8 : 10;
+  for (int a = 0; a < budget && !world->ObjectsOnTable().empty(); ++a) {
+    AttemptOptions ao;
+    if (!o.method.empty()) ao.plan.method = gads::ParseMethod(o.method);
+    if (o.k > 0) ao.plan.k = o.k;
+    ao.plan.seed = o.seed * 1000003ull + static_cast<std::uint64_t>(s * 100 + a);
+    ao.second_sight = config.sim.attempt.second_sight && !o.no_second_sight;
+    ao.noise_seed = *ao.plan.seed;
+    ao.picture = true;
+    const AttemptRecord r = RunAttempt(world.get(), &renderer, backend, ao);
+    const std::string picture = name + "_attempt" + std::to_string(a) + ".png";
+    cv::imwrite((fs::path(o.out_dir) / picture).string(), r.picture);
+    ++*total;
+    if (r.outcome == Outcome::kSuccess) ++*successes;
+    const nlohmann::json j = AttemptJson(r, *world, name, a, picture);
+    if (!o.quiet) std::cout << j.dump() << "\n";
+    log->push_back(j);
+  }
+}
+
+/// Everything after the flags: config, objects, backend, scenes, summary.
+int Run(const SimOptions& o) {
+  SimFileConfig config;
+  if (!o.config_path.empty()) config = ReadSimConfigFile(o.config_path);
+  if (o.dump_config) {
+    std::cout << DumpSimConfig(config);
+    return 0;
+  }
+  std::vector<ObjectSpec> objects = BuiltinObjects();
+  if (!o.objects_dir.empty())
+    objects = LoadObjectSets(o.objects_dir, {config.sim.object_density, config.sim.object_rescale_to});
+  std::unique_ptr<gads::Planner> planner;
+  const std::unique_ptr<PlannerBackend> backend = MakeBackend(o, config, &planner);
+  fs::create_directories(o.out_dir);
+  nlohmann::json log = nlohmann::json::array();
+  int total = 0, successes = 0;
+  for (int s = 0; s < (o.scene_file.empty() ? o.scenes : 1); ++s)
+    RunScene(o, config, objects, s, backend.get(), &log, &total, &successes);
+  std::ofstream(fs::path(o.out_dir) / "attempts.json") << log.dump(1) << "\n";
+  std::cout << "gads-sim: " << successes << "/" << total << " successful attempts ("
+            << (o.lcm_url.empty() ? "in-process planner" : "gadsd over LCM") << "); pictures and "
+            << "attempts.json in " << o.out_dir << "\n";
+  return total > 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"gads-sim: grasp attempts in the MuJoCo clutter world"};
+  SimOptions options;
+  AddOptions(&app, &options);
   CLI11_PARSE(app, argc, argv);
   gads::QuietPclConsole();  // process-wide: set here, never in the libraries
   try {
-    namespace fs = std::filesystem;
-    using namespace gads::sim;
-    SimFileConfig config;
-    if (!config_path.empty()) config = ReadSimConfigFile(config_path);
-    if (dump_config) {
-      std::cout << DumpSimConfig(config);
-      return 0;
-    }
-    std::vector<ObjectSpec> objects = BuiltinObjects();
-    if (!objects_dir.empty())
-      objects = LoadObjectSets(objects_dir, {config.sim.object_density, config.sim.object_rescale_to});
-    std::unique_ptr<gads::Planner> planner;
-    std::unique_ptr<PlannerBackend> backend;
-    if (lcm_url.empty()) {
-      planner = std::make_unique<gads::Planner>(config.planner);
-      backend = std::make_unique<InProcessBackend>(planner.get());
-    } else {
-#ifdef GADS_SIM_HAVE_LCM
-      LcmBackendOptions lo;
-      lo.url = lcm_url;
-      lo.robot = robot;
-      lo.prefix = prefix;
-      lo.timeout_s = timeout;
-      backend = MakeLcmBackend(lo);
-#else
-      GADS_THROW("--lcm-url: gads-sim was built without LCM (not found when configured)");
-#endif
-    }
-    fs::create_directories(out_dir);
-    nlohmann::json log = nlohmann::json::array();
-    int total = 0, successes = 0;
-    for (int s = 0; s < (scene_file.empty() ? scenes : 1); ++s) {
-      SceneSpec spec;
-      std::unique_ptr<World> world;
-      if (!scene_file.empty()) {
-        spec = LoadSceneFile(scene_file);
-        world = LoadScene(config.sim, config.planner.gripper, objects, spec);
-      } else {
-        SceneRequest req;
-        req.protocol = "gads-sim";
-        req.clutter = ParseClutter(clutter);
-        req.index = first_scene + s;
-        req.seed = seed;
-        world = GenerateScene(config.sim, config.planner.gripper, objects, req, &spec);
-      }
-      const std::string name =
-          std::string(ToString(spec.request.clutter)) + "_" + std::to_string(spec.request.index);
-      SaveSceneFile(spec, (fs::path(out_dir) / (name + ".yaml")).string());
-      Renderer renderer(world.get());
-      const int budget = attempts > 0 ? attempts
-                         : spec.request.clutter == Clutter::kLight ? 6
-                         : spec.request.clutter == Clutter::kDense ? 8 : 10;
-      for (int a = 0; a < budget && !world->ObjectsOnTable().empty(); ++a) {
-        AttemptOptions ao;
-        if (!method.empty()) ao.plan.method = gads::ParseMethod(method);
-        if (k > 0) ao.plan.k = k;
-        ao.plan.seed = seed * 1000003ull + static_cast<std::uint64_t>(s * 100 + a);
-        ao.second_sight = config.sim.attempt.second_sight && !no_second_sight;
-        ao.noise_seed = *ao.plan.seed;
-        ao.picture = true;
-        AttemptRecord r = RunAttempt(world.get(), &renderer, backend.get(), ao);
-        const std::string picture = name + "_attempt" + std::to_string(a) + ".png";
-        cv::imwrite((fs::path(out_dir) / picture).string(), r.picture);
-        ++total;
-        if (r.outcome == Outcome::kSuccess) ++successes;
-        nlohmann::json j = {{"scene", name}, {"attempt", a}, {"outcome", ToString(r.outcome)},
-                            {"plan_status", r.plan_status}, {"plan_message", r.plan_message}, {"second_status", r.second_status},
-                            {"theta", r.direction.theta}, {"phi", r.direction.phi},
-                            {"approach_blocked", r.approach_blocked},
-                            {"approach_depth", r.approach_depth},
-                            {"closed_width", r.closed_width}, {"lifted_width", r.lifted_width},
-                            {"plan_ms", r.plan_ms}, {"second_ms", r.second_ms},
-                            {"sim_ms", r.sim_wall_ms}, {"picture", picture}};
-        std::vector<std::string> held;
-        for (int i : r.held) held.push_back(world->objects()[i].name);
-        j["held"] = held;
-        j["failure"] = ToString(r.failure);
-        j["target"] = r.target >= 0 ? world->objects()[r.target].name : std::string();
-        if (r.blocked)
-          j["blocked"] = {{"part", r.blocked->part}, {"obstacle", r.blocked->obstacle},
-                          {"object", r.blocked->object}, {"shortfall", r.blocked->shortfall}};
-        j["slip"] = r.slip;
-        j["phase_ms"] = {{"render", r.phase_ms.render}, {"plan", r.phase_ms.plan},
-                         {"approach", r.phase_ms.approach}, {"close", r.phase_ms.close},
-                         {"lift", r.phase_ms.lift}, {"settle", r.phase_ms.settle}};
-        if (r.grasp) {
-          const auto& X = r.grasp->X_WG;
-          j["grasp_position"] = gads::Vector3ToJson(X.translation());
-          j["grasp_approach"] = gads::Vector3ToJson(X.linear().col(2));  // z_G
-          j["grasp_closing"] = gads::Vector3ToJson(X.linear().col(0));   // x_G
-          j["width"] = r.grasp->width;
-          j["quality"] = r.grasp_quality;
-        }
-        if (!quiet) std::cout << j.dump() << "\n";
-        log.push_back(j);
-      }
-    }
-    std::ofstream(fs::path(out_dir) / "attempts.json") << log.dump(1) << "\n";
-    std::cout << "gads-sim: " << successes << "/" << total << " successful attempts ("
-              << (lcm_url.empty() ? "in-process planner" : "gadsd over LCM") << "); pictures and "
-              << "attempts.json in " << out_dir << "\n";
-    return total > 0 ? 0 : 1;
+    return Run(options);
   } catch (const gads::InvariantError& e) {
     std::cerr << "gads-sim: internal error (a bug): " << e.what() << "\n";
     return gads::kExitInternalError;

@@ -1,8 +1,11 @@
 // Front-end benchmarks (issue 2): cloud + table + normals on a 640 x 480
 // frame, one re-projection to 256 x 256, and the whole front end of one plan
 // (scene, smoothed-normal seeds and 28 re-projections).
+#include <filesystem>
+
 #include <benchmark/benchmark.h>
 
+#include "gads/core/depth_io.h"
 #include "gads/core/hemisphere.h"
 #include "gads/core/reprojection.h"
 #include "gads/core/scene.h"
@@ -25,6 +28,28 @@ void BM_CloudTableNormals(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CloudTableNormals)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Scene analysis of a real PrimeSense frame (640x480, from ../shared; the
+// case reports an error and is skipped when the data is absent).
+void BM_CloudTableNormalsRealFrame(benchmark::State& state) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(GADS_SOURCE_DIR) / ".." / "shared" / "data" / "real-depth" /
+                       "clutter-primesense";
+  if (!fs::exists(dir / "depth_0.npy")) {
+    state.SkipWithError("../shared/data/real-depth absent: real-frame case skipped");
+    return;
+  }
+  DepthImage image;
+  image.depth = ReadDepthMap((dir / "depth_0.npy").string(), DepthReadOptions{});
+  image.intrinsics = ReadIntrinsics((dir / "primesense.intr").string());
+  const Pose X_WC = ReadPose((dir / "primesense.tf").string());
+  SceneScratch scene_scratch;
+  for (auto _ : state) {
+    const Scene scene = AnalyzeScene(image, &X_WC, SceneConfig{}, &scene_scratch);
+    benchmark::DoNotOptimize(scene.object_indices.data());
+  }
+}
+BENCHMARK(BM_CloudTableNormalsRealFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Reprojection256(benchmark::State& state) {
   const Scene scene = AnalyzeScene(ClutterFrame(), nullptr, SceneConfig{});

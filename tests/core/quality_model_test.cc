@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -642,22 +641,14 @@ TEST(AnalyticQualityModelTest, RepeatedEvaluateAllocatesNothing) {
   EXPECT_EQ(out.quality, first);  // deterministic
 }
 
-TEST(AnalyticQualityModelTest, ReportsEvaluateTime) {
+// A clutter view has a graspable centre (the model's speed is tracked by
+// tests/bench/planner_bench.cc, BM_QualityTensor256).
+TEST(AnalyticQualityModelTest, ClutterViewHasAGraspableCentre) {
   AnalyticQualityModel model(GripperConfig{}, AnalyticModelConfig{});
   const SyntheticFrame frame = Render(MakeClutterScene(10, 0.15, 11));
   auto scratch = model.MakeScratch();
   QualityTensor out;
-  std::vector<double> ms;
-  for (int i = 0; i < 21; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    model.Evaluate(frame.image.depth, frame.image.intrinsics, scratch.get(), &out);
-    const auto t1 = std::chrono::steady_clock::now();
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
-  std::printf("[ timing   ] AnalyticQualityModel::Evaluate 256x256, L=16, K=16, stride 4: "
-              "median %.2f ms over %zu calls\n",
-              ms[ms.size() / 2], ms.size());
+  model.Evaluate(frame.image.depth, frame.image.intrinsics, scratch.get(), &out);
   EXPECT_GT(MaxQuality(out), 0.0);
 }
 

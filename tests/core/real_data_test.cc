@@ -3,7 +3,6 @@
 // dataset's segmentation masks, seeds, and timing.
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -130,26 +129,6 @@ TEST(RealDataTest, TableAndObjectsOnEveryFrame) {
     EXPECT_FALSE(bins.empty());
   }
   EXPECT_GE(coverage_sum / frames.size(), 0.8) << "mean share of segmask pixels in our mask";
-}
-
-TEST(RealDataTest, TimingOnARealFrame) {
-  GADS_REQUIRE_REAL_DATA(dir);
-  const std::vector<RealFrame> frames = LoadFrames(dir);
-  ASSERT_FALSE(frames.empty());
-  const RealFrame& f = frames.front();
-  constexpr int kRuns = 10;
-  std::vector<double> ms;
-  for (int i = 0; i < kRuns; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const Scene scene = AnalyzeScene(f.image, &f.X_WC, {});
-    const auto t1 = std::chrono::steady_clock::now();
-    ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  std::sort(ms.begin(), ms.end());
-  std::cout << "[ timing   ] AnalyzeScene on " << f.name << " (640x480) over " << kRuns
-            << " runs: min " << ms.front() << " ms, median " << ms[kRuns / 2] << " ms\n";
-  EXPECT_LT(ms.front(), 1000.0);  // sanity bound only
 }
 
 }  // namespace

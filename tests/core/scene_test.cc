@@ -4,7 +4,6 @@
 #include "gads/core/scene.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <functional>
 #include <iostream>
@@ -539,27 +538,15 @@ TEST(NormalsTest, SphereNormalsAreRadial) {
   EXPECT_LT(errors[errors.size() * 95 / 100], 0.1);
 }
 
-// ------------------------------------------------------------------- timing
-
-TEST(AnalyzeSceneTest, TimingOn640x480) {
+// A 640x480 clutter frame is analysed (its speed is tracked by
+// tests/bench/front_end_bench.cc, not here).
+TEST(AnalyzeSceneTest, ClutterFrame640x480IsAnalysed) {
   const SyntheticFrame frame = RenderFrame(MakeClutterScene(10, 0.2, 7),
                                            LookAtCamera({0.25, -0.2, 0.65}, {0, 0, 0}));
   ASSERT_EQ(frame.image.depth.cols, 640);
   ASSERT_EQ(frame.image.depth.rows, 480);
-  constexpr int kRuns = 10;
-  std::vector<double> ms;
-  for (int i = 0; i < kRuns; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const Scene scene = Analyze(frame);
-    const auto t1 = std::chrono::steady_clock::now();
-    ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  std::sort(ms.begin(), ms.end());
-  std::cout << "[ timing   ] AnalyzeScene 640x480 over " << kRuns << " runs: min " << ms.front()
-            << " ms, median " << ms[kRuns / 2] << " ms, max " << ms.back() << " ms\n";
-  RecordProperty("analyze_scene_median_ms", std::to_string(ms[kRuns / 2]));
-  EXPECT_LT(ms.front(), 1000.0);  // sanity bound only; the benchmark tracks speed
+  const Scene scene = Analyze(frame);
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
 }
 
 }  // namespace
