@@ -22,9 +22,12 @@ function(gads_add_test name)
 endfunction()
 
 # Dependency-direction lint: nothing under core/ includes LCM or MuJoCo.
+set(GADS_INCLUDE_LINT ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_includes.cmake)
 add_test(NAME lint.core_has_no_lcm_or_mujoco
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/core
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_core_includes.cmake)
+          "-DFORBIDDEN=lcm/|mujoco/|mujoco\\.h|gads_lcm/|gads/[a-z_]+_t\\.hpp"
+          "-DRULE=core/ must not include LCM or MuJoCo headers"
+          -P ${GADS_INCLUDE_LINT})
 
 add_subdirectory(core)
 add_subdirectory(bench)

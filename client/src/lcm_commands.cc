@@ -68,14 +68,6 @@ bool HandleUntil(::lcm::LCM* bus, double timeout_s, Done done) {
   return true;
 }
 
-bool HasFingerprint(const ::lcm::ReceiveBuffer* rbuf, std::int64_t hash) {
-  if (rbuf->data_size < 8) return false;
-  const auto* p = static_cast<const std::uint8_t*>(rbuf->data);
-  std::uint64_t x = 0;
-  for (int i = 0; i < 8; ++i) x = (x << 8) | p[i];
-  return static_cast<std::int64_t>(x) == hash;
-}
-
 template <typename T>
 bool DecodeAs(const ::lcm::ReceiveBuffer* rbuf, T* msg) {
   if (!HasFingerprint(rbuf, T::getHash())) return false;

@@ -10,10 +10,7 @@
 #include "gads/core/check.h"
 
 namespace gads {
-namespace {
 
-// plan_t payloads are decoded only when they carry plan_t's fingerprint, so
-// other messages on the channel are skipped without a decode attempt.
 bool HasFingerprint(const ::lcm::ReceiveBuffer* rbuf, std::int64_t hash) {
   if (rbuf->data_size < 8) return false;
   const auto* p = static_cast<const std::uint8_t*>(rbuf->data);
@@ -21,6 +18,8 @@ bool HasFingerprint(const ::lcm::ReceiveBuffer* rbuf, std::int64_t hash) {
   for (int i = 0; i < 8; ++i) x = (x << 8) | p[i];
   return static_cast<std::int64_t>(x) == hash;
 }
+
+namespace {
 
 // Milliseconds from now to `deadline`, rounded up, at least 0.
 template <typename TimePoint>

@@ -6,4 +6,6 @@ gads_add_test(planner_client_test planner_client_test.cc LIBS gads::lcm_client T
 # Dependency-direction lint: lcm_client/ sits on core and the messages only.
 add_test(NAME lint.lcm_client_depends_on_core_only
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/lcm_client
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_lcm_client_includes.cmake)
+          "-DFORBIDDEN=gads/daemon/|gads/sim/|gads/json/|gads/yaml/|mujoco/|mujoco\\.h|CLI/|spdlog/"
+          "-DRULE=lcm_client/ may include only core, the LCM messages and LCM"
+          -P ${GADS_INCLUDE_LINT})

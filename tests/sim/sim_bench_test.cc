@@ -400,18 +400,31 @@ TEST(SimBench, MergeOfShardsWritesTheUnshardedReports) {
   EXPECT_NE(seed.find("'seed'"), std::string::npos) << seed;
 }
 
-TEST(SimBench, TwoShardsMergeToTheUnshardedRun) {
+/// A CI-sized run: top-down, 1 scene per condition, `light_attempts` light
+/// and 1 dense attempt, 1 job, no pictures, seed `seed`.
+BenchOptions TinyOptions(int light_attempts, std::uint64_t seed) {
   BenchOptions options;
   options.methods = {Method::kTopDown};
   options.scenes = 1;
-  options.light_attempts = 2;
+  options.light_attempts = light_attempts;
   options.dense_attempts = 1;
   options.jobs = 1;
   options.pictures = 0;
   options.progress = false;
-  options.seed = 5;
+  options.seed = seed;
+  return options;
+}
+
+/// The planner of the tiny runs (2 workers).
+PlannerConfig TinyPlanner() {
   PlannerConfig planner;
   planner.num_workers = 2;
+  return planner;
+}
+
+TEST(SimBench, TwoShardsMergeToTheUnshardedRun) {
+  BenchOptions options = TinyOptions(2, 5);
+  const PlannerConfig planner = TinyPlanner();
   const fs::path root = fs::path(testing::TempDir()) / "shards";
   options.out_dir = (root / "whole").string();
   const BenchResult whole = RunBench(planner, SimConfig{}, {}, options, "shard_test");
@@ -431,17 +444,8 @@ TEST(SimBench, TwoShardsMergeToTheUnshardedRun) {
 }
 
 TEST(SimBench, ScenesFromAnEarlierRunAreTheSameScenesUnderOtherPhysics) {
-  BenchOptions options;
-  options.methods = {Method::kTopDown};
-  options.scenes = 1;
-  options.light_attempts = 1;
-  options.dense_attempts = 1;
-  options.jobs = 1;
-  options.pictures = 0;
-  options.progress = false;
-  options.seed = 3;
-  PlannerConfig planner;
-  planner.num_workers = 2;
+  BenchOptions options = TinyOptions(1, 3);
+  const PlannerConfig planner = TinyPlanner();
   const fs::path root = fs::path(testing::TempDir()) / "scenes_from";
   options.out_dir = (root / "new").string();
   RunBench(planner, SimConfig{}, {}, options, "scenes_from_test");

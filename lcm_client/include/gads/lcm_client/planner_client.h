@@ -44,6 +44,11 @@ class Subscription;
 
 namespace gads {
 
+/// True when the LCM payload `rbuf` (borrowed) starts with the 8-byte
+/// big-endian fingerprint `hash` of an lcm-gen type (T::getHash()): a cheap
+/// test before decoding a message of unknown type.
+bool HasFingerprint(const ::lcm::ReceiveBuffer* rbuf, std::int64_t hash);
+
 /// Who the client is on the bus and how it encodes its frames.
 struct PlannerClientOptions {
   std::string prefix;      ///< channel prefix: "" or e.g. "ARM1_" (docs/protocol.md)
