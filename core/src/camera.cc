@@ -1,29 +1,29 @@
 #include "gads/core/camera.h"
 
 #include <cmath>
-#include <sstream>
+#include <string>
+
+#include "gads/core/validate.h"
 
 namespace gads {
 
 bool CameraIntrinsics::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (!(std::isfinite(fx) && fx > 0)) {
-    why << "fx = " << fx << ": must be finite and > 0";
-  } else if (!(std::isfinite(fy) && fy > 0)) {
-    why << "fy = " << fy << ": must be finite and > 0";
-  } else if (width <= 0) {
-    why << "width = " << width << ": must be > 0";
-  } else if (height <= 0) {
-    why << "height = " << height << ": must be > 0";
-  } else if (!(std::isfinite(cx) && cx >= 0 && cx < width)) {
-    why << "cx = " << cx << ": must lie in [0, width = " << width << ")";
-  } else if (!(std::isfinite(cy) && cy >= 0 && cy < height)) {
-    why << "cy = " << cy << ": must lie in [0, height = " << height << ")";
-  } else {
-    return true;
-  }
-  if (error) *error = why.str();
-  return false;
+  Checker c(error);
+  c.Positive("fx", fx);
+  c.Positive("fy", fy);
+  c.Require(width > 0, "width", width, "must be > 0");
+  c.Require(height > 0, "height", height, "must be > 0");
+  // The messages are built only on failure: IsValid() runs per frame and must
+  // not allocate (AnalyticQualityModelTest.RepeatedEvaluateAllocatesNothing).
+  const bool cx_ok = std::isfinite(cx) && cx >= 0 && cx < width;
+  std::string cx_what;
+  if (!cx_ok) cx_what = "must lie in [0, width = " + std::to_string(width) + ")";
+  c.Require(cx_ok, "cx", cx, cx_what.c_str());
+  const bool cy_ok = std::isfinite(cy) && cy >= 0 && cy < height;
+  std::string cy_what;
+  if (!cy_ok) cy_what = "must lie in [0, height = " + std::to_string(height) + ")";
+  c.Require(cy_ok, "cy", cy, cy_what.c_str());
+  return c.ok();
 }
 
 CameraIntrinsics CameraIntrinsics::Scaled(int new_width, int new_height) const {

@@ -460,19 +460,11 @@ Pose ReadJsonPose(const std::string& path) {
 // ---------------------------------------------------------------- options --
 
 bool DepthReadOptions::IsValid(std::string* error) const {
-  std::ostringstream why;
-  std::string range_error;
-  if (!(std::isfinite(png_scale) && png_scale > 0)) {
-    why << "png_scale = " << png_scale << ": must be finite and > 0";
-  } else if (!(std::isfinite(npy_uint16_scale) && npy_uint16_scale > 0)) {
-    why << "npy_uint16_scale = " << npy_uint16_scale << ": must be finite and > 0";
-  } else if (!range.IsValid(&range_error)) {
-    why << "range." << range_error;
-  } else {
-    return true;
-  }
-  if (error) *error = why.str();
-  return false;
+  Checker c(error);
+  c.Positive("png_scale", png_scale);
+  c.Positive("npy_uint16_scale", npy_uint16_scale);
+  c.Nested("range.", range);
+  return c.ok();
 }
 
 // ------------------------------------------------------------------ depth --

@@ -2,35 +2,40 @@
 
 #include <cmath>
 #include <sstream>
+#include <string>
+
+#include "gads/core/validate.h"
 
 namespace gads {
+namespace {
+
+// A double as "<<" prints it (the messages' format).
+std::string FormatDouble(double value) {
+  std::ostringstream s;
+  s << value;
+  return s.str();
+}
+
+}  // namespace
 
 bool GripperConfig::IsValid(std::string* error) const {
-  std::ostringstream why;
-  auto positive = [&](const char* name, double value) {
-    if (!(std::isfinite(value) && value > 0)) {
-      why << name << " = " << value << ": must be finite and > 0";
-      return false;
-    }
-    return true;
-  };
-  if (!(std::isfinite(min_opening) && min_opening >= 0)) {
-    why << "min_opening = " << min_opening << ": must be finite and >= 0";
-  } else if (!(std::isfinite(max_opening) && max_opening > min_opening)) {
-    why << "max_opening = " << max_opening << ": must be > min_opening = " << min_opening;
-  } else if (!positive("finger_width", finger_width) ||
-             !positive("finger_thickness", finger_thickness) ||
-             !positive("finger_length", finger_length) ||
-             !positive("palm_depth", palm_depth) ||
-             !positive("palm_height", palm_height) ||
-             !positive("max_force", max_force)) {
-  } else if (!(std::isfinite(palm_width) && palm_width >= max_opening)) {
-    why << "palm_width = " << palm_width << ": must be >= max_opening = " << max_opening;
-  } else {
-    return true;
-  }
-  if (error) *error = why.str();
-  return false;
+  Checker c(error);
+  c.NonNegative("min_opening", min_opening);
+  const bool max_opening_ok = std::isfinite(max_opening) && max_opening > min_opening;
+  std::string max_opening_what;  // built only on failure (IsValid must not allocate)
+  if (!max_opening_ok) max_opening_what = "must be > min_opening = " + FormatDouble(min_opening);
+  c.Require(max_opening_ok, "max_opening", max_opening, max_opening_what.c_str());
+  c.Positive("finger_width", finger_width);
+  c.Positive("finger_thickness", finger_thickness);
+  c.Positive("finger_length", finger_length);
+  c.Positive("palm_depth", palm_depth);
+  c.Positive("palm_height", palm_height);
+  c.Positive("max_force", max_force);
+  const bool palm_width_ok = std::isfinite(palm_width) && palm_width >= max_opening;
+  std::string palm_width_what;
+  if (!palm_width_ok) palm_width_what = "must be >= max_opening = " + FormatDouble(max_opening);
+  c.Require(palm_width_ok, "palm_width", palm_width, palm_width_what.c_str());
+  return c.ok();
 }
 
 }  // namespace gads

@@ -1,7 +1,6 @@
 #include "gads/core/hemisphere.h"
 
 #include <cmath>
-#include <sstream>
 
 #include "gads/core/check.h"
 #include "gads/core/validate.h"
@@ -9,13 +8,9 @@
 namespace gads {
 
 bool HemisphereConfig::IsValid(std::string* error) const {
-  if (std::isfinite(center_height) && center_height >= 0) return true;
-  if (error) {
-    std::ostringstream why;
-    why << "center_height = " << center_height << ": must be finite and >= 0";
-    *error = why.str();
-  }
-  return false;
+  Checker c(error);
+  c.NonNegative("center_height", center_height);
+  return c.ok();
 }
 
 Eigen::Matrix3d VirtualCameraRotation(const ApproachDirection& v) {

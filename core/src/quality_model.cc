@@ -3,25 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <sstream>
 
 #include "gads/core/check.h"
+#include "gads/core/validate.h"
 
 namespace gads {
 
 bool QualityLayout::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (num_angles < 1) {
-    why << "num_angles = " << num_angles << ": must be >= 1";
-  } else if (num_depths < 1) {
-    why << "num_depths = " << num_depths << ": must be >= 1";
-  } else if (stride < 1) {
-    why << "stride = " << stride << ": must be >= 1";
-  } else {
-    return true;
-  }
-  if (error) *error = why.str();
-  return false;
+  Checker c(error);
+  c.Require(num_angles >= 1, "num_angles", num_angles, "must be >= 1");
+  c.Require(num_depths >= 1, "num_depths", num_depths, "must be >= 1");
+  c.Require(stride >= 1, "stride", stride, "must be >= 1");
+  return c.ok();
 }
 
 void QualityTensor::Resize(int new_rows, int new_cols, int new_num_angles,

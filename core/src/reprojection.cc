@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "gads/core/check.h"
 #include "gads/core/validate.h"
@@ -10,20 +9,14 @@
 namespace gads {
 
 bool ReprojectionConfig::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (width < 0 || width > 8192) {
-    why << "width = " << width << ": must be in [0, 8192] (0: input width)";
-  } else if (height < 0 || height > 8192) {
-    why << "height = " << height << ": must be in [0, 8192] (0: input height)";
-  } else if (hole_fill_radius < 0 || hole_fill_radius > 16) {
-    why << "hole_fill_radius = " << hole_fill_radius << ": must be in [0, 16]";
-  } else if (input_stride < 0 || input_stride > 16) {
-    why << "input_stride = " << input_stride << ": must be in [0, 16] (0: auto)";
-  } else {
-    return true;
-  }
-  if (error) *error = why.str();
-  return false;
+  Checker c(error);
+  c.Require(width >= 0 && width <= 8192, "width", width, "must be in [0, 8192] (0: input width)");
+  c.Require(height >= 0 && height <= 8192, "height", height,
+            "must be in [0, 8192] (0: input height)");
+  c.InRange("hole_fill_radius", hole_fill_radius, 0, 16);
+  c.Require(input_stride >= 0 && input_stride <= 16, "input_stride", input_stride,
+            "must be in [0, 16] (0: auto)");
+  return c.ok();
 }
 
 Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,

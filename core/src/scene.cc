@@ -46,12 +46,14 @@ constexpr int kRefinePasses = 2;
 constexpr double kBelowBandFactor = 2.0;
 constexpr double kMaxBelowFraction = 0.05;
 
-bool Fail(std::string* error, const std::string& why) {
-  if (error) *error = why;
-  return false;
-}
-
 bool IsFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+// A double as "<<" prints it (the messages' format).
+std::string FormatDouble(double value) {
+  std::ostringstream s;
+  s << value;
+  return s.str();
+}
 
 // PCL's plane model draws its samples from a boost::mt19937 that it seeds
 // with the constant 12345 (or the time); this subclass reseeds it so that the
@@ -164,53 +166,50 @@ SceneScratch& SceneScratch::operator=(SceneScratch&&) noexcept = default;
 void QuietPclConsole() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
 
 bool TableConfig::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (!(std::isfinite(ransac_distance) && ransac_distance > 0)) {
-    why << "ransac_distance = " << ransac_distance << ": must be finite and > 0";
-  } else if (ransac_iterations < 1) {
-    why << "ransac_iterations = " << ransac_iterations << ": must be >= 1";
-  } else if (!(min_table_fraction > 0 && min_table_fraction <= 1)) {
-    why << "min_table_fraction = " << min_table_fraction << ": must lie in (0, 1]";
-  } else if (!(max_table_tilt > 0 && max_table_tilt < M_PI / 2)) {
-    why << "max_table_tilt = " << max_table_tilt
-        << ": must lie in (0, pi/2) so that the optical axis meets the table";
-  } else if (!(std::isfinite(object_margin) && object_margin >= 0)) {
-    why << "object_margin = " << object_margin << ": must be finite and >= 0";
-  } else if (!(std::isfinite(max_object_height) && max_object_height > object_margin)) {
-    why << "max_object_height = " << max_object_height
-        << ": must be finite and > object_margin = " << object_margin;
-  } else if (min_object_points < 1) {
-    why << "min_object_points = " << min_object_points << ": must be >= 1";
-  } else if (workspace && !(IsFinite(workspace->min_T) && IsFinite(workspace->max_T))) {
-    why << "workspace: min_T and max_T must be finite";
-  } else if (workspace && !(workspace->min_T.array() < workspace->max_T.array()).all()) {
-    why << "workspace: min_T = (" << workspace->min_T.transpose()
-        << ") must be < max_T = (" << workspace->max_T.transpose() << ") in every axis";
-  } else {
-    return true;
+  Checker c(error);
+  c.Positive("ransac_distance", ransac_distance);
+  c.Require(ransac_iterations >= 1, "ransac_iterations", ransac_iterations, "must be >= 1");
+  c.Require(min_table_fraction > 0 && min_table_fraction <= 1, "min_table_fraction",
+            min_table_fraction, "must lie in (0, 1]");
+  c.Require(max_table_tilt > 0 && max_table_tilt < M_PI / 2, "max_table_tilt", max_table_tilt,
+            "must lie in (0, pi/2) so that the optical axis meets the table");
+  c.NonNegative("object_margin", object_margin);
+  const bool height_ok = std::isfinite(max_object_height) && max_object_height > object_margin;
+  std::string height_what;  // built only on failure (IsValid must not allocate)
+  if (!height_ok) {
+    height_what = "must be finite and > object_margin = " + FormatDouble(object_margin);
   }
-  return Fail(error, why.str());
+  c.Require(height_ok, "max_object_height", max_object_height, height_what.c_str());
+  c.Require(min_object_points >= 1, "min_object_points", min_object_points, "must be >= 1");
+  if (workspace) {
+    c.Nested("workspace: ", IsFinite(workspace->min_T) && IsFinite(workspace->max_T),
+             "min_T and max_T must be finite");
+    const bool ordered = (workspace->min_T.array() < workspace->max_T.array()).all();
+    std::string order_why;
+    if (!ordered) {
+      std::ostringstream s;
+      s << "min_T = (" << workspace->min_T.transpose() << ") must be < max_T = ("
+        << workspace->max_T.transpose() << ") in every axis";
+      order_why = s.str();
+    }
+    c.Nested("workspace: ", ordered, order_why);
+  }
+  return c.ok();
 }
 
 bool NormalConfig::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (!(std::isfinite(max_depth_change_factor) && max_depth_change_factor > 0)) {
-    why << "max_depth_change_factor = " << max_depth_change_factor
-        << ": must be finite and > 0";
-  } else if (!(std::isfinite(smoothing_size) && smoothing_size > 0)) {
-    why << "smoothing_size = " << smoothing_size << ": must be finite and > 0";
-  } else {
-    return true;
-  }
-  return Fail(error, why.str());
+  Checker c(error);
+  c.Positive("max_depth_change_factor", max_depth_change_factor);
+  c.Positive("smoothing_size", smoothing_size);
+  return c.ok();
 }
 
 bool SceneConfig::IsValid(std::string* error) const {
-  std::string inner;
-  if (!range.IsValid(&inner)) return Fail(error, "range." + inner);
-  if (!table.IsValid(&inner)) return Fail(error, "table." + inner);
-  if (!normals.IsValid(&inner)) return Fail(error, "normals." + inner);
-  return true;
+  Checker c(error);
+  c.Nested("range.", range);
+  c.Nested("table.", table);
+  c.Nested("normals.", normals);
+  return c.ok();
 }
 
 const char* ToString(SceneStatus status) {

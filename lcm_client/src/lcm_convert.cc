@@ -10,6 +10,8 @@
 #include <zlib.h>
 
 #include "gads/core/check.h"
+#include "gads/core/limits.h"
+#include "gads/core/validate.h"
 
 namespace gads {
 namespace {
@@ -159,33 +161,28 @@ bool AllFinite(const double* v, int n) {
 // ------------------------------------------------------------------ limits
 
 bool FrameLimits::IsValid(std::string* error) const {
-  std::ostringstream e;
-  if (max_frame_bytes < 1024 || max_frame_bytes > (1LL << 30)) {
-    e << "max_frame_bytes = " << max_frame_bytes << ": must be in [1024, 1073741824]";
-  } else if (max_width < 1 || max_width > 65535) {
-    e << "max_width = " << max_width << ": must be in [1, 65535]";
-  } else if (max_height < 1 || max_height > 65535) {
-    e << "max_height = " << max_height << ": must be in [1, 65535]";
-  } else {
-    return true;
+  Checker c(error);
+  // Formatted here: Checker prints values as doubles (1073741824 as 1.07374e+09).
+  const bool bytes_ok = max_frame_bytes >= 1024 && max_frame_bytes <= (1LL << 30);
+  std::string bytes_why;  // built only on failure
+  if (!bytes_ok) {
+    bytes_why = "max_frame_bytes = " + std::to_string(max_frame_bytes) + ": must be in [1024, " +
+                std::to_string(1LL << 30) + "]";
   }
-  if (error) *error = e.str();
-  return false;
+  c.Nested("", bytes_ok, bytes_why);
+  c.InRange("max_width", max_width, 1, 65535);
+  c.InRange("max_height", max_height, 1, 65535);
+  return c.ok();
 }
 
 bool FrameEncoding::IsValid(std::string* error) const {
-  std::ostringstream e;
-  if (encoding != depth_frame_t::ENCODING_UINT16 && encoding != depth_frame_t::ENCODING_FLOAT32) {
-    e << "encoding = " << int(encoding) << ": expected 1 (UINT16) or 2 (FLOAT32)";
-  } else if (!(std::isfinite(depth_scale) && depth_scale > 0)) {
-    e << "depth_scale = " << depth_scale << ": must be finite and > 0";
-  } else if (zlib && (zlib_level < 1 || zlib_level > 9)) {
-    e << "zlib_level = " << zlib_level << ": must be in [1, 9]";
-  } else {
-    return true;
-  }
-  if (error) *error = e.str();
-  return false;
+  Checker c(error);
+  c.Require(
+      encoding == depth_frame_t::ENCODING_UINT16 || encoding == depth_frame_t::ENCODING_FLOAT32,
+      "encoding", int(encoding), "expected 1 (UINT16) or 2 (FLOAT32)");
+  c.Positive("depth_scale", depth_scale);
+  if (zlib) c.InRange("zlib_level", zlib_level, 1, 9);
+  return c.ok();
 }
 
 // ------------------------------------------------------------------ decode
@@ -351,8 +348,8 @@ FrameCheck CheckDepthFrame(const depth_frame_t& f, const FrameLimits& limits) {
       return invalid();
     }
   }
-  if (f.k < 0 || f.k > 100000) {
-    e << "k = " << f.k << ": expected 0 (configured k) or a value in [1, 100000]";
+  if (f.k < 0 || f.k > kMaxTopK) {
+    e << "k = " << f.k << ": expected 0 (configured k) or a value in [1, " << kMaxTopK << "]";
     return invalid();
   }
   return check;
