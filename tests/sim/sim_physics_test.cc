@@ -78,9 +78,9 @@ ObjectSpec MeshBoxObject(const std::string& name, const Eigen::Vector3d& h, doub
 /// 0.5 kg box, 5 cm across the jaws, grasped `offset` off its centre of
 /// mass along its long side, lifted with the benchmark's profile: its motion
 /// against the pads from closed to lifted [m] (1 when dropped).
-double BoxSlip(const SimConfig& config, bool mesh = false, double offset = 0.0) {
+double BoxSlip(const SimConfig& config, bool mesh = false, double offset = 0.0, double mass = 0.5) {
   const Eigen::Vector3d h(0.025, 0.05, 0.04);
-  const ObjectSpec box = mesh ? MeshBoxObject("heavy_box", h, 0.5) : BoxObject("heavy_box", h, 0.5);
+  const ObjectSpec box = mesh ? MeshBoxObject("heavy_box", h, mass) : BoxObject("heavy_box", h, mass);
   const AttemptRecord r = GraspAndLift(config, box, MakePose({0, 0, h.z()}, Eigen::Quaterniond::Identity()),
                                        TopDownGrasp(0, offset, 0.035, 0.05));
   return r.outcome == Outcome::kSuccess ? r.slip : 1.0;
@@ -165,6 +165,11 @@ TEST(SimPhysics, HeavyBoxDoesNotSlipInTheLift) {
   // off its centre of mass.
   EXPECT_LT(BoxSlip(SimConfig{}, /*mesh=*/true, /*offset=*/0.03), 0.002);
 }
+TEST(SimPhysics, HeavyMeshBoxHeldOffItsCentreOfMassDoesNotCreep) {
+  // 1.5 kg (a full bottle), held 4 cm off its centre of mass: the pads must
+  // not let it creep (the legacy cones let it move millimetres).
+  EXPECT_LT(BoxSlip(SimConfig{}, /*mesh=*/true, /*offset=*/0.04, /*mass=*/1.5), 0.0003);
+}
 TEST(SimPhysics, OffCentreObjectEndsCentredBetweenThePads) {
   EXPECT_LT(OffCentreError(SimConfig{}), 0.003);
 }
@@ -176,6 +181,12 @@ TEST(SimPhysics, MeshObjectIsLifted) { EXPECT_TRUE(MeshLifted(SimConfig{})); }
 // The guards: with the setting reverted, the behaviour above breaks.
 TEST(SimPhysics, RevertedLegacyPhysicsLetsTheHeavyMeshBoxSlip) {
   EXPECT_GE(BoxSlip(Reverted("legacy"), true, 0.03), 0.002);
+}
+TEST(SimPhysics, RevertedPyramidalConesLetTheHeavyBoxCreep) {
+  EXPECT_GE(BoxSlip(Reverted("pyramidal"), true, 0.04, 1.5), 0.0003);
+}
+TEST(SimPhysics, RevertedImpratioOneLetsTheHeavyBoxCreep) {
+  EXPECT_GE(BoxSlip(Reverted("impratio1"), true, 0.04, 1.5), 0.0003);
 }
 TEST(SimPhysics, RevertedUncoupledFingersLeaveTheObjectOffCentre) {
   EXPECT_GE(OffCentreError(Reverted("uncoupled")), 0.003);
@@ -195,9 +206,10 @@ TEST(SimPhysics, DISABLED_RevertReport) {
                            "no_pads", "no_priority", "no_multiccd", "noslip10", "legacy",
                            "legacy_noslip10"}) {
     const SimConfig c = Reverted(what);
-    std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %s | %s | %s | %s |\n", what,
+    std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f | %s | %s | %s | %s |\n", what,
                 1e3 * BoxSlip(c), 1e3 * BoxSlip(c, false, 0.03), 1e3 * BoxSlip(c, true, 0),
-                1e3 * BoxSlip(c, true, 0.03), 1e3 * OffCentreError(c), PlateLifted(c) ? "yes" : "NO",
+                1e3 * BoxSlip(c, true, 0.03), 1e3 * BoxSlip(c, true, 0.04, 1.5),
+                1e3 * OffCentreError(c), PlateLifted(c) ? "yes" : "NO",
                 SphereLifted(c) ? "yes" : "NO", LyingCylinderLifted(c) ? "yes" : "NO",
                 MeshLifted(c) ? "yes" : "NO");
   }
