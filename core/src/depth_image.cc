@@ -8,23 +8,13 @@
 #include "gads/core/validate.h"
 
 namespace gads {
-namespace {
-
-// A double as "<<" prints it (the messages' format).
-std::string FormatDouble(double value) {
-  std::ostringstream s;
-  s << value;
-  return s.str();
-}
-
-}  // namespace
 
 bool DepthRange::IsValid(std::string* error) const {
   Checker c(error);
   c.NonNegative("z_min", z_min);
   const bool z_max_ok = std::isfinite(z_max) && z_max > z_min;
   std::string z_max_what;  // built only on failure (IsValid must not allocate)
-  if (!z_max_ok) z_max_what = "must be finite and > z_min = " + FormatDouble(z_min);
+  if (!z_max_ok) z_max_what = "must be finite and > z_min = " + FormatNumber(z_min);
   c.Require(z_max_ok, "z_max", z_max, z_max_what.c_str());
   return c.ok();
 }

@@ -48,12 +48,6 @@ constexpr double kMaxBelowFraction = 0.05;
 
 bool IsFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
-// A double as "<<" prints it (the messages' format).
-std::string FormatDouble(double value) {
-  std::ostringstream s;
-  s << value;
-  return s.str();
-}
 
 // PCL's plane model draws its samples from a boost::mt19937 that it seeds
 // with the constant 12345 (or the time); this subclass reseeds it so that the
@@ -177,7 +171,7 @@ bool TableConfig::IsValid(std::string* error) const {
   const bool height_ok = std::isfinite(max_object_height) && max_object_height > object_margin;
   std::string height_what;  // built only on failure (IsValid must not allocate)
   if (!height_ok) {
-    height_what = "must be finite and > object_margin = " + FormatDouble(object_margin);
+    height_what = "must be finite and > object_margin = " + FormatNumber(object_margin);
   }
   c.Require(height_ok, "max_object_height", max_object_height, height_what.c_str());
   c.Require(min_object_points >= 1, "min_object_points", min_object_points, "must be >= 1");

@@ -13,6 +13,14 @@
 
 namespace gads {
 
+/// A number as the validators' messages print it (an ostream's default
+/// format, e.g. "0.085"), for limits quoted in a message.
+inline std::string FormatNumber(double value) {
+  std::ostringstream s;
+  s << value;
+  return s.str();
+}
+
 /// Collects the first violated constraint of a config's IsValid() as
 /// "name = value: what" (later checks are skipped once one failed):
 ///
