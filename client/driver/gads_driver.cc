@@ -291,13 +291,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    return gads::driver::Run(o);
-  } catch (const gads::InvariantError& e) {
-    std::cerr << "gads-driver: internal error (a bug): " << e.what() << "\n";
-    return gads::kExitInternalError;
-  } catch (const gads::InputError& e) {
-    std::cerr << "gads-driver: " << e.what() << "\n";
-    return gads::kExitBadInput;
+    return gads::RunWithExitCodes("gads-driver", [&] { return gads::driver::Run(o); });
   } catch (const std::exception& e) {
     std::cerr << "gads-driver: internal error: " << e.what() << "\n";
     return 1;

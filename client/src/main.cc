@@ -24,14 +24,7 @@ int main(int argc, char** argv) {
   for (const auto& command : commands) {
     if (command.app->parsed()) {
       try {
-        return command.run();
-      } catch (const gads::InvariantError& e) {
-        std::cerr << "gads " << command.app->get_name() << ": internal error (a bug): " << e.what()
-                  << "\n";
-        return gads::cli::kExitInternalError;
-      } catch (const gads::InputError& e) {
-        std::cerr << "gads " << command.app->get_name() << ": " << e.what() << "\n";
-        return gads::cli::kExitBadInput;
+        return gads::RunWithExitCodes("gads " + command.app->get_name(), command.run);
       } catch (const std::exception& e) {
         std::cerr << "gads " << command.app->get_name() << ": internal error: " << e.what() << "\n";
         return gads::cli::kExitFailure;

@@ -1,6 +1,7 @@
 #include "gads/core/check.h"
 
 #include <cstring>
+#include <iostream>
 
 namespace gads::internal {
 namespace {
@@ -27,3 +28,19 @@ void ThrowInvariantFailure(const char* condition, const char* file, int line,
 }
 
 }  // namespace gads::internal
+
+namespace gads {
+
+int RunWithExitCodes(const std::string& program, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InvariantError& e) {
+    std::cerr << program << ": internal error (a bug): " << e.what() << "\n";
+    return kExitInternalError;
+  } catch (const InputError& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+}
+
+}  // namespace gads

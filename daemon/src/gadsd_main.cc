@@ -45,18 +45,14 @@ int main(int argc, char** argv) {
   gads::QuietPclConsole();
 
   gads::GadsdConfig config;
-  try {
+  const int setup = gads::RunWithExitCodes("gadsd", [&] {
     if (!config_path.empty()) config = gads::yaml::ReadGadsdConfigFile(config_path);
     if (!lcm_url.empty()) config.daemon.lcm_url = lcm_url;
     if (!log_level.empty()) config.daemon.log_level = log_level;
     gads::ThrowIfInvalid(config, "config");
-  } catch (const gads::InvariantError& e) {
-    std::cerr << "gadsd: internal error (a bug): " << e.what() << "\n";
-    return gads::kExitInternalError;
-  } catch (const gads::InputError& e) {
-    std::cerr << "gadsd: " << e.what() << "\n";
-    return gads::kExitBadInput;
-  }
+    return 0;
+  });
+  if (setup != 0) return setup;
   if (dump_config) {
     std::cout << gads::yaml::DumpGadsdConfig(config);
     return 0;
@@ -81,14 +77,12 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<gads::Daemon> daemon;
   try {
-    daemon = std::make_unique<gads::Daemon>(config, &bus);
-    daemon->Start();
-  } catch (const gads::InvariantError& e) {
-    std::cerr << "gadsd: internal error (a bug): " << e.what() << "\n";
-    return gads::kExitInternalError;
-  } catch (const gads::InputError& e) {
-    std::cerr << "gadsd: " << e.what() << "\n";
-    return gads::kExitBadInput;
+    const int started = gads::RunWithExitCodes("gadsd", [&] {
+      daemon = std::make_unique<gads::Daemon>(config, &bus);
+      daemon->Start();
+      return 0;
+    });
+    if (started != 0) return started;
   } catch (const std::exception& e) {
     std::cerr << "gadsd: internal error: " << e.what() << "\n";
     return 1;

@@ -54,16 +54,10 @@ void PrintSummary(const gads::sim::BenchResult& result, const std::string& out_d
 
 /// `gads-bench merge --out DIR SHARD_DIR...`.
 int RunMerge(const std::string& out_dir, const std::vector<std::string>& shard_dirs) {
-  try {
+  return gads::RunWithExitCodes("gads-bench", [&] {
     PrintSummary(gads::sim::MergeBenchShards(shard_dirs, out_dir), out_dir);
     return 0;
-  } catch (const gads::InvariantError& e) {
-    std::cerr << "gads-bench: internal error (a bug): " << e.what() << "\n";
-    return gads::kExitInternalError;
-  } catch (const gads::InputError& e) {
-    std::cerr << "gads-bench: " << e.what() << "\n";
-    return gads::kExitBadInput;
-  }
+  });
 }
 
 }  // namespace
@@ -121,7 +115,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string command = CanonicalCommand(argc, argv);
-  try {
+  return gads::RunWithExitCodes("gads-bench", [&] {
     if (!shard.empty()) options.shard = gads::sim::ParseShard(shard);
     gads::sim::SimFileConfig config;
     if (!config_path.empty()) config = gads::sim::ReadSimConfigFile(config_path);
@@ -142,11 +136,5 @@ int main(int argc, char** argv) {
         gads::sim::RunBench(config.planner, config.sim, objects, options, command);
     PrintSummary(result, options.out_dir);
     return 0;
-  } catch (const gads::InvariantError& e) {
-    std::cerr << "gads-bench: internal error (a bug): " << e.what() << "\n";
-    return gads::kExitInternalError;
-  } catch (const gads::InputError& e) {
-    std::cerr << "gads-bench: " << e.what() << "\n";
-    return gads::kExitBadInput;
-  }
+  });
 }

@@ -194,13 +194,5 @@ int main(int argc, char** argv) {
   AddOptions(&app, &options);
   CLI11_PARSE(app, argc, argv);
   gads::QuietPclConsole();  // process-wide: set here, never in the libraries
-  try {
-    return Run(options);
-  } catch (const gads::InvariantError& e) {
-    std::cerr << "gads-sim: internal error (a bug): " << e.what() << "\n";
-    return gads::kExitInternalError;
-  } catch (const gads::InputError& e) {
-    std::cerr << "gads-sim: " << e.what() << "\n";
-    return gads::kExitBadInput;
-  }
+  return gads::RunWithExitCodes("gads-sim", [&] { return Run(options); });
 }

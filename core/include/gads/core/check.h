@@ -15,6 +15,7 @@
 ///
 /// Both messages end with the failed condition and its file:line.
 
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -41,6 +42,14 @@ class InvariantError : public std::logic_error {
 inline constexpr int kExitBadInput = 2;
 /// Exit status of a GADS program that stopped on an InvariantError.
 inline constexpr int kExitInternalError = 3;
+
+/// Runs `body` (a program's work after its flags are parsed) and maps the two
+/// error kinds to exit statuses, one line on stderr each: an InputError
+/// prints "<program>: <message>" and returns kExitBadInput; an
+/// InvariantError prints "<program>: internal error (a bug): <message>" and
+/// returns kExitInternalError. Anything else propagates. Otherwise returns
+/// what `body` returns.
+int RunWithExitCodes(const std::string& program, const std::function<int()>& body);
 
 namespace internal {
 /// Throws InputError("<details> [failed: <condition> at <file>:<line>]").
