@@ -16,7 +16,7 @@ target_link_libraries(gads_plan_json PUBLIC gads::core gads::json nlohmann_json:
 add_executable(gads src/main.cc src/offline_commands.cc src/visualize.cc)
 gads_target_defaults(gads)
 target_link_libraries(gads PRIVATE gads::core gads::yaml gads::plan_json CLI11::CLI11
-                      opencv_imgproc opencv_imgcodecs)
+                      opencv_imgproc)  # PNGs through gads::core's lazily loaded imgcodecs
 if(TARGET gads::lcm_client)
   target_sources(gads PRIVATE src/lcm_commands.cc)
   target_link_libraries(gads PRIVATE gads::lcm_client gads::proto_lcm)

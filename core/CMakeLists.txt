@@ -20,6 +20,7 @@ add_library(gads_core
   src/thread_pool.cc
   src/cem.cc
   src/planner.cc
+  src/image_codecs.cc
 )
 add_library(gads::core ALIAS gads_core)
 gads_target_defaults(gads_core)
@@ -28,8 +29,13 @@ target_include_directories(gads_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gads_core
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs
-          pcl_common pcl_features pcl_sample_consensus pcl_segmentation Threads::Threads)
+  PRIVATE opencv_imgproc pcl_common lz4 Threads::Threads ${CMAKE_DL_LIBS})
+# imgcodecs is opened with dlopen() on first use (image_codecs.h says why): only
+# its headers and soname are needed here.
+target_include_directories(gads_core SYSTEM PRIVATE
+  $<TARGET_PROPERTY:opencv_imgcodecs,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(gads_core PRIVATE
+  GADS_IMGCODECS_SONAME="$<TARGET_SONAME_FILE_NAME:opencv_imgcodecs>")
 # PCL 1.13 exports no imported targets for its components: use its variables,
 # scoped to this target.
 target_include_directories(gads_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -29,6 +29,18 @@ add_test(NAME lint.core_has_no_lcm_or_mujoco
           "-DRULE=core/ must not include LCM or MuJoCo headers"
           -P ${GADS_INCLUDE_LINT})
 
+# Start-up lint: gads and gadsd load no heavy library before main().
+find_program(GADS_READELF readelf)
+if(GADS_READELF AND TARGET gads)
+  set(startup_binaries $<TARGET_FILE:gads>)
+  if(TARGET gadsd)
+    list(APPEND startup_binaries $<TARGET_FILE:gadsd>)
+  endif()
+  add_test(NAME lint.startup_libraries
+    COMMAND ${CMAKE_COMMAND} "-DBINARIES=${startup_binaries}" -DREADELF=${GADS_READELF}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_startup_libs.cmake)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(bench)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/client/CMakeLists.txt)

@@ -7,12 +7,12 @@
 #include <random>
 #include <sstream>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "command.h"
 #include "gads/core/check.h"
 #include "gads/core/depth_io.h"
 #include "gads/core/hemisphere.h"
+#include "gads/core/image_codecs.h"
 #include "gads/core/planner.h"
 #include "gads/core/reprojection.h"
 #include "gads/core/scene.h"
@@ -75,7 +75,7 @@ void CheckExtension(const std::string& path, const std::vector<std::string>& all
 
 void WritePng(const std::string& path, const cv::Mat& image) {
   if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
-  GADS_THROW_UNLESS(cv::imwrite(path, image), path << ": cannot write PNG");
+  GADS_THROW_UNLESS(WriteImageFile(path, image), path << ": cannot write PNG");
 }
 
 Scene AnalyzeOrExplain(const DepthImage& image, const std::optional<Pose>& X_WC,

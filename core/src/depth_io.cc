@@ -14,9 +14,10 @@
 #include <vector>
 
 #include <Eigen/SVD>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // flag constants only; the library is loaded lazily
 
 #include "gads/core/check.h"
+#include "gads/core/image_codecs.h"
 #include "gads/core/validate.h"
 
 namespace gads {
@@ -85,7 +86,7 @@ cv::Mat ImreadOrThrow(const std::string& path) {
   EnableOpenExrOnce();
   cv::Mat image;
   try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
+    image = ReadImageFile(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
   } catch (const cv::Exception& e) {
     GADS_THROW(path << ": cannot decode image: " << OneLine(e));
   }
@@ -655,7 +656,7 @@ void WriteDepthMap(const std::string& path, const cv::Mat& depth_m) {
   EnableOpenExrOnce();
   bool ok = false;
   try {
-    ok = cv::imwrite(path, image);
+    ok = WriteImageFile(path, image);
   } catch (const cv::Exception& e) {
     GADS_THROW(path << ": cannot write image: " << OneLine(e));
   }

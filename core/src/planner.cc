@@ -144,6 +144,8 @@ bool PlannerConfig::IsValid(std::string* error) const {
   check.NonNegative("min_grasp_separation", min_grasp_separation);
   check.Require(min_quality >= 0 && min_quality < 1, "min_quality", min_quality, "must be in [0, 1)");
   check.Require(phi_max > 0 && phi_max <= M_PI / 2, "phi_max", phi_max, "must be in (0, pi/2]");
+  check.Require(selection_view_scale >= 0.125 && selection_view_scale <= 1, "selection_view_scale",
+                selection_view_scale, "must be in [0.125, 1]");
   CheckPhiMaxAgrees("smoothed_normals.phi_max", smoothed_normals, phi_max, &check);
   CheckPhiMaxAgrees("normal_histogram.phi_max", normal_histogram, phi_max, &check);
   check.Nested("scene.", scene);
@@ -351,48 +353,50 @@ Scene AnalyzeFrame(const DepthImage& image, const Pose* X_WC, const SceneConfig&
   const auto start = Clock::now();
   Scene scene = AnalyzeScene(image, X_WC, config, scratch);
   result->timing_ms.scene = MillisecondsSince(start);
+  result->timing_ms.scene_stages = scene.timing_ms;
   result->X_WT = scene.X_WT();
   result->X_WC = scene.X_WC;
   return scene;
 }
 
-// Scene-analysis scratch for concurrent Plan() calls (a const Planner is
-// shared by threads): each call borrows one for its duration; the pool
-// grows to the number of calls in flight at once and keeps them.
-class SceneScratchPool {
+// Per-call working memory for concurrent Plan() calls (a const Planner is
+// shared by threads): each call borrows one T for its duration; the pool
+// grows to the number of calls in flight at once and keeps them, so their
+// buffers are reused instead of reallocated.
+template <typename T>
+class LeasePool {
  public:
   // Returns the scratch to the pool when it goes out of scope.
   class Lease {
    public:
-    Lease(SceneScratchPool* pool, std::unique_ptr<SceneScratch> scratch)
-        : pool_(pool), scratch_(std::move(scratch)) {}
-    ~Lease() { pool_->Return(std::move(scratch_)); }
+    Lease(LeasePool* pool, std::unique_ptr<T> item) : pool_(pool), item_(std::move(item)) {}
+    ~Lease() { pool_->Return(std::move(item_)); }
     Lease(const Lease&) = delete;
     Lease& operator=(const Lease&) = delete;
-    SceneScratch* get() const { return scratch_.get(); }
+    T* get() const { return item_.get(); }
 
    private:
-    SceneScratchPool* pool_;
-    std::unique_ptr<SceneScratch> scratch_;
+    LeasePool* pool_;
+    std::unique_ptr<T> item_;
   };
 
-  // A scratch of the pool (a new one when all are in use).
+  // An item of the pool (a new one when all are in use).
   Lease Borrow() {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (free_.empty()) return Lease(this, std::make_unique<SceneScratch>());
-    std::unique_ptr<SceneScratch> s = std::move(free_.back());
+    if (free_.empty()) return Lease(this, std::make_unique<T>());
+    std::unique_ptr<T> item = std::move(free_.back());
     free_.pop_back();
-    return Lease(this, std::move(s));
+    return Lease(this, std::move(item));
   }
 
  private:
-  void Return(std::unique_ptr<SceneScratch> scratch) {
+  void Return(std::unique_ptr<T> item) {
     std::lock_guard<std::mutex> lock(mutex_);
-    free_.push_back(std::move(scratch));
+    free_.push_back(std::move(item));
   }
 
   std::mutex mutex_;
-  std::vector<std::unique_ptr<SceneScratch>> free_;
+  std::vector<std::unique_ptr<T>> free_;
 };
 
 // The one mapping from scene to plan status: marks a scene without table or
@@ -433,6 +437,24 @@ size_t RecordDirections(const std::vector<ScoredDirection>& scored, PlanResult* 
 
 const char kSecondSight[] = "second sight: ";
 
+// Quality of a direction entry not scored during selection (a single
+// candidate) until the chosen view's evaluation replaces it.
+constexpr double kUnscored = -1.0;
+
+// The re-projector of the views that score candidate directions: `full`'s
+// size times selection_view_scale (nullopt at scale 1: `full` itself).
+std::optional<Reprojector> SelectionReprojector(const Scene& scene, const Reprojector& full,
+                                                const PlannerConfig& config) {
+  if (config.selection_view_scale >= 1.0) return std::nullopt;
+  ReprojectionConfig small = config.reprojection;
+  const auto scaled = [&](int side) {
+    return std::max(1, static_cast<int>(std::lround(side * config.selection_view_scale)));
+  };
+  small.width = scaled(full.intrinsics().width);
+  small.height = scaled(full.intrinsics().height);
+  return Reprojector(scene, small);
+}
+
 }  // namespace
 
 /// Per-worker working memory (one per pool thread, used by it alone).
@@ -454,9 +476,55 @@ struct ViewScore {
   double quality_ms = 0.0;
 };
 
+// The best view one worker scored during one plan's selection: its pose,
+// score, depth and tensor (swapped in from the worker's scratch, so keeping
+// it copies nothing). The chosen direction's view is then taken from here
+// instead of being rendered and evaluated a second time.
+struct KeptView {
+  bool valid = false;
+  Pose X_TV = Pose::Identity();
+  ViewScore score;
+  QualityTensor tensor;
+  cv::Mat view;
+};
+
+// One KeptView per pool worker, for one plan (leased from a pool of them).
+struct KeptViews {
+  std::vector<KeptView> by_worker;
+
+  // Empties every slot (keeping the buffers) for `workers` workers.
+  void Reset(int workers) {
+    by_worker.resize(static_cast<size_t>(workers));
+    for (auto& v : by_worker) v.valid = false;
+  }
+
+  // Keeps the view in `tensor`/`view` (swapped with the slot's buffers) when
+  // it beats the worker's best so far.
+  void Offer(int worker, const Pose& X_TV, const ViewScore& score, QualityTensor* tensor,
+             cv::Mat* view) {
+    KeptView& slot = by_worker[static_cast<size_t>(worker)];
+    if (slot.valid && !(score.quality > slot.score.quality)) return;
+    slot.valid = true;
+    slot.X_TV = X_TV;
+    slot.score = score;
+    std::swap(slot.tensor, *tensor);
+    std::swap(slot.view, *view);
+  }
+
+  // The kept view of exactly the pose X_TV, or null.
+  const KeptView* Find(const Pose& X_TV) const {
+    for (const auto& v : by_worker) {
+      if (v.valid && v.X_TV.matrix() == X_TV.matrix()) return &v;
+    }
+    return nullptr;
+  }
+};
+
 // The grasps of one view and what the plan reports about it.
 struct ViewGrasps {
   ViewScore score;
+  double ranking_ms = 0.0;     // distinct grasps and the quality map
+  bool from_selection = false; // a view kept from the selection (not evaluated again)
   std::vector<Grasp4> grasps;  // best distinct, best first
   cv::Mat depth;               // the view [m]
   cv::Mat max_quality;         // best quality per grasp centre
@@ -492,11 +560,14 @@ struct Planner::Impl {
   // Scores camera poses (in T) on the pool, adding their times to `timing`.
   // Deterministic: each score lands at its pose's index whatever worker
   // computed it.
+  // `kept` (null: none) keeps each worker's best view.
   std::vector<double> ScorePoses(const Reprojector& reprojector, const std::vector<Pose>& poses, int k,
-                                 PlanTiming* timing) {
+                                 KeptViews* kept, PlanTiming* timing) {
     std::vector<ViewScore> scores(poses.size());
     pool.ParallelFor(static_cast<int>(poses.size()), [&](int task, int worker) {
-      scores[task] = ScoreView(reprojector, poses[task], k, &scratch[worker]);
+      WorkerScratch& s = scratch[worker];
+      scores[task] = ScoreView(reprojector, poses[task], k, &s);
+      if (kept != nullptr) kept->Offer(worker, poses[task], scores[task], &s.tensor, &s.view);
     });
     std::vector<double> qualities;
     for (const auto& s : scores) {
@@ -507,26 +578,49 @@ struct Planner::Impl {
     return qualities;
   }
 
-  // Scores the view at X_TV on a worker and keeps its best distinct grasps.
-  ViewGrasps GraspsOfView(const Reprojector& reprojector, const Pose& X_TV, int k) {
+  // The best distinct grasps of a scored view (its tensor and depth).
+  ViewGrasps RankGrasps(const Reprojector& reprojector, const ViewScore& score,
+                        const QualityTensor& tensor, const cv::Mat& view) const {
+    ViewGrasps out;
+    out.score = score;
+    const auto ranking_start = Clock::now();
+    out.grasps = TopDistinctGrasps(tensor, reprojector.intrinsics(), config.top_n,
+                                   config.min_grasp_separation, 0.0);
+    out.depth = view.clone();
+    out.max_quality = MaxQualityMap(tensor);
+    out.ranking_ms = MillisecondsSince(ranking_start);
+    return out;
+  }
+
+  // The grasps of the view at X_TV: from `kept` when it holds that view
+  // (scored during selection at full size), else scored now on a worker.
+  ViewGrasps GraspsOfView(const Reprojector& reprojector, const Pose& X_TV, int k,
+                          const KeptViews* kept) {
+    const KeptView* view = kept != nullptr ? kept->Find(X_TV) : nullptr;
+    if (view != nullptr) {
+      ViewGrasps out = RankGrasps(reprojector, view->score, view->tensor, view->view);
+      out.score.reprojection_ms = out.score.quality_ms = 0.0;  // counted in the selection
+      out.from_selection = true;
+      return out;
+    }
     ViewGrasps out;
     pool.ParallelFor(1, [&](int, int worker) {
       WorkerScratch& s = scratch[worker];
-      out.score = ScoreView(reprojector, X_TV, k, &s);
-      out.grasps = TopDistinctGrasps(s.tensor, reprojector.intrinsics(), config.top_n,
-                                     config.min_grasp_separation, 0.0);
-      out.depth = s.view.clone();
-      out.max_quality = MaxQualityMap(s.tensor);
+      out = RankGrasps(reprojector, ScoreView(reprojector, X_TV, k, &s), s.tensor, s.view);
     });
     return out;
   }
 
   // Plans the grasps of the chosen view X_TV (approach `direction`) into
-  // `result`: its view, its 6-DoF grasps and the status. Returns its score.
+  // `result`: its view, its 6-DoF grasps, the status, direction_quality and
+  // the stage's timing. Returns its score.
   ViewScore AddGraspsOfView(const Scene& scene, const Reprojector& reprojector, const Pose& X_TV,
                             const ApproachDirection& direction, const std::string& stage,
-                            PlanResult* result) {
-    ViewGrasps view = GraspsOfView(reprojector, X_TV, result->k);
+                            const KeptViews* kept, PlanResult* result) {
+    const auto start = Clock::now();
+    ViewGrasps view = GraspsOfView(reprojector, X_TV, result->k, kept);
+    if (!view.from_selection) ++result->evaluated_views;
+    const auto convert_start = Clock::now();
     result->view_depth = std::move(view.depth);
     result->view_quality = std::move(view.max_quality);
     result->view_intrinsics = reprojector.intrinsics();
@@ -534,25 +628,32 @@ struct Planner::Impl {
       result->grasps.push_back(ToGrasp6(g, reprojector.intrinsics(), X_TV, scene, direction));
     }
     SetGraspStatus(config.min_quality, stage, result);
+    result->direction_quality = view.score.quality;
+    result->timing_ms.reprojection += view.score.reprojection_ms;
+    result->timing_ms.quality += view.score.quality_ms;
+    result->timing_ms.ranking = view.ranking_ms + MillisecondsSince(convert_start);
+    result->timing_ms.grasps = MillisecondsSince(start);
     return view.score;
   }
 
   // Scores directions through their hemisphere viewpoints.
   std::vector<double> ScoreDirections(const Reprojector& reprojector, const Hemisphere& hemisphere,
                                       const std::vector<ApproachDirection>& directions, int k,
-                                      PlanTiming* timing) {
+                                      KeptViews* kept, PlanTiming* timing) {
     std::vector<Pose> poses;
     for (const auto& v : directions) poses.push_back(hemisphere.CameraPose(v));
-    return ScorePoses(reprojector, poses, k, timing);
+    return ScorePoses(reprojector, poses, k, kept, timing);
   }
 
   // Runs the search of `recipe` over `seeds`: every scored direction, in order.
   std::vector<ScoredDirection> SearchDirections(const MethodRecipe& recipe,
                                                 const std::vector<ApproachDirection>& seeds,
                                                 const Reprojector& reprojector, const Hemisphere& hemisphere,
-                                                std::mt19937_64* rng, PlanResult* result) {
+                                                std::mt19937_64* rng, KeptViews* kept, PlanResult* result) {
     auto score = [&](const std::vector<ApproachDirection>& directions, std::vector<double>* qualities) {
-      *qualities = ScoreDirections(reprojector, hemisphere, directions, result->k, &result->timing_ms);
+      *qualities =
+          ScoreDirections(reprojector, hemisphere, directions, result->k, kept, &result->timing_ms);
+      result->evaluated_views += static_cast<int>(directions.size());
     };
     if (recipe.search == Search::kCrossEntropy) {
       return RunCrossEntropy(seeds, config.*recipe.cem, config.phi_max, score, rng);
@@ -565,20 +666,22 @@ struct Planner::Impl {
   }
 
   // The 4-DoF baseline: the input view itself (resampled to the view size),
-  // its direction the one toward the input camera.
-  Pose ChooseInputView(const Scene& scene, const Reprojector& reprojector, PlanResult* result) {
+  // its direction the one toward the input camera. Not scored here: the
+  // chosen view's evaluation gives its quality (FillSingleCandidate).
+  Pose ChooseInputView(const Scene& scene, PlanResult* result) {
     const Pose X_TV = scene.X_TC();
     result->direction = UnitVectorToDirection(-X_TV.linear().col(2));
-    result->direction_quality = ScorePoses(reprojector, {X_TV}, result->k, &result->timing_ms)[0];
-    result->directions.push_back({result->direction, result->direction_quality, 0});
+    result->directions.push_back({result->direction, kUnscored, 0});
     return X_TV;
   }
 
   // Draws the seeds of the result's method and searches from them; records
-  // the direction, its quality and every evaluated direction in `result`.
-  // Returns the chosen viewpoint X_TV.
+  // the direction and every evaluated direction in `result` (a single
+  // candidate, top-down's or one seed's, is not scored: its entry gets the
+  // quality of the chosen view, set in Plan). Returns the
+  // chosen viewpoint X_TV. `kept` (null: none) keeps each worker's best view.
   Pose SelectDirection(const Scene& scene, const Reprojector& reprojector, const Hemisphere& hemisphere,
-                       PlanResult* result) {
+                       KeptViews* kept, PlanResult* result) {
     const MethodRecipe& recipe = RecipeOf(result->method);
     const auto start = Clock::now();
     std::mt19937_64 rng(result->seed);
@@ -588,12 +691,16 @@ struct Planner::Impl {
     result->timing_ms.seeds = MillisecondsSince(start);
     Pose X_TV;
     if (recipe.search == Search::kInputView) {
-      X_TV = ChooseInputView(scene, reprojector, result);
+      X_TV = ChooseInputView(scene, result);
+    } else if (recipe.search == Search::kBestSeed && seeds.size() == 1) {
+      // One candidate: nothing to choose; its full view is evaluated once, for its grasps.
+      result->direction = seeds.front();
+      result->directions.push_back({seeds.front(), kUnscored, 0});
+      X_TV = hemisphere.CameraPose(seeds.front());
     } else {
-      const auto scored = SearchDirections(recipe, seeds, reprojector, hemisphere, &rng, result);
+      const auto scored = SearchDirections(recipe, seeds, reprojector, hemisphere, &rng, kept, result);
       const ScoredDirection& best = scored[RecordDirections(scored, result)];
       result->direction = best.direction;
-      result->direction_quality = best.quality;
       X_TV = hemisphere.CameraPose(best.direction);
     }
     result->timing_ms.selection = MillisecondsSince(start);
@@ -604,7 +711,8 @@ struct Planner::Impl {
   const QualityModel& model;    // the planner's, outlives this
   ThreadPool pool;
   std::vector<WorkerScratch> scratch;  // one per pool worker
-  SceneScratchPool scene_scratch;      // one per Plan() call in flight
+  LeasePool<SceneScratch> scene_scratch;  // one per Plan() call in flight
+  LeasePool<KeptViews> kept_views;        // one per Plan() call in flight
 };
 
 Planner::Planner(const PlannerConfig& config, std::unique_ptr<QualityModel> model)
@@ -621,7 +729,7 @@ int Planner::num_workers() const { return impl_->pool.size(); }
 PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC, const PlanOptions& options) const {
   const auto start = Clock::now();
   PlanResult result = NewResult(config_, options);
-  const SceneScratchPool::Lease scratch = impl_->scene_scratch.Borrow();
+  const LeasePool<SceneScratch>::Lease scratch = impl_->scene_scratch.Borrow();
   const Scene scene = AnalyzeFrame(image, X_WC, config_.scene, scratch.get(), &result);
   if (MarkUnusableScene(scene, "", &result)) {
     result.timing_ms.total = MillisecondsSince(start);
@@ -629,10 +737,19 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC, const PlanOp
   }
   const Hemisphere hemisphere(scene.X_TC(), config_.hemisphere);
   const Reprojector reprojector(scene, config_.reprojection);
-  const Pose X_TV = impl_->SelectDirection(scene, reprojector, hemisphere, &result);
+  const std::optional<Reprojector> small_views = SelectionReprojector(scene, reprojector, config_);
+  // Full-size selection views are kept (one per worker), so the chosen one is not evaluated twice.
+  const LeasePool<KeptViews>::Lease kept = impl_->kept_views.Borrow();
+  kept.get()->Reset(num_workers());
+  const bool keep = !small_views;
+  const Pose X_TV = impl_->SelectDirection(scene, small_views ? *small_views : reprojector,
+                                           hemisphere, keep ? kept.get() : nullptr, &result);
   result.X_WV = scene.X_WT() * X_TV;
-  // The chosen view again, for its grasps (cheaper than keeping every tensor).
-  impl_->AddGraspsOfView(scene, reprojector, X_TV, result.direction, "", &result);
+  // The chosen view at full size, for its grasps and its quality.
+  const bool unscored = result.directions.size() == 1 && result.directions.front().quality == kUnscored;
+  impl_->AddGraspsOfView(scene, reprojector, X_TV, result.direction, "", keep ? kept.get() : nullptr,
+                         &result);
+  if (unscored) result.directions.front().quality = result.direction_quality;
   result.timing_ms.total = MillisecondsSince(start);
   return result;
 }
@@ -644,7 +761,7 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   PlanResult result = NewResult(config_, options);
   result.direction = direction;
   result.X_WV = X_WV;
-  const SceneScratchPool::Lease scratch = impl_->scene_scratch.Borrow();
+  const LeasePool<SceneScratch>::Lease scratch = impl_->scene_scratch.Borrow();
   const Scene scene = AnalyzeFrame(image, &X_WV, config_.scene, scratch.get(), &result);
   if (MarkUnusableScene(scene, kSecondSight, &result)) {
     result.timing_ms.total = MillisecondsSince(start);
@@ -654,11 +771,8 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   // quality model saw during selection), holes filled as for virtual views.
   const Reprojector reprojector(scene, config_.reprojection);
   const ViewScore score =
-      impl_->AddGraspsOfView(scene, reprojector, scene.X_TC(), direction, kSecondSight, &result);
-  result.direction_quality = score.quality;
+      impl_->AddGraspsOfView(scene, reprojector, scene.X_TC(), direction, kSecondSight, nullptr, &result);
   result.directions.push_back({direction, score.quality, 0});
-  result.timing_ms.reprojection = score.reprojection_ms;
-  result.timing_ms.quality = score.quality_ms;
   result.timing_ms.total = MillisecondsSince(start);
   return result;
 }

@@ -78,32 +78,21 @@ double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer) 
   const std::vector<float>& q = tensor.quality;
   if (q.empty()) return 0.0;
   const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), q.size());
-  // Dense quality tensors are mostly zero: partition on the positive entries
-  // first (a single pass), and only fall back to the non-positive ones when
-  // fewer than k entries are positive. The result equals the mean of the k
-  // largest entries of the whole tensor.
-  buffer->clear();
-  buffer->reserve(q.size());
-  for (float v : q) {
-    if (v > 0.0f) buffer->push_back(v);
+  // One pass with a min-heap of the kk largest entries seen so far (no copy
+  // of the tensor): an entry enters only when it beats the heap's smallest,
+  // which in a mostly-zero tensor is one comparison per entry.
+  buffer->assign(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(kk));
+  std::make_heap(buffer->begin(), buffer->end(), std::greater<float>());
+  for (std::size_t i = kk; i < q.size(); ++i) {
+    if (!(q[i] > buffer->front())) continue;
+    std::pop_heap(buffer->begin(), buffer->end(), std::greater<float>());
+    buffer->back() = q[i];
+    std::push_heap(buffer->begin(), buffer->end(), std::greater<float>());
   }
-  const std::size_t positives = buffer->size();
+  // Summed largest first, in double (exact for these float values whatever the order).
+  std::sort(buffer->begin(), buffer->end(), std::greater<float>());
   double sum = 0.0;
-  if (positives >= kk) {
-    std::nth_element(buffer->begin(), buffer->begin() + (kk - 1), buffer->end(),
-                     std::greater<float>());
-    for (std::size_t j = 0; j < kk; ++j) sum += (*buffer)[j];
-    return sum / static_cast<double>(kk);
-  }
   for (float v : *buffer) sum += v;
-  const std::size_t need = kk - positives;
-  for (float v : q) {
-    if (!(v > 0.0f)) buffer->push_back(v);
-  }
-  auto rest = buffer->begin() + static_cast<std::ptrdiff_t>(positives);
-  std::nth_element(rest, rest + static_cast<std::ptrdiff_t>(need - 1), buffer->end(),
-                   std::greater<float>());
-  for (std::size_t j = 0; j < need; ++j) sum += rest[static_cast<std::ptrdiff_t>(j)];
   return sum / static_cast<double>(kk);
 }
 

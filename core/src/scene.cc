@@ -1,6 +1,7 @@
 #include "gads/core/scene.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -11,6 +12,12 @@
 #include <vector>
 
 #include <Eigen/Eigenvalues>
+// The three PCL templates used here (integral-image normals, RANSAC, the plane model) are
+// instantiated in this file from PCL's headers rather than taken from libpcl_features and
+// libpcl_sample_consensus: loading those two libraries (hundreds of thousands of relocations)
+// cost every GADS process about 40-60 ms at start-up on the development machine
+// (docs/benchmarks.md, "One-shot CLI").
+#define PCL_NO_PRECOMPILE
 #include <pcl/console/print.h>
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/point_cloud.h>
@@ -143,8 +150,13 @@ std::string Percent(double fraction) {
 // The work buffers behind a SceneScratch (see scene.h for why they are
 // reused).
 struct SceneScratch::Buffers {
-  PclCloud::Ptr cloud = std::make_shared<PclCloud>();
-  NormalEstimator estimator;
+  PclCloud::Ptr ransac_cloud = std::make_shared<PclCloud>();  // the RANSAC subsample's points
+  PclCloud::Ptr crop_cloud = std::make_shared<PclCloud>();    // organized crop around the objects
+  // PCL's IntegralImage2D::setInput keeps its old width and height when a new input is not
+  // larger than the last one (PCL 1.13), so one estimator serves one crop size only: it is
+  // rebuilt when the crop size changes (crop sizes are rounded up to kCropQuantum pixels).
+  std::unique_ptr<NormalEstimator> estimator;
+  cv::Size estimator_crop;  // the crop size `estimator` was used with
   pcl::PointCloud<pcl::Normal> normals;
   pcl::IndicesPtr indices = std::make_shared<pcl::Indices>();
   std::vector<int> valid;      // pixel indices with valid depth
@@ -298,22 +310,23 @@ int MinTableInliers(double min_table_fraction, size_t num_valid) {
       3, static_cast<int>(std::ceil(min_table_fraction * static_cast<double>(num_valid))));
 }
 
-// Copies the organized cloud into the PCL cloud (organized, NaN where depth is missing).
-void FillPclCloud(const OrganizedCloud& cloud, PclCloud* pcl_cloud) {
-  pcl_cloud->width = static_cast<std::uint32_t>(cloud.width);
-  pcl_cloud->height = static_cast<std::uint32_t>(cloud.height);
-  pcl_cloud->is_dense = false;
-  pcl_cloud->points.resize(cloud.points_C.size());
-  for (size_t i = 0; i < cloud.points_C.size(); ++i) {
-    pcl_cloud->points[i].getVector3fMap() = cloud.points_C[i];
-  }
-}
-
-// Fills `subsample` with the RANSAC subsample: every stride-th valid pixel.
-void SubsampleForRansac(const std::vector<int>& valid, pcl::Indices* subsample) {
+// The RANSAC subsample, every stride-th valid pixel, as its own small PCL cloud (only these
+// points are copied; `subsample` gets the indices 0..n-1 into it). Drawing the same samples in
+// the same order from it as from the whole frame gives the same planes.
+void SubsampleForRansac(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& valid,
+                        PclCloud* ransac_cloud, pcl::Indices* subsample) {
   const size_t stride = std::max<size_t>(1, valid.size() / kRansacPoints);
+  ransac_cloud->points.clear();
   subsample->clear();
-  for (size_t k = 0; k < valid.size(); k += stride) subsample->push_back(valid[k]);
+  for (size_t k = 0; k < valid.size(); k += stride) {
+    pcl::PointXYZ p;
+    p.getVector3fMap() = points[valid[k]];
+    subsample->push_back(static_cast<int>(ransac_cloud->points.size()));
+    ransac_cloud->points.push_back(p);
+  }
+  ransac_cloud->width = static_cast<std::uint32_t>(ransac_cloud->points.size());
+  ransac_cloud->height = 1;
+  ransac_cloud->is_dense = true;
 }
 
 // Flips the plane so that its normal points toward the camera at the origin of C.
@@ -345,12 +358,14 @@ std::optional<Plane> SeededRansacPlane(const PclCloud::Ptr& cloud, const pcl::In
   return plane;
 }
 
-// Removes the plane's inliers from `subsample` before any later attempt (`rest`: swap buffer).
-void RemoveSubsampleInliers(const std::vector<Eigen::Vector3f>& points, const Plane& plane,
-                            double threshold, pcl::Indices* subsample, pcl::Indices* rest) {
+// Removes the plane's inliers from `subsample` (indices into `ransac_cloud`) before any later
+// attempt (`rest`: swap buffer).
+void RemoveSubsampleInliers(const PclCloud& ransac_cloud, const Plane& plane, double threshold,
+                            pcl::Indices* subsample, pcl::Indices* rest) {
   rest->clear();
   for (int i : *subsample) {
-    if (std::abs(plane.Distance(points[i])) > threshold) rest->push_back(i);
+    const Eigen::Vector3f p = ransac_cloud.points[i].getVector3fMap();
+    if (std::abs(plane.Distance(p)) > threshold) rest->push_back(i);
   }
   subsample->swap(*rest);
 }
@@ -407,8 +422,9 @@ struct TableFit {
 
 // Candidate planes, largest first: the first one that is big enough, not too tilted and not an
 // object face over the table is the table (nullopt: none; `rejection` says why). `subsample`
-// holds the RANSAC subsample and loses each candidate's inliers; `rest` is its swap buffer.
-std::optional<TableFit> FindTable(const PclCloud::Ptr& cloud,
+// holds the RANSAC subsample (indices into `ransac_cloud`) and loses each candidate's inliers;
+// `rest` is its swap buffer. Refinement and counts use every valid point.
+std::optional<TableFit> FindTable(const PclCloud::Ptr& ransac_cloud,
                                   const std::vector<Eigen::Vector3f>& points,
                                   const std::vector<int>& valid, int min_inliers,
                                   const TableConfig& tc, pcl::Indices* subsample,
@@ -416,9 +432,9 @@ std::optional<TableFit> FindTable(const PclCloud::Ptr& cloud,
   const double thr = tc.ransac_distance;
   for (int attempt = 0; attempt < kMaxPlaneCandidates && subsample->size() >= 3; ++attempt) {
     std::optional<Plane> plane =
-        SeededRansacPlane(cloud, *subsample, FoldSeed(tc.seed, attempt), tc);
+        SeededRansacPlane(ransac_cloud, *subsample, FoldSeed(tc.seed, attempt), tc);
     if (!plane) break;
-    RemoveSubsampleInliers(points, *plane, thr, subsample, rest);
+    RemoveSubsampleInliers(*ransac_cloud, *plane, thr, subsample, rest);
     RefineTablePlane(points, valid, thr, &*plane);
     const PlaneCounts counts = CountAroundPlane(points, valid, *plane, thr);
     const Candidate verdict =
@@ -495,8 +511,68 @@ void SelectObjectPoints(const std::vector<Eigen::Vector3f>& points, const std::v
   }
 }
 
-// Runs the reused normal estimator on the PCL cloud at the object pixels, into `normals`
-// (`indices`: the estimator's index buffer).
+// Crop sides are rounded up to a multiple of this many pixels (or the image side), so that
+// frame-to-frame jitter of the objects' bounding box rarely changes the crop size.
+constexpr int kCropQuantum = 32;
+
+// [lo, hi] grown to a length that is a multiple of kCropQuantum (at most `size`), shifted to
+// lie inside [0, size).
+void QuantizeSpan(int size, int* lo, int* hi) {
+  const int length = std::min(size, (*hi - *lo + kCropQuantum) / kCropQuantum * kCropQuantum);
+  *lo = std::clamp(*lo, 0, size - length);
+  *hi = *lo + length - 1;
+}
+
+// The pixel rectangle holding every object pixel, grown by `margin` pixels, its sides rounded
+// up to multiples of kCropQuantum and placed inside the image (empty for no object pixels).
+cv::Rect ObjectBoundingBox(const std::vector<int>& object_indices, int width, int height,
+                           int margin) {
+  if (object_indices.empty()) return {};
+  int u_lo = width, u_hi = -1, v_lo = height, v_hi = -1;
+  for (int i : object_indices) {
+    const int u = i % width, v = i / width;
+    u_lo = std::min(u_lo, u);
+    u_hi = std::max(u_hi, u);
+    v_lo = std::min(v_lo, v);
+    v_hi = std::max(v_hi, v);
+  }
+  u_lo = std::max(0, u_lo - margin);
+  v_lo = std::max(0, v_lo - margin);
+  u_hi = std::min(width - 1, u_hi + margin);
+  v_hi = std::min(height - 1, v_hi + margin);
+  QuantizeSpan(width, &u_lo, &u_hi);
+  QuantizeSpan(height, &v_lo, &v_hi);
+  return {u_lo, v_lo, u_hi - u_lo + 1, v_hi - v_lo + 1};
+}
+
+// Copies the organized cloud inside `box` into `crop` (organized, NaN where depth is missing).
+void FillCropCloud(const OrganizedCloud& cloud, const cv::Rect& box, PclCloud* crop) {
+  crop->width = static_cast<std::uint32_t>(box.width);
+  crop->height = static_cast<std::uint32_t>(box.height);
+  crop->is_dense = false;
+  crop->points.resize(static_cast<size_t>(box.width) * box.height);
+  for (int v = 0; v < box.height; ++v) {
+    const Eigen::Vector3f* in =
+        cloud.points_C.data() + static_cast<size_t>(box.y + v) * cloud.width + box.x;
+    pcl::PointXYZ* out = crop->points.data() + static_cast<size_t>(v) * box.width;
+    for (int u = 0; u < box.width; ++u) out[u].getVector3fMap() = in[u];
+  }
+}
+
+// Margin [px] around the object pixels that makes normals on a crop equal those on the whole
+// frame: PCL ignores pixels within smoothing_size of the image border and caps each pixel's
+// window (half of smoothing_size) by its distance to a depth change, so depth changes and
+// borders farther than smoothing_size + 2 pixels from every object pixel change nothing.
+int NormalCropMargin(const NormalConfig& config) {
+  return static_cast<int>(std::ceil(config.smoothing_size)) + 2;
+}
+
+// Runs the reused normal estimator on the crop cloud at the object pixels, into `normals`
+// (`indices`: the estimator's index buffer, in crop pixels).
+//
+// The integral images, depth-change and distance maps of PCL's estimator cover its whole input
+// cloud, so it runs on the objects' bounding box (grown by NormalCropMargin) rather than the
+// frame: on the shared PrimeSense clutter frames that is a fraction of the 640 x 480 pixels.
 //
 // Algorithm 2 needs normals on the object points P_O only; elsewhere they stay NaN (the
 // table's normal is plane_C). SIMPLE_3D_GRADIENT needs one first-order integral image that the
@@ -506,15 +582,27 @@ void SelectObjectPoints(const std::vector<Eigen::Vector3f>& points, const std::v
 // spends most of its time in page faults. On the real PrimeSense frames all three agree
 // (median 0.4 deg on the table); on exact synthetic data SIMPLE_3D_GRADIENT and
 // AVERAGE_3D_GRADIENT are exact on planes.
-void EstimateObjectNormals(const NormalConfig& config, const PclCloud::Ptr& cloud,
-                           const std::vector<int>& object_indices, NormalEstimator* estimator,
+void EstimateObjectNormals(const NormalConfig& config, const OrganizedCloud& cloud,
+                           const std::vector<int>& object_indices, const PclCloud::Ptr& crop,
+                           std::unique_ptr<NormalEstimator>* reused, cv::Size* reused_crop,
                            const pcl::IndicesPtr& indices, pcl::PointCloud<pcl::Normal>* normals) {
+  const cv::Rect box =
+      ObjectBoundingBox(object_indices, cloud.width, cloud.height, NormalCropMargin(config));
+  FillCropCloud(cloud, box, crop.get());
+  if (!*reused || *reused_crop != box.size()) {
+    *reused = std::make_unique<NormalEstimator>();
+    *reused_crop = box.size();
+  }
+  NormalEstimator* estimator = reused->get();
   estimator->setNormalEstimationMethod(estimator->SIMPLE_3D_GRADIENT);
   estimator->setMaxDepthChangeFactor(static_cast<float>(config.max_depth_change_factor));
   estimator->setNormalSmoothingSize(static_cast<float>(config.smoothing_size));
   estimator->setViewPoint(0.0f, 0.0f, 0.0f);
-  estimator->setInputCloud(cloud);
-  indices->assign(object_indices.begin(), object_indices.end());
+  estimator->setInputCloud(crop);
+  indices->clear();
+  for (int i : object_indices) {
+    indices->push_back((i / cloud.width - box.y) * box.width + (i % cloud.width - box.x));
+  }
   estimator->setIndices(indices);
   estimator->compute(*normals);
 }
@@ -538,6 +626,29 @@ void StoreObjectNormals(const pcl::PointCloud<pcl::Normal>& normals,
     (*normals_C)[i] = n;
   }
 }
+
+// Wall-clock laps of the stages of one AnalyzeScene call.
+class StageClock {
+ public:
+  using Clock = std::chrono::steady_clock;
+  // Milliseconds since the last lap (or the start).
+  double Lap() {
+    const Clock::time_point now = Clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+  // Records the call's total in `scene` and returns it (moved).
+  Scene Finish(Scene* scene) const {
+    scene->timing_ms.total =
+        std::chrono::duration<double, std::milli>(Clock::now() - start_).count();
+    return std::move(*scene);
+  }
+
+ private:
+  Clock::time_point start_ = Clock::now();
+  Clock::time_point last_ = start_;
+};
 
 // False (status kNoTable) when the frame has fewer valid pixels than a table needs inliers.
 bool EnoughValidPixels(size_t num_valid, int min_inliers, Scene* scene) {
@@ -587,6 +698,7 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
                  "AnalyzeScene: scratch must not be null (or moved from)");
   // RANSAC rejects degenerate samples here, as expected; PCL prints each
   // one unless the program called QuietPclConsole() in main().
+  StageClock clock;
   ValidateInputs(image, X_WC, config);
   Scene scene = SanitizedScene(image, X_WC, config.range);
   const std::vector<Eigen::Vector3f>& points = scene.cloud.points_C;
@@ -594,31 +706,35 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
   const std::vector<int>& valid = scratch.valid;
   const TableConfig& tc = config.table;
   CollectValidPixels(points, &scratch.valid);
+  scene.timing_ms.sanitize = clock.Lap();
   const int min_inliers = MinTableInliers(tc.min_table_fraction, valid.size());
-  if (!EnoughValidPixels(valid.size(), min_inliers, &scene)) return scene;
+  if (!EnoughValidPixels(valid.size(), min_inliers, &scene)) return clock.Finish(&scene);
 
-  FillPclCloud(scene.cloud, scratch.cloud.get());
-  SubsampleForRansac(valid, &scratch.ransac_points);
+  SubsampleForRansac(points, valid, scratch.ransac_cloud.get(), &scratch.ransac_points);
   std::string rejection;
-  const std::optional<TableFit> table = FindTable(scratch.cloud, points, valid, min_inliers, tc,
-                                                  &scratch.ransac_points, &scratch.ransac_rest,
-                                                  &rejection);
+  const std::optional<TableFit> table =
+      FindTable(scratch.ransac_cloud, points, valid, min_inliers, tc, &scratch.ransac_points,
+                &scratch.ransac_rest, &rejection);
+  scene.timing_ms.table = clock.Lap();
   if (!table) {
     SetOutcome(SceneStatus::kNoTable, NoTableMessage(rejection), &scene);
-    return scene;
+    return clock.Finish(&scene);
   }
   SetTable(*table, X_WC, &scene);
 
   SelectObjectPoints(points, valid, table->plane, scene.X_TC(), tc, &scene.object_indices,
                      &scene.object_mask);
-  if (!EnoughObjectPoints(tc.min_object_points, &scene)) return scene;
+  scene.timing_ms.objects = clock.Lap();
+  if (!EnoughObjectPoints(tc.min_object_points, &scene)) return clock.Finish(&scene);
 
-  EstimateObjectNormals(config.normals, scratch.cloud, scene.object_indices, &scratch.estimator,
-                        scratch.indices, &scratch.normals);
+  EstimateObjectNormals(config.normals, scene.cloud, scene.object_indices, scratch.crop_cloud,
+                        &scratch.estimator, &scratch.estimator_crop, scratch.indices,
+                        &scratch.normals);
   StoreObjectNormals(scratch.normals, scene.object_indices, points, &scene.normals_C);
+  scene.timing_ms.normals = clock.Lap();
   SetOutcome(SceneStatus::kOk,
              OkMessage(table->counts.inliers, valid.size(), scene.object_indices.size()), &scene);
-  return scene;
+  return clock.Finish(&scene);
 }
 
 }  // namespace gads

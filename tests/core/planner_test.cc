@@ -306,5 +306,56 @@ TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
   EXPECT_EQ(inside, total);
 }
 
+// Full-size selection keeps each worker's best view: the chosen direction's
+// view is not rendered and evaluated a second time, and the plan is the one a
+// second evaluation gives (the chosen view's quality is its scored entry).
+TEST(PlannerViews, ChosenViewIsKeptFromTheSelection) {
+  PlannerConfig config = FastConfig();
+  config.selection_view_scale = 1.0;
+  const Planner planner(config);
+  const auto frame = RenderFrame(Clutter(5), StraightDownCamera(0.65));
+  PlanOptions options;
+  options.method = Method::kGads;
+  const PlanResult gads = planner.Plan(frame.image, &frame.X_WC, options);
+  ASSERT_EQ(gads.status, PlanStatus::kOk) << gads.message;
+  EXPECT_EQ(gads.evaluated_views, 28);  // 12 + 8 + 8 candidates; the chosen one kept
+  double best = 0.0;
+  for (const auto& d : gads.directions) best = std::max(best, d.quality);
+  EXPECT_EQ(gads.direction_quality, best);
+  // The same plan again (the kept views of the last plan are not reused).
+  const PlanResult again = planner.Plan(frame.image, &frame.X_WC, options);
+  EXPECT_EQ(again.evaluated_views, 28);
+  EXPECT_EQ(again.direction_quality, gads.direction_quality);
+  ASSERT_TRUE(again.grasp.has_value());
+  EXPECT_TRUE(again.grasp->X_WG.isApprox(gads.grasp->X_WG, 0.0));
+  // Single-candidate methods evaluate their one view once.
+  for (Method method : {Method::kTopDown, Method::kRandom}) {
+    options.method = method;
+    const PlanResult one = planner.Plan(frame.image, &frame.X_WC, options);
+    EXPECT_EQ(one.evaluated_views, 1) << ToString(method);
+    ASSERT_EQ(one.directions.size(), 1u);
+    EXPECT_EQ(one.directions[0].quality, one.direction_quality) << ToString(method);
+  }
+}
+
+// Scoring candidates on smaller views: the chosen view is evaluated again at
+// full size, and the reported quality is that full-size score.
+TEST(PlannerViews, SmallSelectionViewsEvaluateTheChosenOneAtFullSize) {
+  PlannerConfig config = FastConfig();
+  config.selection_view_scale = 0.5;
+  const Planner planner(config);
+  const auto frame = RenderFrame(Clutter(5), StraightDownCamera(0.65));
+  const PlanResult r = planner.Plan(frame.image, &frame.X_WC, {});
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  EXPECT_EQ(r.evaluated_views, 29);
+  EXPECT_EQ(r.view_depth.cols, config.reprojection.width);
+  EXPECT_EQ(r.view_depth.rows, config.reprojection.height);
+  EXPECT_GT(r.direction_quality, 0.0);
+  config.selection_view_scale = 0.1;
+  std::string error;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("selection_view_scale"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace gads

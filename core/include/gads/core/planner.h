@@ -58,6 +58,15 @@ struct PlannerConfig {
   /// pi/7 inclination limit [rad], (0, pi/2]: the one limit of every stage
   /// (seeds, uniform directions, CEM samples); the planner passes it to each.
   double phi_max = 0.448798950512827605;
+  /// Size of the views that score candidate directions, as a fraction of
+  /// the reprojection size, in [0.125, 1]. 1 (default): full size; each
+  /// worker's best view is kept, so the chosen one is not evaluated twice.
+  /// Below 1 (e.g. 0.5: 128 x 128 instead of 256 x 256) selection costs
+  /// about a quarter, but the analytic model's 4 px grid is then coarser in
+  /// metres and GADS chose views with a lower full-size quality
+  /// (docs/benchmarks.md, "Cheaper direction scores"); the chosen view is
+  /// evaluated again at full size for its grasps and direction_quality.
+  double selection_view_scale = 1.0;
   SceneConfig scene;                      ///< front end
   HemisphereConfig hemisphere;            ///< hemisphere centre height
   ReprojectionConfig reprojection;        ///< virtual views
@@ -111,10 +120,13 @@ struct EvaluatedDirection {
 /// Wall-clock breakdown [ms].
 struct PlanTiming {
   double scene = 0.0;         ///< cloud, table, normals
+  SceneTiming scene_stages;   ///< the scene's stages (AnalyzeScene's own timing)
   double seeds = 0.0;         ///< candidate generation
   double reprojection = 0.0;  ///< summed over views (CPU time on workers)
   double quality = 0.0;       ///< summed over views (CPU time on workers)
   double selection = 0.0;     ///< seeds + search, wall clock
+  double grasps = 0.0;        ///< the chosen (or second-sight) view: render, quality, ranking; wall clock
+  double ranking = 0.0;       ///< of which: distinct best grasps, quality map, 6-DoF poses
   double total = 0.0;         ///< whole Plan call, wall clock
 };
 
@@ -126,13 +138,19 @@ struct PlanResult {
   int k = 10;                                ///< k used
   std::uint64_t seed = 0;                    ///< seed used
   ApproachDirection direction;               ///< best direction
-  double direction_quality = 0.0;            ///< its top-k mean
+  /// Top-k mean of the chosen direction's full-size view (the entries of
+  /// `directions` were scored at selection_view_scale).
+  double direction_quality = 0.0;
   Pose X_WV = Pose::Identity();              ///< viewpoint for the second sight
   Pose X_WT = Pose::Identity();              ///< table frame in world
   Pose X_WC = Pose::Identity();              ///< input camera in world
   std::optional<Grasp6> grasp;               ///< best grasp (status kOk)
   std::vector<Grasp6> grasps;                ///< top-N distinct, best first
   std::vector<EvaluatedDirection> directions;  ///< every evaluated direction
+  /// Views rendered and evaluated by the quality model: the scored
+  /// candidates, plus the chosen view unless it was kept from the selection
+  /// (full-size scoring keeps each worker's best view).
+  int evaluated_views = 0;
   PlanTiming timing_ms;                      ///< timing breakdown
   cv::Mat view_depth;                        ///< depth of the chosen view [m]
   CameraIntrinsics view_intrinsics;          ///< its intrinsics

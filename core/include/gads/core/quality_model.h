@@ -96,8 +96,8 @@ class QualityModel {
                         const cv::Mat* centre_mask = nullptr) const = 0;
 };
 
-/// Mean of the k largest qualities of `tensor` (std::nth_element on a copy
-/// held in `buffer`, which the caller owns and reuses). k >= 1.
+/// Mean of the k largest qualities of `tensor` (one pass with a min-heap of
+/// k entries held in `buffer`, which the caller owns and reuses). k >= 1.
 double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer);
 
 }  // namespace gads

@@ -83,6 +83,15 @@ struct OrganizedCloud {
 OrganizedCloud DepthToOrganizedCloud(const cv::Mat& depth,
                                      const CameraIntrinsics& intrinsics);
 
+/// Wall-clock time of each front-end stage of one AnalyzeScene call [ms].
+struct SceneTiming {
+  double sanitize = 0.0;  ///< input checks, sanitized depth, organized cloud
+  double table = 0.0;     ///< RANSAC on the subsample, refinement, table frame
+  double objects = 0.0;   ///< object points and mask (workspace box)
+  double normals = 0.0;   ///< normals on the object points' bounding box
+  double total = 0.0;     ///< the whole call
+};
+
 /// Result of the front end. Every field except status/message is meaningful
 /// only as far as the status allows (table fields need != kNoTable).
 struct Scene {
@@ -101,6 +110,7 @@ struct Scene {
   cv::Mat object_mask;               ///< CV_8UC1, 255 on object points
   int table_inliers = 0;             ///< RANSAC inliers
   int valid_points = 0;              ///< pixels with valid depth
+  SceneTiming timing_ms;             ///< where the call's time went
 
   /// Pose of T in the world.
   Pose X_WT() const { return X_WC * X_CT; }

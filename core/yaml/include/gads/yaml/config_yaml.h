@@ -107,6 +107,7 @@ template <class A> void Serialize(A* a, PlannerConfig* c) {
   a->Visit("min_grasp_separation", &c->min_grasp_separation);
   a->Visit("min_quality", &c->min_quality);
   a->Visit("phi_max", &c->phi_max);
+  a->Visit("selection_view_scale", &c->selection_view_scale);
   a->Visit("scene", &c->scene);
   a->Visit("hemisphere", &c->hemisphere);
   a->Visit("reprojection", &c->reprojection);

@@ -1,0 +1,268 @@
+// Real-frame benchmarks (issue 11): the shared PrimeSense frames
+// (../shared/data/real-depth; every case is skipped with a message when they
+// are absent), planned warm with deploy/primesense.yaml, stage by stage. Each
+// case cycles through the frames of its set and reports the p50 and p95 of
+// its per-iteration wall times as counters (p50_ms, p95_ms), besides Google
+// Benchmark's mean. The one-shot CLI is measured separately by
+// tests/bench/oneshot_plan_bench.py.
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "gads/core/depth_io.h"
+#include "gads/core/hemisphere.h"
+#include "gads/core/planner.h"
+#include "gads/core/reprojection.h"
+#include "gads/core/scene.h"
+#include "gads/core/seeds.h"
+#include "gads/yaml/config_yaml.h"
+
+namespace gads {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// The frames of one shared set, their pose and the planner config they are used with.
+struct RealSet {
+  std::vector<DepthImage> frames;
+  Pose X_WC = Pose::Identity();
+  PlannerConfig config;
+};
+
+fs::path SharedDir(const std::string& set) {
+  return fs::path(GADS_SOURCE_DIR) / ".." / "shared" / "data" / "real-depth" / set;
+}
+
+// Reads every depth_N.npy of `set` (empty when ../shared is absent).
+RealSet LoadSet(const std::string& set) {
+  RealSet out;
+  const fs::path dir = SharedDir(set);
+  if (!fs::exists(dir / "depth_0.npy")) return out;
+  const CameraIntrinsics k = ReadIntrinsics((dir / "primesense.intr").string());
+  for (int i = 0; fs::exists(dir / ("depth_" + std::to_string(i) + ".npy")); ++i) {
+    DepthImage image;
+    image.depth = ReadDepthMap((dir / ("depth_" + std::to_string(i) + ".npy")).string(), {});
+    image.intrinsics = k;
+    out.frames.push_back(std::move(image));
+  }
+  out.X_WC = ReadPose((dir / "primesense.tf").string());
+  out.config = yaml::ReadPlannerConfigFile(std::string(GADS_SOURCE_DIR) + "/deploy/primesense.yaml");
+  return out;
+}
+
+const RealSet& Set(int which) {
+  static const RealSet clutter = LoadSet("clutter-primesense");
+  static const RealSet single = LoadSet("single_object-primesense");
+  return which == 0 ? clutter : single;
+}
+
+const char* SetName(int which) { return which == 0 ? "clutter" : "single_object"; }
+
+// Skips the case (with the reason) when the shared frames are absent.
+bool Usable(const RealSet& set, benchmark::State& state) {
+  if (!set.frames.empty()) return true;
+  state.SkipWithError("../shared/data/real-depth absent: real-frame case skipped");
+  return false;
+}
+
+// Per-iteration samples [ms] reported as p50/p95 counters.
+class Samples {
+ public:
+  void Add(double ms) { ms_.push_back(ms); }
+  double Percentile(double p) {
+    if (ms_.empty()) return 0.0;
+    std::sort(ms_.begin(), ms_.end());
+    const size_t i = std::min(ms_.size() - 1, static_cast<size_t>(p * (ms_.size() - 1) + 0.5));
+    return ms_[i];
+  }
+  void Report(benchmark::State& state, const std::string& prefix = "") {
+    state.counters[prefix + "p50_ms"] = Percentile(0.50);
+    state.counters[prefix + "p95_ms"] = Percentile(0.95);
+  }
+
+ private:
+  std::vector<double> ms_;
+};
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Scene analysis (sanitize + cloud, RANSAC table, object mask, normals), warm scratch.
+void BM_RealScene(benchmark::State& state) {
+  const RealSet& set = Set(static_cast<int>(state.range(0)));
+  if (!Usable(set, state)) return;
+  SceneScratch scratch;
+  Samples total, table, objects, normals, sanitize;
+  size_t i = 0;
+  for (auto _ : state) {
+    const Scene scene = AnalyzeScene(set.frames[i++ % set.frames.size()], &set.X_WC,
+                                     set.config.scene, &scratch);
+    benchmark::DoNotOptimize(scene.object_indices.data());
+    total.Add(scene.timing_ms.total);
+    sanitize.Add(scene.timing_ms.sanitize);
+    table.Add(scene.timing_ms.table);
+    objects.Add(scene.timing_ms.objects);
+    normals.Add(scene.timing_ms.normals);
+  }
+  total.Report(state);
+  state.counters["sanitize_p50_ms"] = sanitize.Percentile(0.5);
+  state.counters["table_p50_ms"] = table.Percentile(0.5);
+  state.counters["objects_p50_ms"] = objects.Percentile(0.5);
+  state.counters["normals_p50_ms"] = normals.Percentile(0.5);
+  state.SetLabel(SetName(static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_RealScene)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Analysed scenes of a set (for the per-view cases).
+std::vector<Scene> Scenes(const RealSet& set) {
+  std::vector<Scene> scenes;
+  for (const auto& frame : set.frames) scenes.push_back(AnalyzeScene(frame, &set.X_WC, set.config.scene));
+  return scenes;
+}
+
+// Algorithm 2: the smoothed-normal seeds of GADS.
+void BM_RealSeeds(benchmark::State& state) {
+  const RealSet& set = Set(0);
+  if (!Usable(set, state)) return;
+  const std::vector<Scene> scenes = Scenes(set);
+  Samples ms;
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto start = Clock::now();
+    const auto seeds = SampleSmoothedNormals(scenes[i++ % scenes.size()], set.config.smoothed_normals, 7);
+    ms.Add(MsSince(start));
+    benchmark::DoNotOptimize(seeds.data());
+  }
+  ms.Report(state);
+}
+BENCHMARK(BM_RealSeeds)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One virtual view (256 x 256) of a real scene, from a hemisphere direction; and the
+// analytic model on it (range 1), with the planner's object-centre mask left out.
+void BM_RealView(benchmark::State& state) {
+  const RealSet& set = Set(0);
+  if (!Usable(set, state)) return;
+  const bool quality = state.range(0) == 1;
+  const std::vector<Scene> scenes = Scenes(set);
+  std::vector<Reprojector> reprojectors;
+  std::vector<Hemisphere> hemispheres;
+  for (const auto& scene : scenes) {
+    reprojectors.emplace_back(scene, set.config.reprojection);
+    hemispheres.emplace_back(scene.X_TC(), set.config.hemisphere);
+  }
+  const AnalyticQualityModel model(set.config.gripper, set.config.model);
+  auto model_scratch = model.MakeScratch();
+  ReprojectionScratch scratch;
+  QualityTensor tensor;
+  cv::Mat view;
+  Samples ms;
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t s = i % scenes.size();
+    const ApproachDirection v{0.7 * static_cast<double>(i), 0.35 * static_cast<double>(i % 3) / 2.0};
+    ++i;
+    const Pose X_TV = hemispheres[s].CameraPose(v);
+    if (!quality) {
+      const auto start = Clock::now();
+      reprojectors[s].Render(X_TV, &scratch, &view);
+      ms.Add(MsSince(start));
+      continue;
+    }
+    state.PauseTiming();
+    reprojectors[s].Render(X_TV, &scratch, &view);
+    state.ResumeTiming();
+    const auto start = Clock::now();
+    model.Evaluate(view, reprojectors[s].intrinsics(), model_scratch.get(), &tensor);
+    ms.Add(MsSince(start));
+    benchmark::DoNotOptimize(tensor.quality.data());
+  }
+  ms.Report(state);
+  state.SetLabel(quality ? "quality (unmasked)" : "reprojection");
+}
+BENCHMARK(BM_RealView)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A whole warm plan (one long-lived planner, as in gadsd) on each frame of a set: total
+// p50/p95 and the planner's own stage times (PlanTiming) as p50 counters.
+void BM_RealPlan(benchmark::State& state) {
+  const RealSet& set = Set(static_cast<int>(state.range(0)));
+  if (!Usable(set, state)) return;
+  const Method method = state.range(1) == 0 ? Method::kGads : Method::kTopDown;
+  static Planner* planner = nullptr;  // one per process, built on first use, never freed
+  if (planner == nullptr) planner = new Planner(set.config);
+  PlanOptions options;
+  options.method = method;
+  Samples total, scene, seeds, selection, grasps, ranking;
+  double reprojection = 0, quality = 0, views = 0;
+  size_t i = 0;
+  for (auto _ : state) {
+    const PlanResult r = planner->Plan(set.frames[i++ % set.frames.size()], &set.X_WC, options);
+    benchmark::DoNotOptimize(r.direction_quality);
+    total.Add(r.timing_ms.total);
+    scene.Add(r.timing_ms.scene);
+    seeds.Add(r.timing_ms.seeds);
+    selection.Add(r.timing_ms.selection);
+    grasps.Add(r.timing_ms.grasps);
+    ranking.Add(r.timing_ms.ranking);
+    reprojection += r.timing_ms.reprojection;
+    quality += r.timing_ms.quality;
+    views += r.evaluated_views;
+  }
+  total.Report(state);
+  state.counters["scene_p50_ms"] = scene.Percentile(0.5);
+  state.counters["seeds_p50_ms"] = seeds.Percentile(0.5);
+  state.counters["selection_p50_ms"] = selection.Percentile(0.5);
+  state.counters["grasps_p50_ms"] = grasps.Percentile(0.5);
+  state.counters["ranking_p50_ms"] = ranking.Percentile(0.5);
+  state.counters["views"] = views / static_cast<double>(state.iterations());
+  state.counters["reproj_ms_per_view"] = views > 0 ? reprojection / views : 0.0;
+  state.counters["quality_ms_per_view"] = views > 0 ? quality / views : 0.0;
+  state.SetLabel(std::string(SetName(static_cast<int>(state.range(0)))) + " " + ToString(method));
+}
+BENCHMARK(BM_RealPlan)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The second sight: planning on the frame seen from the chosen viewpoint (here the
+// overview plan's own virtual view of it, as a 256 x 256 depth image).
+void BM_RealSecondSight(benchmark::State& state) {
+  const RealSet& set = Set(0);
+  if (!Usable(set, state)) return;
+  const Planner planner(set.config);
+  struct Sight {
+    DepthImage image;
+    Pose X_WV;
+    ApproachDirection direction;
+  };
+  std::vector<Sight> sights;
+  for (const auto& frame : set.frames) {
+    const PlanResult r = planner.Plan(frame, &set.X_WC);
+    if (r.status != PlanStatus::kOk) continue;
+    sights.push_back({{r.view_depth, r.view_intrinsics}, r.X_WV, r.direction});
+  }
+  if (sights.empty()) {
+    state.SkipWithError("no overview plan succeeded");
+    return;
+  }
+  Samples total;
+  size_t i = 0;
+  for (auto _ : state) {
+    const Sight& s = sights[i++ % sights.size()];
+    const PlanResult r = planner.PlanSecondSight(s.image, s.X_WV, s.direction);
+    total.Add(r.timing_ms.total);
+    benchmark::DoNotOptimize(r.direction_quality);
+  }
+  total.Report(state);
+}
+BENCHMARK(BM_RealSecondSight)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace gads
+
+BENCHMARK_MAIN();
