@@ -641,7 +641,6 @@ void MarkFlatCentres(const ViewInputs& in, float min_range, AnalyticScratch* wor
 void FillFlatCentres(const ViewInputs& in, const AnalyticScratch& work, float max_opening,
                      QualityTensor* out) {
   const int L = out->num_angles;
-  const std::size_t per_centre = static_cast<std::size_t>(L) * out->num_depths;
   const int nbc = (in.width + in.stride - 1) / in.stride;
   for (int r = 0; r < in.rows; ++r) {
     for (int c = 0; c < in.cols; ++c) {
@@ -650,7 +649,7 @@ void FillFlatCentres(const ViewInputs& in, const AnalyticScratch& work, float ma
       // Top depth: the nearest surface within reach (within one depth
       // offset of the exact one).
       const float nearest = work.near_min[static_cast<std::size_t>(r) * nbc + c];
-      std::fill_n(out->quality.begin() + centre * per_centre, per_centre, 0.0f);
+      // (Their qualities are already 0: Evaluate() zeroes the whole tensor at once.)
       std::fill_n(out->top_depth.begin() + centre * L, L, nearest < kInfF ? nearest : 0.0f);
       std::fill_n(out->opening.begin() + centre * L, L, max_opening);
     }
@@ -937,7 +936,8 @@ void ErodeRows(const float* R, const int* r_begin, const int* r_end, int Wr, int
 
 void EvaluateCell(const AngleMaps& maps, const CellParams& params, double xf, double yf,
                   float* q, float* top_depth, float* opening) {
-  std::fill(q, q + params.num_depths, 0.0f);
+  // q[0..K) arrives zeroed (Evaluate() zeroes the tensor once: one memset of the whole
+  // tensor instead of one per cell); bins without a grasp stay 0.
   *top_depth = 0.0f;
   *opening = static_cast<float>(params.max_opening);
   Cell cell;
@@ -1093,6 +1093,7 @@ void AnalyticQualityModel::Evaluate(const cv::Mat& depth, const CameraIntrinsics
   out->Resize(in.rows, in.cols, layout.num_angles, layout.num_depths, layout.stride);
   ai::SetDepthOffsets(gripper_, config_, out);
   const float max_opening = static_cast<float>(gripper_.max_opening);
+  std::fill(out->quality.begin(), out->quality.end(), 0.0f);  // every bin without a grasp
 
   // 1. The input and the view's constants.
   work->source.resize(static_cast<std::size_t>(in.width) * in.height);

@@ -200,8 +200,8 @@ void NeighbourhoodMinMax(const ViewInputs& in, const ViewSetup& view, double max
 /// below `min_range` (the shallowest depth offset).
 void MarkFlatCentres(const ViewInputs& in, float min_range, AnalyticScratch* work);
 
-/// Flat centres: quality 0, top depth the neighbourhood's nearest depth,
-/// opening max_opening, at every angle.
+/// Flat centres: top depth the neighbourhood's nearest depth, opening
+/// max_opening, at every angle (their quality, 0, is left as zeroed).
 void FillFlatCentres(const ViewInputs& in, const AnalyticScratch& work, float max_opening,
                      QualityTensor* out);
 
@@ -257,8 +257,8 @@ void ErodeRows(const float* R, const int* r_begin, const int* r_end, int Wr, int
 // --- 5. Scoring -------------------------------------------------------------
 
 /// Scores one (centre, angle) cell for all K depth bins; (xf, yf): the grasp
-/// centre in rotated pixels. Writes q[0..K), the top depth and the opening
-/// of the best bin.
+/// centre in rotated pixels. q[0..K) must arrive zeroed; writes the bins
+/// that hold a grasp, the top depth and the opening of the best bin.
 void EvaluateCell(const AngleMaps& maps, const CellParams& params, double xf, double yf,
                   float* q, float* top_depth, float* opening);
 

@@ -551,7 +551,7 @@ struct Planner::Impl {
     ObjectCentreMask(s->view, view_k, X_TV, config.scene.table, model.layout().stride, &s->object_centres);
     model.Evaluate(s->view, view_k, s->quality.get(), &s->tensor, &s->object_centres);
     ViewScore score;
-    score.quality = TopKMean(s->tensor, k, &s->top_k);
+    score.quality = TopKMean(s->tensor, k, &s->top_k, &s->object_centres);
     score.reprojection_ms = MillisecondsBetween(t0, t1);
     score.quality_ms = MillisecondsSince(t1);
     return score;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 
 #include "gads/core/check.h"
@@ -72,22 +73,59 @@ Grasp4 DecodeGrasp(const QualityTensor& tensor, std::size_t i) {
   return g;
 }
 
-double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer) {
+namespace {
+
+// Pushes `v` into the min-heap `heap` of the largest entries when it beats the smallest.
+inline void OfferTopK(float v, std::vector<float>* heap) {
+  if (!(v > heap->front())) return;
+  std::pop_heap(heap->begin(), heap->end(), std::greater<float>());
+  heap->back() = v;
+  std::push_heap(heap->begin(), heap->end(), std::greater<float>());
+}
+
+// Number of entries of the centres that `centre_mask` leaves out (0: none or no mask).
+std::size_t MaskedOutEntries(const QualityTensor& tensor, const cv::Mat* centre_mask) {
+  if (centre_mask == nullptr) return 0;
+  const std::size_t per_centre = static_cast<std::size_t>(tensor.num_angles) * tensor.num_depths;
+  const std::size_t centres = static_cast<std::size_t>(tensor.rows) * tensor.cols;
+  return (centres - static_cast<std::size_t>(cv::countNonZero(*centre_mask))) * per_centre;
+}
+
+}  // namespace
+
+double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
+                const cv::Mat* centre_mask) {
   GADS_THROW_UNLESS(k >= 1, "TopKMean: k = " << k << " must be >= 1");
   GADS_THROW_UNLESS(buffer != nullptr, "TopKMean: buffer must not be null");
   const std::vector<float>& q = tensor.quality;
   if (q.empty()) return 0.0;
+  if (centre_mask != nullptr) {
+    GADS_THROW_UNLESS(centre_mask->type() == CV_8UC1 && centre_mask->rows == tensor.rows &&
+                          centre_mask->cols == tensor.cols && centre_mask->isContinuous(),
+                      "TopKMean: centre_mask must be a continuous CV_8UC1 of the grid's "
+                          << tensor.rows << " x " << tensor.cols << " centres");
+  }
   const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), q.size());
   // One pass with a min-heap of the kk largest entries seen so far (no copy
   // of the tensor): an entry enters only when it beats the heap's smallest,
-  // which in a mostly-zero tensor is one comparison per entry.
-  buffer->assign(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(kk));
-  std::make_heap(buffer->begin(), buffer->end(), std::greater<float>());
-  for (std::size_t i = kk; i < q.size(); ++i) {
-    if (!(q[i] > buffer->front())) continue;
-    std::pop_heap(buffer->begin(), buffer->end(), std::greater<float>());
-    buffer->back() = q[i];
-    std::push_heap(buffer->begin(), buffer->end(), std::greater<float>());
+  // which in a mostly-zero tensor is one comparison per entry. With a mask
+  // holding at least kk masked-out (zero) entries, the heap starts with kk
+  // zeros and only the unmasked centres are read: qualities are >= 0, so the
+  // result is the same.
+  if (MaskedOutEntries(tensor, centre_mask) >= kk) {
+    buffer->assign(kk, 0.0f);
+    const std::size_t per_centre = static_cast<std::size_t>(tensor.num_angles) * tensor.num_depths;
+    const std::uint8_t* mask = centre_mask->ptr<std::uint8_t>(0);
+    const std::size_t centres = static_cast<std::size_t>(tensor.rows) * tensor.cols;
+    for (std::size_t c = 0; c < centres; ++c) {
+      if (mask[c] == 0) continue;
+      const float* cell = q.data() + c * per_centre;
+      for (std::size_t j = 0; j < per_centre; ++j) OfferTopK(cell[j], buffer);
+    }
+  } else {
+    buffer->assign(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(kk));
+    std::make_heap(buffer->begin(), buffer->end(), std::greater<float>());
+    for (std::size_t i = kk; i < q.size(); ++i) OfferTopK(q[i], buffer);
   }
   // Summed largest first, in double (exact for these float values whatever the order).
   std::sort(buffer->begin(), buffer->end(), std::greater<float>());

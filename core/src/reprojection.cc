@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "gads/core/check.h"
 #include "gads/core/validate.h"
@@ -93,8 +94,11 @@ Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
 void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out) const {
   GADS_INVARIANT(scratch != nullptr && out != nullptr, "Render: scratch and out are required");
   const int w = intrinsics_.width, h = intrinsics_.height;
+  // The z-buffer starts at +inf (no point yet), so that "nearest wins" is a branch-free
+  // min in the hot loop; pixels still at +inf are empty.
+  constexpr float kEmpty = std::numeric_limits<float>::infinity();
   scratch->depth.create(h, w, CV_32FC1);
-  scratch->depth.setTo(0.0f);
+  scratch->depth.setTo(kEmpty);
   out->create(h, w, CV_32FC1);
 
   const Pose X_VT = X_TV.inverse();
@@ -122,7 +126,7 @@ void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat
     if (!(u >= -0.5f && u < max_u && v >= -0.5f && v < max_v)) continue;
     const int iu = static_cast<int>(u + 0.5f), iv = static_cast<int>(v + 0.5f);
     float& cell = zbuf[iv * w + iu];
-    if (cell == 0.0f || z < cell) cell = z;
+    cell = std::min(cell, z);
   }
 
   // Nearest-neighbour hole filling within the radius, from the z-buffer only
@@ -136,7 +140,7 @@ void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat
     const float* zrow = scratch->depth.ptr<float>(v);
     float* orow = out->ptr<float>(v);
     for (int u = 0; u < w; ++u) {
-      float z = zrow[u];
+      float z = zrow[u] == kEmpty ? 0.0f : zrow[u];
       if (z == 0.0f) {
         for (const auto& o : fill_offsets_) {
           const int uu = u + o[0], vv = v + o[1];
@@ -145,7 +149,7 @@ void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat
             continue;
           }
           const float candidate = zbuf[vv * w + uu];
-          if (candidate > 0.0f) {
+          if (candidate != kEmpty) {
             z = candidate;
             break;
           }

@@ -34,13 +34,20 @@ void BM_PlanMethod(benchmark::State& state) {
   PlanOptions options;
   options.method = method;
   double reprojection = 0, quality = 0, views = 0;
+  bench::Samples total, scene, selection;
   for (auto _ : state) {
     const PlanResult r = planner->Plan(image, nullptr, options);
     reprojection += r.timing_ms.reprojection;
     quality += r.timing_ms.quality;
-    views += static_cast<double>(r.directions.size()) + 1;  // + the final view
+    views += r.evaluated_views;
+    total.Add(r.timing_ms.total);
+    scene.Add(r.timing_ms.scene);
+    selection.Add(r.timing_ms.selection);
     benchmark::DoNotOptimize(r.direction_quality);
   }
+  total.Report(state);
+  state.counters["scene_p50_ms"] = scene.Percentile(0.5);
+  state.counters["selection_p50_ms"] = selection.Percentile(0.5);
   state.SetLabel(ToString(method));
   state.counters["views"] = views / state.iterations();
   state.counters["reproj_ms_per_view"] = reprojection / views;

@@ -20,12 +20,14 @@
 #include "gads/core/scene.h"
 #include "gads/core/seeds.h"
 #include "gads/yaml/config_yaml.h"
+#include "bench_scenes.h"
 
 namespace gads {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using bench::Samples;
 
 // The frames of one shared set, their pose and the planner config they are used with.
 struct RealSet {
@@ -69,25 +71,6 @@ bool Usable(const RealSet& set, benchmark::State& state) {
   state.SkipWithError("../shared/data/real-depth absent: real-frame case skipped");
   return false;
 }
-
-// Per-iteration samples [ms] reported as p50/p95 counters.
-class Samples {
- public:
-  void Add(double ms) { ms_.push_back(ms); }
-  double Percentile(double p) {
-    if (ms_.empty()) return 0.0;
-    std::sort(ms_.begin(), ms_.end());
-    const size_t i = std::min(ms_.size() - 1, static_cast<size_t>(p * (ms_.size() - 1) + 0.5));
-    return ms_[i];
-  }
-  void Report(benchmark::State& state, const std::string& prefix = "") {
-    state.counters[prefix + "p50_ms"] = Percentile(0.50);
-    state.counters[prefix + "p95_ms"] = Percentile(0.95);
-  }
-
- private:
-  std::vector<double> ms_;
-};
 
 double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();

@@ -245,6 +245,34 @@ TEST(TopKMeanTest, EqualsMeanOfFullSort) {
   }
 }
 
+// With the centre mask the tensor was evaluated with (masked centres hold 0),
+// only unmasked centres are read and the mean is the same, for any k (also
+// k beyond the masked-out entries, where it reads everything).
+TEST(TopKMeanTest, MaskedCentresAreSkippedWithTheSameResult) {
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<float> value(0.0f, 1.0f);
+  std::bernoulli_distribution keep(0.4);
+  std::vector<float> buffer;
+  for (int trial = 0; trial < 20; ++trial) {
+    QualityTensor t;
+    t.Resize(4 + trial % 3, 6, 4, 3, 4);
+    cv::Mat mask(t.rows, t.cols, CV_8UC1);
+    const size_t per_centre = static_cast<size_t>(t.num_angles) * t.num_depths;
+    for (int c = 0; c < t.rows * t.cols; ++c) {
+      const bool on = trial == 0 || keep(rng);  // trial 0: nothing masked out
+      mask.data[c] = on ? 255 : 0;
+      for (size_t j = 0; j < per_centre; ++j) t.quality[c * per_centre + j] = on ? value(rng) : 0.0f;
+    }
+    for (int k : {1, 10, 50, 200, static_cast<int>(t.size())}) {
+      EXPECT_EQ(TopKMean(t, k, &buffer, &mask), TopKMean(t, k, &buffer)) << trial << " k " << k;
+    }
+  }
+  QualityTensor t;
+  t.Resize(2, 2, 1, 1, 1);
+  const cv::Mat wrong(3, 2, CV_8UC1, cv::Scalar(255));
+  EXPECT_THROW(TopKMean(t, 1, &buffer, &wrong), InputError);
+}
+
 TEST(TopKMeanTest, CountsZerosWhenFewerThanKArePositive) {
   QualityTensor t;
   t.Resize(2, 2, 2, 2, 1);

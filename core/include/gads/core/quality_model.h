@@ -98,6 +98,10 @@ class QualityModel {
 
 /// Mean of the k largest qualities of `tensor` (one pass with a min-heap of
 /// k entries held in `buffer`, which the caller owns and reuses). k >= 1.
-double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer);
+/// `centre_mask` (optional, caller-owned): the mask the tensor was evaluated
+/// with (CV_8UC1, rows x cols); its masked-out centres hold 0 by the model
+/// contract and are not read.
+double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
+                const cv::Mat* centre_mask = nullptr);
 
 }  // namespace gads

@@ -37,7 +37,7 @@ struct ReprojectionConfig {
 
 /// Per-worker buffers for Reprojector::Render (owned by the worker).
 struct ReprojectionScratch {
-  cv::Mat depth;     ///< CV_32FC1 z-buffer [m], 0 = empty
+  cv::Mat depth;     ///< CV_32FC1 z-buffer [m], +inf = empty (work buffer only)
 };
 
 /// Renders virtual depth maps of one scene.
