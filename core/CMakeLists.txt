@@ -19,6 +19,7 @@ add_library(gads_core
   src/analytic_quality_model_reference.cc
   src/thread_pool.cc
   src/cem.cc
+  src/grasp_collision.cc
   src/planner.cc
   src/image_codecs.cc
 )

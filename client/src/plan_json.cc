@@ -38,6 +38,7 @@ nlohmann::json PlanResultToJson(const PlanResult& r, const std::string& stage) {
   j["grasp"] = r.grasp ? GraspToJson(*r.grasp) : nlohmann::json();
   j["grasps"] = nlohmann::json::array();
   for (const auto& g : r.grasps) j["grasps"].push_back(GraspToJson(g));
+  j["grasps_in_collision"] = r.grasps_in_collision;
   j["directions"] = nlohmann::json::array();
   for (const auto& d : r.directions) {
     j["directions"].push_back({{"theta", d.direction.theta}, {"phi", d.direction.phi},
@@ -45,7 +46,8 @@ nlohmann::json PlanResultToJson(const PlanResult& r, const std::string& stage) {
   }
   const PlanTiming& t = r.timing_ms;
   j["timing_ms"] = {{"scene", t.scene},   {"seeds", t.seeds},         {"reprojection", t.reprojection},
-                    {"quality", t.quality}, {"selection", t.selection}, {"total", t.total}};
+                    {"quality", t.quality}, {"selection", t.selection}, {"collision", t.collision},
+                    {"total", t.total}};
   return j;
 }
 

@@ -21,6 +21,7 @@ bool GripperConfig::IsValid(std::string* error) const {
   c.Positive("palm_depth", palm_depth);
   c.Positive("palm_height", palm_height);
   c.Positive("max_force", max_force);
+  c.Positive("pregrasp_distance", pregrasp_distance);
   const bool palm_width_ok = std::isfinite(palm_width) && palm_width >= max_opening;
   std::string palm_width_what;
   if (!palm_width_ok) palm_width_what = "must be >= max_opening = " + FormatNumber(max_opening);

@@ -7,8 +7,10 @@
 #include <mutex>
 #include <random>
 #include <sstream>
+#include <string>
 
 #include "gads/core/check.h"
+#include "gads/core/grasp_collision.h"
 #include "gads/core/limits.h"
 #include "gads/core/thread_pool.h"
 #include "gads/core/validate.h"
@@ -157,6 +159,7 @@ bool PlannerConfig::IsValid(std::string* error) const {
   check.Nested("random_cem.", random_cem);
   check.Nested("gripper.", gripper);
   check.Nested("model.", model);
+  check.Nested("collision.", collision);
   return check.ok();
 }
 
@@ -530,6 +533,29 @@ struct ViewGrasps {
   cv::Mat max_quality;         // best quality per grasp centre
 };
 
+// Moves the best config.top_n of `candidates` (best first) whose gripper,
+// approach from the pre-grasp pose included, does not collide with the
+// frame's cloud into result->grasps; counts the colliding ones checked on
+// the way. Without the check: all of them (there are top_n at most).
+void AddCollisionFreeGrasps(const Scene& scene, const PlannerConfig& config, std::vector<Grasp6> candidates,
+                            PlanResult* result) {
+  if (!config.collision.enabled) {
+    for (auto& g : candidates) result->grasps.push_back(std::move(g));
+    return;
+  }
+  const auto start = Clock::now();
+  const GraspCollisionChecker checker(scene, config.gripper, config.collision);
+  for (auto& g : candidates) {
+    if (static_cast<int>(result->grasps.size()) >= config.top_n) break;
+    if (checker.Check(g.X_CG, g.width).collides) {
+      ++result->grasps_in_collision;
+      continue;
+    }
+    result->grasps.push_back(std::move(g));
+  }
+  result->timing_ms.collision += MillisecondsSince(start);
+}
+
 }  // namespace
 
 /// The stages of a plan, on the worker pool.
@@ -584,7 +610,10 @@ struct Planner::Impl {
     ViewGrasps out;
     out.score = score;
     const auto ranking_start = Clock::now();
-    out.grasps = TopDistinctGrasps(tensor, reprojector.intrinsics(), config.top_n,
+    // With the collision check, more candidates: the best top_n of them
+    // that do not collide are kept (AddCollisionFreeGrasps).
+    const int factor = config.collision.enabled ? config.collision.candidate_factor : 1;
+    out.grasps = TopDistinctGrasps(tensor, reprojector.intrinsics(), config.top_n * factor,
                                    config.min_grasp_separation, 0.0);
     out.depth = view.clone();
     out.max_quality = MaxQualityMap(tensor);
@@ -624,15 +653,21 @@ struct Planner::Impl {
     result->view_depth = std::move(view.depth);
     result->view_quality = std::move(view.max_quality);
     result->view_intrinsics = reprojector.intrinsics();
+    std::vector<Grasp6> candidates;
     for (const auto& g : view.grasps) {
-      result->grasps.push_back(ToGrasp6(g, reprojector.intrinsics(), X_TV, scene, direction));
+      candidates.push_back(ToGrasp6(g, reprojector.intrinsics(), X_TV, scene, direction));
     }
+    AddCollisionFreeGrasps(scene, config, std::move(candidates), result);
     SetGraspStatus(config.min_quality, stage, result);
     result->direction_quality = view.score.quality;
     result->timing_ms.reprojection += view.score.reprojection_ms;
     result->timing_ms.quality += view.score.quality_ms;
     result->timing_ms.ranking = view.ranking_ms + MillisecondsSince(convert_start);
     result->timing_ms.grasps = MillisecondsSince(start);
+    if (result->grasps.empty() && result->grasps_in_collision > 0) {
+      result->message = stage + "all " + std::to_string(result->grasps_in_collision) +
+                        " candidate grasps collide (collision check of palm, fingers and approach)";
+    }
     return view.score;
   }
 

@@ -611,6 +611,7 @@ plan_t PlanResultToLcm(const PlanResult& r) {
   m.num_grasps = static_cast<std::int32_t>(r.grasps.size());
   m.grasps.reserve(r.grasps.size());
   for (const auto& g : r.grasps) m.grasps.push_back(GraspToLcm(g));
+  m.grasps_in_collision = r.grasps_in_collision;
   m.num_directions = static_cast<std::int32_t>(r.directions.size());
   m.directions.reserve(r.directions.size());
   for (const auto& d : r.directions) {
@@ -627,6 +628,7 @@ plan_t PlanResultToLcm(const PlanResult& r) {
   m.timing.reprojection_ms = r.timing_ms.reprojection;
   m.timing.quality_ms = r.timing_ms.quality;
   m.timing.selection_ms = r.timing_ms.selection;
+  m.timing.collision_ms = r.timing_ms.collision;
   m.timing.plan_ms = r.timing_ms.total;
   return m;
 }
@@ -658,6 +660,7 @@ PlanResult LcmToPlanResult(const plan_t& m) {
   r.X_WT = LcmToPose(m.X_WT, "plan.X_WT");
   if (m.has_grasp) r.grasp = LcmToGrasp(m.grasp);
   for (const auto& g : m.grasps) r.grasps.push_back(LcmToGrasp(g));
+  r.grasps_in_collision = m.grasps_in_collision;
   for (const auto& d : m.directions) {
     EvaluatedDirection e;
     e.direction.theta = d.theta;
@@ -671,6 +674,7 @@ PlanResult LcmToPlanResult(const plan_t& m) {
   r.timing_ms.reprojection = m.timing.reprojection_ms;
   r.timing_ms.quality = m.timing.quality_ms;
   r.timing_ms.selection = m.timing.selection_ms;
+  r.timing_ms.collision = m.timing.collision_ms;
   r.timing_ms.total = m.timing.plan_ms;
   return r;
 }

@@ -162,17 +162,18 @@ int ObjectBetweenPads(const World& world) {
 /// the contact force exceeds approach_force; fills the approach fields.
 void Approach(World* world, const Pose& X_WP, AttemptRecord* record) {
   const auto& ac = world->config().attempt;
+  const double pregrasp_distance = world->gripper().pregrasp_distance;  // the planner's, too
   const double dt = world->model()->opt.timestep;
   const int steps =
-      std::max(1, static_cast<int>(std::ceil(ac.pregrasp_distance / (ac.approach_speed * dt))));
+      std::max(1, static_cast<int>(std::ceil(pregrasp_distance / (ac.approach_speed * dt))));
   for (int s = 1; s <= steps; ++s) {
-    record->approach_depth = ac.pregrasp_distance * s / static_cast<double>(steps);
+    record->approach_depth = pregrasp_distance * s / static_cast<double>(steps);
     world->CommandGripper(Translate(X_WP, {0, 0, record->approach_depth}));
     world->Step();
     if (world->GripperContactForce() > ac.approach_force) {
       record->approach_blocked = true;
       record->blocked = DescribeBlockage(*world, record->target,
-                                         ac.pregrasp_distance - record->approach_depth);
+                                         pregrasp_distance - record->approach_depth);
       world->CommandGripper(world->GripperPose());
       break;
     }
@@ -238,9 +239,11 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
   std::vector<double> z0(world->num_objects());
   for (int i = 0; i < world->num_objects(); ++i) z0[i] = world->ObjectPose(i).translation().z();
 
-  // Pre-grasp: back along the approach axis, fingers open to the width.
+  // Pre-grasp: back along the approach axis (the gripper's
+  // pregrasp_distance, the one the planner's collision check sweeps),
+  // fingers open to the width.
   double t = NowMs();
-  const Pose X_WP = Translate(grasp.X_WG, {0, 0, -ac.pregrasp_distance});
+  const Pose X_WP = Translate(grasp.X_WG, {0, 0, -g.pregrasp_distance});
   world->TeleportGripper(X_WP);
   world->SetOpening(std::clamp(grasp.width + ac.opening_margin, g.min_opening, g.max_opening));
   world->Forward();

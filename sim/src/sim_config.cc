@@ -78,7 +78,6 @@ bool SceneGenConfig::IsValid(std::string* error) const {
 bool AttemptConfig::IsValid(std::string* error) const {
   Checker c(error);
   c.Positive("view_height", view_height);
-  c.Positive("pregrasp_distance", pregrasp_distance);
   c.Positive("approach_speed", approach_speed);
   c.Positive("approach_force", approach_force);
   c.NonNegative("opening_margin", opening_margin);

@@ -57,6 +57,35 @@ TEST(PlannerYaml, OutOfRangeAndBadTypesNameTheKey) {
   EXPECT_NE(ErrorOf("k: [\n").find("syntax error"), std::string::npos);
 }
 
+TEST(PlannerYaml, CollisionKeysAndPregraspDistance) {
+  const auto config = yaml::ReadPlannerConfigFile(WriteFile("coll.yaml",
+      "gripper: {pregrasp_distance: 0.12}\n"
+      "collision: {enabled: false, clearance: 0.004, table_band: 0.006, table_tolerance: 0.002,\n"
+      "            opening_margin: 0.0, unknown_space: occupied, shadow_margin: 0.02,\n"
+      "            min_points: 3, candidate_factor: 6}\n"));
+  EXPECT_DOUBLE_EQ(config.gripper.pregrasp_distance, 0.12);
+  EXPECT_FALSE(config.collision.enabled);
+  EXPECT_DOUBLE_EQ(config.collision.clearance, 0.004);
+  EXPECT_DOUBLE_EQ(config.collision.table_band, 0.006);
+  EXPECT_DOUBLE_EQ(config.collision.table_tolerance, 0.002);
+  EXPECT_DOUBLE_EQ(config.collision.opening_margin, 0.0);
+  EXPECT_EQ(config.collision.unknown_space, UnknownSpace::kOccupied);
+  EXPECT_DOUBLE_EQ(config.collision.shadow_margin, 0.02);
+  EXPECT_EQ(config.collision.min_points, 3);
+  EXPECT_EQ(config.collision.candidate_factor, 6);
+  const std::string dump = yaml::DumpPlannerConfig(PlannerConfig{});
+  EXPECT_NE(dump.find("unknown_space: free"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("pregrasp_distance: 0.1"), std::string::npos) << dump;
+  EXPECT_NE(ErrorOf("collision: {clearence: 0.1}\n").find("unknown key 'collision.clearence'"), std::string::npos)
+      << ErrorOf("collision: {clearence: 0.1}\n");
+  EXPECT_NE(ErrorOf("collision: {unknown_space: maybe}\n").find("collision.unknown_space"), std::string::npos)
+      << ErrorOf("collision: {unknown_space: maybe}\n");
+  EXPECT_NE(ErrorOf("collision: {clearance: -1}\n").find("collision.clearance = -1"), std::string::npos)
+      << ErrorOf("collision: {clearance: -1}\n");
+  EXPECT_NE(ErrorOf("gripper: {pregrasp_distance: 0}\n").find("gripper.pregrasp_distance = 0"), std::string::npos)
+      << ErrorOf("gripper: {pregrasp_distance: 0}\n");
+}
+
 TEST(PlannerYaml, DumpRoundTrips) {
   PlannerConfig original;
   original.k = 4;

@@ -356,6 +356,8 @@ PlanResult TestResult() {
   r.timing_ms.quality = 4;
   r.timing_ms.selection = 5;
   r.timing_ms.total = 6;
+  r.timing_ms.collision = 7;
+  r.grasps_in_collision = 3;
   return r;
 }
 
@@ -395,6 +397,8 @@ TEST(PlanConvert, RoundTripKeepsEveryField) {
   EXPECT_EQ(back.directions[0].quality, 0.3);
   EXPECT_EQ(back.timing_ms.reprojection, 3);
   EXPECT_EQ(back.timing_ms.total, 6);
+  EXPECT_EQ(back.timing_ms.collision, 7);
+  EXPECT_EQ(back.grasps_in_collision, 3);
 }
 
 TEST(PlanConvert, StatusesMapBothWays) {

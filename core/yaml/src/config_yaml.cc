@@ -17,6 +17,16 @@ Method EnumFromYaml(const std::string& name, Method*, const std::string& path) {
   }
 }
 
+std::string EnumToYaml(UnknownSpace value) { return ToString(value); }
+
+UnknownSpace EnumFromYaml(const std::string& name, UnknownSpace*, const std::string& path) {
+  try {
+    return ParseUnknownSpace(name);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
 namespace yaml {
 
 Reader::Reader(const YAML::Node& node, std::string path)

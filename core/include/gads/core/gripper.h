@@ -22,6 +22,10 @@ struct GripperConfig {
   double palm_depth = 0.040;       ///< palm extent along y_G, > 0
   double palm_height = 0.060;      ///< palm extent along z_G, > 0
   double max_force = 60.0;         ///< closing force limit [N], > 0 (simulator)
+  /// Pre-grasp pose: this far back along -z_G from the grasp; the approach
+  /// translates along +z_G from there [m], > 0. The planner's collision
+  /// check sweeps the gripper over it; gads-sim places the gripper there.
+  double pregrasp_distance = 0.10;
 
   /// Checks every bound above; names the violated field.
   bool IsValid(std::string* error) const;

@@ -17,6 +17,7 @@
 #include "gads/core/check.h"
 #include "gads/core/cem.h"
 #include "gads/core/direction.h"
+#include "gads/core/grasp_collision.h"
 #include "gads/core/gripper.h"
 #include "gads/core/hemisphere.h"
 #include "gads/core/limits.h"
@@ -79,6 +80,9 @@ struct PlannerConfig {
   CemConfig random_cem{24, 12, 2, 3, 0.25};  ///< CEM from m uniform seeds
   GripperConfig gripper;                  ///< gripper geometry
   AnalyticModelConfig model;              ///< analytic quality model
+  /// 3-D collision check of the returned grasps (palm, fingers, approach
+  /// sweep over gripper.pregrasp_distance, table) against the frame's cloud.
+  CollisionConfig collision;
 
   /// Checks every member; names the violated field (e.g. "k = 0: must be in
   /// [1, 100000]").
@@ -126,7 +130,8 @@ struct PlanTiming {
   double quality = 0.0;       ///< summed over views (CPU time on workers)
   double selection = 0.0;     ///< seeds + search, wall clock
   double grasps = 0.0;        ///< the chosen (or second-sight) view: render, quality, ranking; wall clock
-  double ranking = 0.0;       ///< of which: distinct best grasps, quality map, 6-DoF poses
+  double ranking = 0.0;       ///< of which: distinct best grasps, quality map, 6-DoF poses, collision checks
+  double collision = 0.0;     ///< collision checks of the final grasps, wall clock
   double total = 0.0;         ///< whole Plan call, wall clock
 };
 
@@ -146,6 +151,9 @@ struct PlanResult {
   Pose X_WC = Pose::Identity();              ///< input camera in world
   std::optional<Grasp6> grasp;               ///< best grasp (status kOk)
   std::vector<Grasp6> grasps;                ///< top-N distinct, best first
+  /// Candidates dropped because they collide (collision.enabled): those
+  /// checked, best first, before top_n collision-free ones were found.
+  int grasps_in_collision = 0;
   std::vector<EvaluatedDirection> directions;  ///< every evaluated direction
   /// Views rendered and evaluated by the quality model: the scored
   /// candidates, plus the chosen view unless it was kept from the selection

@@ -114,7 +114,7 @@ struct AttemptRecord {
   std::optional<Blockage> blocked;  ///< what stopped it (set when approach_blocked)
   double slip = 0.0;              ///< held object: motion relative to the gripper from closed to lifted [m]
   PhaseTimes phase_ms;            ///< wall time per phase
-  double approach_depth = 0.0;    ///< how far the approach got [m] (pregrasp_distance: all the way)
+  double approach_depth = 0.0;    ///< how far the approach got [m] (gripper.pregrasp_distance: all the way)
   double closed_width = 0.0;      ///< finger opening after closing [m] (~min_opening: closed on nothing)
   double lifted_width = 0.0;      ///< finger opening after the lift [m]
   double selection_ms = 0.0;      ///< first plan: direction selection time [ms]

@@ -99,7 +99,6 @@ struct SceneGenConfig {
 /// One grasp attempt (Section V-A's protocol).
 struct AttemptConfig {
   double view_height = 0.55;     ///< top-view camera above the table top [m], > 0
-  double pregrasp_distance = 0.10;  ///< pre-grasp back along z_G [m], > 0
   double approach_speed = 0.25;  ///< approach speed [m/s], > 0
   double approach_force = 20.0;  ///< approach stops above this contact force [N], > 0
   double opening_margin = 0.01;  ///< pre-grasp opening = planned width + this [m], >= 0

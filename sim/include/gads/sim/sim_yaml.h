@@ -70,7 +70,6 @@ template <class A> void Serialize(A* a, SceneGenConfig* c) {
 }
 template <class A> void Serialize(A* a, AttemptConfig* c) {
   a->Visit("view_height", &c->view_height);
-  a->Visit("pregrasp_distance", &c->pregrasp_distance);
   a->Visit("approach_speed", &c->approach_speed);
   a->Visit("approach_force", &c->approach_force);
   a->Visit("opening_margin", &c->opening_margin);

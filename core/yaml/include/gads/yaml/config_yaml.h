@@ -79,6 +79,7 @@ template <class A> void Serialize(A* a, GripperConfig* c) {
   a->Visit("palm_depth", &c->palm_depth);
   a->Visit("palm_height", &c->palm_height);
   a->Visit("max_force", &c->max_force);
+  a->Visit("pregrasp_distance", &c->pregrasp_distance);
 }
 template <class A> void Serialize(A* a, QualityLayout* c) {
   a->Visit("num_angles", &c->num_angles);
@@ -91,6 +92,23 @@ template <class A> void Serialize(A* a, AnalyticModelConfig* c) {
   a->Visit("collision_margin", &c->collision_margin);
   a->Visit("min_insertion", &c->min_insertion);
   a->Visit("width_margin", &c->width_margin);
+}
+
+/// "free", "occupied" (names of ToString(UnknownSpace)).
+std::string EnumToYaml(UnknownSpace value);
+/// Parses "free" or "occupied"; throws InputError naming `path` and the choices.
+UnknownSpace EnumFromYaml(const std::string& name, UnknownSpace*, const std::string& path);
+
+template <class A> void Serialize(A* a, CollisionConfig* c) {
+  a->Visit("enabled", &c->enabled);
+  a->Visit("clearance", &c->clearance);
+  a->Visit("table_band", &c->table_band);
+  a->Visit("table_tolerance", &c->table_tolerance);
+  a->Visit("opening_margin", &c->opening_margin);
+  a->Visit("unknown_space", &c->unknown_space);
+  a->Visit("shadow_margin", &c->shadow_margin);
+  a->Visit("min_points", &c->min_points);
+  a->Visit("candidate_factor", &c->candidate_factor);
 }
 
 /// "gads", "top-down", ... (names of ToString(Method)).
@@ -117,6 +135,7 @@ template <class A> void Serialize(A* a, PlannerConfig* c) {
   a->Visit("random_cem", &c->random_cem);
   a->Visit("gripper", &c->gripper);
   a->Visit("model", &c->model);
+  a->Visit("collision", &c->collision);
 }
 
 namespace yaml {
