@@ -126,6 +126,16 @@ std::vector<Method> AllMethods() {
   return methods;
 }
 
+const char* ToString(DirectionScore score) {
+  return score == DirectionScore::kCentres ? "centres" : "entries";
+}
+
+DirectionScore ParseDirectionScore(const std::string& name) {
+  if (name == "entries") return DirectionScore::kEntries;
+  if (name == "centres") return DirectionScore::kCentres;
+  GADS_THROW("direction_score '" << name << "' is unknown; expected one of: entries, centres");
+}
+
 const char* ToString(PlanStatus status) {
   switch (status) {
     case PlanStatus::kOk: return "ok";
@@ -577,7 +587,9 @@ struct Planner::Impl {
     ObjectCentreMask(s->view, view_k, X_TV, config.scene.table, model.layout().stride, &s->object_centres);
     model.Evaluate(s->view, view_k, s->quality.get(), &s->tensor, &s->object_centres);
     ViewScore score;
-    score.quality = TopKMean(s->tensor, k, &s->top_k, &s->object_centres);
+    score.quality = config.direction_score == DirectionScore::kCentres
+                        ? TopKCentreMean(s->tensor, k, &s->top_k, &s->object_centres)
+                        : TopKMean(s->tensor, k, &s->top_k, &s->object_centres);
     score.reprojection_ms = MillisecondsBetween(t0, t1);
     score.quality_ms = MillisecondsSince(t1);
     return score;

@@ -134,4 +134,31 @@ double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
   return sum / static_cast<double>(kk);
 }
 
+double TopKCentreMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
+                      const cv::Mat* centre_mask) {
+  GADS_THROW_UNLESS(k >= 1, "TopKCentreMean: k = " << k << " must be >= 1");
+  GADS_THROW_UNLESS(buffer != nullptr, "TopKCentreMean: buffer must not be null");
+  const std::size_t centres = static_cast<std::size_t>(tensor.rows) * tensor.cols;
+  if (centres == 0 || tensor.quality.empty()) return 0.0;
+  if (centre_mask != nullptr) {
+    GADS_THROW_UNLESS(centre_mask->type() == CV_8UC1 && centre_mask->rows == tensor.rows &&
+                          centre_mask->cols == tensor.cols && centre_mask->isContinuous(),
+                      "TopKCentreMean: centre_mask must be a continuous CV_8UC1 of the grid's "
+                          << tensor.rows << " x " << tensor.cols << " centres");
+  }
+  const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), centres);
+  const std::size_t per_centre = static_cast<std::size_t>(tensor.num_angles) * tensor.num_depths;
+  const std::uint8_t* mask = centre_mask != nullptr ? centre_mask->ptr<std::uint8_t>(0) : nullptr;
+  buffer->assign(kk, 0.0f);  // qualities are >= 0: a centre below every kept one changes nothing
+  for (std::size_t c = 0; c < centres; ++c) {
+    if (mask != nullptr && mask[c] == 0) continue;  // 0 by the model contract
+    const float* cell = tensor.quality.data() + c * per_centre;
+    OfferTopK(*std::max_element(cell, cell + per_centre), buffer);
+  }
+  std::sort(buffer->begin(), buffer->end(), std::greater<float>());
+  double sum = 0.0;
+  for (float v : *buffer) sum += v;
+  return sum / static_cast<double>(kk);
+}
+
 }  // namespace gads

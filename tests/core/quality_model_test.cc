@@ -273,6 +273,37 @@ TEST(TopKMeanTest, MaskedCentresAreSkippedWithTheSameResult) {
   EXPECT_THROW(TopKMean(t, 1, &buffer, &wrong), InputError);
 }
 
+// The per-centre score: each centre counts once, with its best angle and depth.
+TEST(TopKCentreMeanTest, EqualsMeanOfTheBestCentres) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> value(0.0f, 1.0f);
+  std::vector<float> buffer;
+  QualityTensor t;
+  t.Resize(5, 6, 4, 3, 4);
+  for (float& q : t.quality) q = value(rng);
+  std::vector<float> best;
+  const size_t per_centre = static_cast<size_t>(t.num_angles) * t.num_depths;
+  for (size_t c = 0; c < 30; ++c) {
+    best.push_back(*std::max_element(t.quality.begin() + c * per_centre,
+                                     t.quality.begin() + (c + 1) * per_centre));
+  }
+  std::sort(best.begin(), best.end(), std::greater<float>());
+  for (int k : {1, 5, 30, 100}) {
+    double expected = 0.0;
+    const int kk = std::min(k, 30);
+    for (int j = 0; j < kk; ++j) expected += best[j];
+    EXPECT_NEAR(TopKCentreMean(t, k, &buffer), expected / kk, 1e-6) << k;
+  }
+  // One centre with every entry at 1 scores 1 at k = 1 but 1/k over k centres
+  // when the rest are 0, while the entry-wise top-k would see k ones.
+  std::fill(t.quality.begin(), t.quality.end(), 0.0f);
+  std::fill(t.quality.begin(), t.quality.begin() + static_cast<long>(per_centre), 1.0f);
+  EXPECT_DOUBLE_EQ(TopKCentreMean(t, 1, &buffer), 1.0);
+  EXPECT_DOUBLE_EQ(TopKCentreMean(t, 4, &buffer), 0.25);
+  EXPECT_DOUBLE_EQ(TopKMean(t, 4, &buffer), 1.0);
+  EXPECT_THROW(TopKCentreMean(t, 0, &buffer), InputError);
+}
+
 TEST(TopKMeanTest, CountsZerosWhenFewerThanKArePositive) {
   QualityTensor t;
   t.Resize(2, 2, 2, 2, 1);

@@ -57,6 +57,19 @@ TEST(PlannerYaml, OutOfRangeAndBadTypesNameTheKey) {
   EXPECT_NE(ErrorOf("k: [\n").find("syntax error"), std::string::npos);
 }
 
+TEST(PlannerYaml, SelectionKeys) {
+  const auto config = yaml::ReadPlannerConfigFile(
+      WriteFile("sel.yaml", "selection_view_scale: 0.5\ndirection_score: centres\n"));
+  EXPECT_DOUBLE_EQ(config.selection_view_scale, 0.5);
+  EXPECT_EQ(config.direction_score, DirectionScore::kCentres);
+  const std::string dump = yaml::DumpPlannerConfig(PlannerConfig{});
+  EXPECT_NE(dump.find("direction_score: entries"), std::string::npos) << dump;
+  EXPECT_NE(ErrorOf("direction_score: best\n").find("direction_score"), std::string::npos)
+      << ErrorOf("direction_score: best\n");
+  EXPECT_NE(ErrorOf("selection_view_scale: 2\n").find("selection_view_scale = 2"), std::string::npos)
+      << ErrorOf("selection_view_scale: 2\n");
+}
+
 TEST(PlannerYaml, CollisionKeysAndPregraspDistance) {
   const auto config = yaml::ReadPlannerConfigFile(WriteFile("coll.yaml",
       "gripper: {pregrasp_distance: 0.12}\n"

@@ -17,6 +17,16 @@ Method EnumFromYaml(const std::string& name, Method*, const std::string& path) {
   }
 }
 
+std::string EnumToYaml(DirectionScore value) { return ToString(value); }
+
+DirectionScore EnumFromYaml(const std::string& name, DirectionScore*, const std::string& path) {
+  try {
+    return ParseDirectionScore(name);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
 std::string EnumToYaml(UnknownSpace value) { return ToString(value); }
 
 UnknownSpace EnumFromYaml(const std::string& name, UnknownSpace*, const std::string& path) {

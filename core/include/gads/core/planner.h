@@ -47,6 +47,18 @@ Method ParseMethod(const std::string& name);
 /// Every method, in the order above.
 std::vector<Method> AllMethods();
 
+/// What a direction's top-k mean is taken over (issue 9, item 6).
+enum class DirectionScore {
+  kEntries,  ///< every (centre, angle, depth) entry of its tensor (the paper's top-k)
+  kCentres,  ///< each grasp centre's best entry: suppression over angle and depth, so
+             ///< the k entries are k grid cells rather than depth bins of one grasp
+};
+
+/// "entries", "centres".
+const char* ToString(DirectionScore score);
+/// Parses "entries" or "centres"; throws InputError listing both.
+DirectionScore ParseDirectionScore(const std::string& name);
+
 /// Every planner parameter (YAML: docs/configuration.md).
 struct PlannerConfig {
   Method method = Method::kGads;  ///< default method
@@ -68,6 +80,8 @@ struct PlannerConfig {
   /// (docs/benchmarks.md, "Cheaper direction scores"); the chosen view is
   /// evaluated again at full size for its grasps and direction_quality.
   double selection_view_scale = 1.0;
+  /// What the top-k mean of a direction runs over (DirectionScore).
+  DirectionScore direction_score = DirectionScore::kEntries;
   SceneConfig scene;                      ///< front end
   HemisphereConfig hemisphere;            ///< hemisphere centre height
   ReprojectionConfig reprojection;        ///< virtual views

@@ -104,4 +104,11 @@ class QualityModel {
 double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
                 const cv::Mat* centre_mask = nullptr);
 
+/// Mean of the k largest per-centre maxima of `tensor` (each grasp centre's
+/// best angle and depth; centres beyond the grid count as 0), so that one
+/// grasp's depth bins and angles count once. `buffer` and `centre_mask` as
+/// for TopKMean. k >= 1.
+double TopKCentreMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
+                      const cv::Mat* centre_mask = nullptr);
+
 }  // namespace gads

@@ -111,6 +111,11 @@ template <class A> void Serialize(A* a, CollisionConfig* c) {
   a->Visit("candidate_factor", &c->candidate_factor);
 }
 
+/// "entries", "centres" (names of ToString(DirectionScore)).
+std::string EnumToYaml(DirectionScore value);
+/// Parses "entries" or "centres"; throws InputError naming `path` and the choices.
+DirectionScore EnumFromYaml(const std::string& name, DirectionScore*, const std::string& path);
+
 /// "gads", "top-down", ... (names of ToString(Method)).
 std::string EnumToYaml(Method method);
 /// Parses a method name; throws InputError naming `path` and the choices.
@@ -126,6 +131,7 @@ template <class A> void Serialize(A* a, PlannerConfig* c) {
   a->Visit("min_quality", &c->min_quality);
   a->Visit("phi_max", &c->phi_max);
   a->Visit("selection_view_scale", &c->selection_view_scale);
+  a->Visit("direction_score", &c->direction_score);
   a->Visit("scene", &c->scene);
   a->Visit("hemisphere", &c->hemisphere);
   a->Visit("reprojection", &c->reprojection);
