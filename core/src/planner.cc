@@ -280,6 +280,48 @@ void ObjectCentreMask(const cv::Mat& view, const CameraIntrinsics& k, const Pose
   }
 }
 
+// Clears the grid centres whose view pixel does not show a target point
+// (`labels`: the view's object labels, RenderLabelled).
+void KeepTargetCentres(const cv::Mat& labels, int stride, cv::Mat* mask) {
+  for (int r = 0; r < mask->rows; ++r) {
+    uchar* out = mask->ptr<uchar>(r);
+    const uchar* row = labels.ptr<uchar>(r * stride + stride / 2);
+    for (int c = 0; c < mask->cols; ++c) {
+      if (row[c * stride + stride / 2] == 0) out[c] = 0;
+    }
+  }
+}
+
+// Restricts the scene's object points to the target mask (CV_8UC1 of the
+// input size; InputError naming target_mask otherwise). False (status
+// kNoObjects, its message in `result`) when fewer than min_object_points
+// remain.
+bool RestrictToTarget(const cv::Mat& target, int min_object_points, Scene* scene,
+                      PlanResult* result) {
+  GADS_THROW_UNLESS(target.type() == CV_8UC1 && target.cols == scene->cloud.width &&
+                        target.rows == scene->cloud.height,
+                    "target_mask must be an 8-bit single-channel image of the input's "
+                        << scene->cloud.width << " x " << scene->cloud.height << " pixels (got "
+                        << target.cols << " x " << target.rows << ", "
+                        << target.channels() << " channel(s), depth code " << target.depth() << ")");
+  const cv::Mat t = target.isContinuous() ? target : target.clone();
+  std::vector<int> kept;
+  for (int i : scene->object_indices) {
+    if (t.data[i] != 0) {
+      kept.push_back(i);
+    } else {
+      scene->object_mask.data[i] = 0;
+    }
+  }
+  scene->object_indices.swap(kept);
+  if (static_cast<int>(scene->object_indices.size()) >= min_object_points) return true;
+  result->status = PlanStatus::kNoObjects;
+  result->message = "no objects: " + std::to_string(scene->object_indices.size()) +
+                    " object points inside the target mask (table.min_object_points = " +
+                    std::to_string(min_object_points) + ")";
+  return false;
+}
+
 // The best quality of every grasp centre of a tensor (CV_32FC1).
 cv::Mat MaxQualityMap(const QualityTensor& t) {
   cv::Mat map(t.rows, t.cols, CV_32FC1, cv::Scalar(0));
@@ -458,6 +500,7 @@ constexpr double kUnscored = -1.0;
 // size times selection_view_scale (nullopt at scale 1: `full` itself).
 std::optional<Reprojector> SelectionReprojector(const Scene& scene, const Reprojector& full,
                                                 const PlannerConfig& config) {
+  const bool labelled = full.labelled();
   if (config.selection_view_scale >= 1.0) return std::nullopt;
   ReprojectionConfig small = config.reprojection;
   const auto scaled = [&](int side) {
@@ -465,7 +508,7 @@ std::optional<Reprojector> SelectionReprojector(const Scene& scene, const Reproj
   };
   small.width = scaled(full.intrinsics().width);
   small.height = scaled(full.intrinsics().height);
-  return Reprojector(scene, small);
+  return Reprojector(scene, small, nullptr, labelled);
 }
 
 }  // namespace
@@ -477,6 +520,7 @@ struct WorkerScratch {
   QualityTensor tensor;
   cv::Mat view;
   cv::Mat object_centres;  // CV_8UC1 grid mask passed to the model
+  cv::Mat labels;          // CV_8UC1 object labels of the view (target plans only)
   std::vector<float> top_k;
 };
 
@@ -582,9 +626,14 @@ struct Planner::Impl {
   ViewScore ScoreView(const Reprojector& reprojector, const Pose& X_TV, int k, WorkerScratch* s) const {
     const CameraIntrinsics& view_k = reprojector.intrinsics();
     const auto t0 = Clock::now();
-    reprojector.Render(X_TV, &s->reprojection, &s->view);
+    if (reprojector.labelled()) {
+      reprojector.RenderLabelled(X_TV, &s->reprojection, &s->view, &s->labels);
+    } else {
+      reprojector.Render(X_TV, &s->reprojection, &s->view);
+    }
     const auto t1 = Clock::now();
     ObjectCentreMask(s->view, view_k, X_TV, config.scene.table, model.layout().stride, &s->object_centres);
+    if (reprojector.labelled()) KeepTargetCentres(s->labels, model.layout().stride, &s->object_centres);
     model.Evaluate(s->view, view_k, s->quality.get(), &s->tensor, &s->object_centres);
     ViewScore score;
     score.quality = config.direction_score == DirectionScore::kCentres
@@ -777,13 +826,16 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC, const PlanOp
   const auto start = Clock::now();
   PlanResult result = NewResult(config_, options);
   const LeasePool<SceneScratch>::Lease scratch = impl_->scene_scratch.Borrow();
-  const Scene scene = AnalyzeFrame(image, X_WC, config_.scene, scratch.get(), &result);
-  if (MarkUnusableScene(scene, "", &result)) {
+  Scene scene = AnalyzeFrame(image, X_WC, config_.scene, scratch.get(), &result);
+  const bool targeted = !options.target_mask.empty();
+  if (MarkUnusableScene(scene, "", &result) ||
+      (targeted && !RestrictToTarget(options.target_mask, config_.scene.table.min_object_points,
+                                     &scene, &result))) {
     result.timing_ms.total = MillisecondsSince(start);
     return result;
   }
   const Hemisphere hemisphere(scene.X_TC(), config_.hemisphere);
-  const Reprojector reprojector(scene, config_.reprojection);
+  const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted);
   const std::optional<Reprojector> small_views = SelectionReprojector(scene, reprojector, config_);
   // Full-size selection views are kept (one per worker), so the chosen one is not evaluated twice.
   const LeasePool<KeptViews>::Lease kept = impl_->kept_views.Borrow();
@@ -809,14 +861,17 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   result.direction = direction;
   result.X_WV = X_WV;
   const LeasePool<SceneScratch>::Lease scratch = impl_->scene_scratch.Borrow();
-  const Scene scene = AnalyzeFrame(image, &X_WV, config_.scene, scratch.get(), &result);
-  if (MarkUnusableScene(scene, kSecondSight, &result)) {
+  Scene scene = AnalyzeFrame(image, &X_WV, config_.scene, scratch.get(), &result);
+  const bool targeted = !options.target_mask.empty();
+  if (MarkUnusableScene(scene, kSecondSight, &result) ||
+      (targeted && !RestrictToTarget(options.target_mask, config_.scene.table.min_object_points,
+                                     &scene, &result))) {
     result.timing_ms.total = MillisecondsSince(start);
     return result;
   }
   // The real view itself, resampled to the virtual-view size (same scale the
   // quality model saw during selection), holes filled as for virtual views.
-  const Reprojector reprojector(scene, config_.reprojection);
+  const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted);
   const ViewScore score =
       impl_->AddGraspsOfView(scene, reprojector, scene.X_TC(), direction, kSecondSight, nullptr, &result);
   result.directions.push_back({direction, score.quality, 0});

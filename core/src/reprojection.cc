@@ -21,7 +21,7 @@ bool ReprojectionConfig::IsValid(std::string* error) const {
 }
 
 Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
-                         const CameraIntrinsics* virtual_intrinsics)
+                         const CameraIntrinsics* virtual_intrinsics, bool label_objects)
     : config_(config) {
   ThrowIfInvalid(config, "reprojection");
   // Callers check the scene status first (a frame without a table is a
@@ -67,6 +67,8 @@ Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
     return true;
   };
   points_T_.reserve(static_cast<size_t>(scene.valid_points) * 3 + 3);
+  const bool with_labels = label_objects && !scene.object_mask.empty();
+  const std::uint8_t* object_mask = with_labels ? scene.object_mask.ptr<std::uint8_t>(0) : nullptr;
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
       const Eigen::Vector3f& p_C = pts[static_cast<size_t>(v) * W + u];
@@ -77,8 +79,11 @@ Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
       points_T_.push_back(p_T.x());
       points_T_.push_back(p_T.y());
       points_T_.push_back(p_T.z());
+      if (with_labels) labels_.push_back(object_mask[static_cast<size_t>(v) * W + u] != 0 ? 255 : 0);
     }
   }
+  if (label_objects && labels_.empty()) labels_.assign(points_T_.size() / 3, 0);
+  if (label_objects && labels_.empty()) labels_.push_back(0);  // labelled() even without points
   // Hole-filling neighbourhood, nearest offsets first.
   const int r = config.hole_fill_radius;
   for (int dv = -r; dv <= r; ++dv) {
@@ -96,12 +101,36 @@ void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat
   const int w = intrinsics_.width, h = intrinsics_.height;
   // The z-buffer starts at +inf (no point yet), so that "nearest wins" is a branch-free
   // min in the hot loop; pixels still at +inf are empty.
-  constexpr float kEmpty = std::numeric_limits<float>::infinity();
   scratch->depth.create(h, w, CV_32FC1);
-  scratch->depth.setTo(kEmpty);
+  scratch->depth.setTo(std::numeric_limits<float>::infinity());
   out->create(h, w, CV_32FC1);
-
+  GADS_INVARIANT(out->data != scratch->depth.data, "Render: out must not alias scratch->depth");
   const Pose X_VT = X_TV.inverse();
+  ZBuffer(X_VT, scratch->depth.ptr<float>(0), nullptr);
+  Fill(X_VT, scratch->depth.ptr<float>(0), nullptr, out, nullptr);
+}
+
+void Reprojector::RenderLabelled(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out,
+                                 cv::Mat* labels) const {
+  GADS_INVARIANT(scratch != nullptr && out != nullptr && labels != nullptr,
+                 "RenderLabelled: scratch, out and labels are required");
+  GADS_INVARIANT(labelled(), "RenderLabelled: the re-projector was built without label_objects");
+  const int w = intrinsics_.width, h = intrinsics_.height;
+  scratch->depth.create(h, w, CV_32FC1);
+  scratch->depth.setTo(std::numeric_limits<float>::infinity());
+  scratch->labels.create(h, w, CV_8UC1);
+  scratch->labels.setTo(0);
+  out->create(h, w, CV_32FC1);
+  labels->create(h, w, CV_8UC1);
+  GADS_INVARIANT(out->data != scratch->depth.data && labels->data != scratch->labels.data,
+                 "RenderLabelled: outputs must not alias the scratch");
+  const Pose X_VT = X_TV.inverse();
+  ZBuffer(X_VT, scratch->depth.ptr<float>(0), scratch->labels.ptr<std::uint8_t>(0));
+  Fill(X_VT, scratch->depth.ptr<float>(0), scratch->labels.ptr<std::uint8_t>(0), out, labels);
+}
+
+void Reprojector::ZBuffer(const Pose& X_VT, float* zbuf, std::uint8_t* labels) const {
+  const int w = intrinsics_.width, h = intrinsics_.height;
   // Projection folded into one 3x4 matrix P = K [R | t]: (U, V, Z) = P (p, 1),
   // pixel = (U / Z, V / Z). Rows of P as floats for the hot loop.
   Eigen::Matrix<double, 3, 4> Rt;
@@ -112,10 +141,9 @@ void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat
   const float p10 = P(1, 0), p11 = P(1, 1), p12 = P(1, 2), p13 = P(1, 3);
   const float p20 = P(2, 0), p21 = P(2, 1), p22 = P(2, 2), p23 = P(2, 3);
   const float max_u = static_cast<float>(w) - 0.5f, max_v = static_cast<float>(h) - 0.5f;
-  float* zbuf = scratch->depth.ptr<float>(0);
   const float* p = points_T_.data();
   const size_t n = points_T_.size() / 3;
-  // Z-buffer: project every point, the nearest one wins its pixel.
+  // Project every point, the nearest one wins its pixel.
   for (size_t i = 0; i < n; ++i, p += 3) {
     const float z = p20 * p[0] + p21 * p[1] + p22 * p[2] + p23;
     if (z <= 1e-3f) continue;
@@ -124,23 +152,32 @@ void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat
     const float v = (p10 * p[0] + p11 * p[1] + p12 * p[2] + p13) * inv_z;
     // Round to the nearest pixel centre; u in [-0.5, w - 0.5) lands inside.
     if (!(u >= -0.5f && u < max_u && v >= -0.5f && v < max_v)) continue;
-    const int iu = static_cast<int>(u + 0.5f), iv = static_cast<int>(v + 0.5f);
-    float& cell = zbuf[iv * w + iu];
-    cell = std::min(cell, z);
+    const int cell = static_cast<int>(v + 0.5f) * w + static_cast<int>(u + 0.5f);
+    if (labels == nullptr) {
+      zbuf[cell] = std::min(zbuf[cell], z);
+    } else if (z < zbuf[cell]) {
+      zbuf[cell] = z;
+      labels[cell] = labels_[i];
+    }
   }
+}
 
-  // Nearest-neighbour hole filling within the radius, from the z-buffer only
-  // (filled pixels never propagate).
-  const bool aliased = out->data == scratch->depth.data;
-  GADS_INVARIANT(!aliased, "Render: out must not alias scratch->depth");
+void Reprojector::Fill(const Pose& X_VT, const float* zbuf, const std::uint8_t* zlabels, cv::Mat* out,
+                       cv::Mat* labels) const {
+  constexpr float kEmpty = std::numeric_limits<float>::infinity();
+  const int w = intrinsics_.width, h = intrinsics_.height;
   // Table plane z_T = 0 in V: normal n_V and a point t_VT on it.
   const Eigen::Vector3d n_V = X_VT.linear().col(2);
   const double n_dot_p0 = n_V.dot(X_VT.translation());
+  // Nearest-neighbour hole filling within the radius, from the z-buffer only
+  // (filled pixels never propagate); then the table plane along the ray.
   for (int v = 0; v < h; ++v) {
-    const float* zrow = scratch->depth.ptr<float>(v);
+    const float* zrow = zbuf + static_cast<size_t>(v) * w;
     float* orow = out->ptr<float>(v);
+    std::uint8_t* lrow = labels != nullptr ? labels->ptr<std::uint8_t>(v) : nullptr;
     for (int u = 0; u < w; ++u) {
       float z = zrow[u] == kEmpty ? 0.0f : zrow[u];
+      std::uint8_t label = z != 0.0f && zlabels != nullptr ? zlabels[v * w + u] : 0;
       if (z == 0.0f) {
         for (const auto& o : fill_offsets_) {
           const int uu = u + o[0], vv = v + o[1];
@@ -151,6 +188,7 @@ void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat
           const float candidate = zbuf[vv * w + uu];
           if (candidate != kEmpty) {
             z = candidate;
+            if (zlabels != nullptr) label = zlabels[vv * w + uu];
             break;
           }
         }
@@ -166,6 +204,7 @@ void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat
         }
       }
       orow[u] = z;
+      if (lrow != nullptr) lrow[u] = label;
     }
   }
 }

@@ -178,5 +178,25 @@ TEST_F(GadsCli, BadInputExitsTwoWithOneLineNamingTheProblem) {
   }
 }
 
+// --mask: the synthetic object ids of `gads synth` as a target mask plan on
+// that object; a mask of the wrong size or without target pixels exits 2
+// naming --mask.
+TEST_F(GadsCli, PlanMaskTargetsAnObjectAndRejectsBadMasks) {
+  const std::string ids = *dir_ + "/object_ids.png";
+  const CliRun ok = Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json --mask " + ids);
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("status: ok"), std::string::npos) << ok.out;
+  // A 256 x 256 PNG (a virtual view) is the wrong size for the 640 x 480 frame.
+  const std::string small = *dir_ + "/small.png";
+  ASSERT_EQ(Gads("view " + In() + " --theta 0 --phi 0 --size 256x256 --out " + small).code, 0);
+  const CliRun wrong = Gads("plan " + In() + " --mask " + small);
+  EXPECT_EQ(wrong.code, 2) << wrong.out;
+  EXPECT_NE(wrong.out.find("--mask is 256 x 256 pixels; the depth map is 640 x 480"), std::string::npos)
+      << wrong.out;
+  const CliRun not_png = Gads("plan " + In() + " --mask " + *dir_ + "/depth.npy");
+  EXPECT_EQ(not_png.code, 2) << not_png.out;
+  EXPECT_NE(not_png.out.find("--mask"), std::string::npos) << not_png.out;
+}
+
 }  // namespace
 }  // namespace gads

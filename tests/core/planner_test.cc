@@ -357,5 +357,93 @@ TEST(PlannerViews, SmallSelectionViewsEvaluateTheChosenOneAtFullSize) {
   EXPECT_NE(error.find("selection_view_scale"), std::string::npos) << error;
 }
 
+// A target mask (issue 9, item 4): every grasp lies on the target object,
+// even in clutter where other objects score better.
+TEST(PlannerTarget, GraspsGoToTheMaskedObjectOnly) {
+  const Planner planner(FastConfig());
+  int planned = 0, on_target = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const SyntheticScene world = Clutter(seed, 10);
+    const auto frame = RenderFrame(world, StraightDownCamera(0.65));
+    for (int object = 0; object < static_cast<int>(world.objects.size()); object += 3) {
+      const cv::Mat target = frame.object_id == object + 1;  // CV_8UC1, 255 on the object
+      if (cv::countNonZero(target) < 2000) continue;  // barely visible
+      PlanOptions options;
+      options.target_mask = target;
+      const PlanResult r = planner.Plan(frame.image, &frame.X_WC, options);
+      ASSERT_EQ(r.status, PlanStatus::kOk) << "scene " << seed << " object " << object << ": " << r.message;
+      for (const Grasp6& g : r.grasps) {
+        ++planned;
+        const int between = testing::ObjectBetweenJaws(world, g.X_WG, g.width);
+        if (between == object) {
+          ++on_target;
+        } else {
+          ADD_FAILURE() << "scene " << seed << " target " << object << ": grasp closes on " << between;
+        }
+      }
+    }
+  }
+  EXPECT_GT(planned, 10);
+  EXPECT_EQ(on_target, planned);
+}
+
+TEST(PlannerTarget, EmptyOrMismatchedMasksAreSaidSo) {
+  const Planner planner(FastConfig());
+  const auto frame = RenderFrame(Clutter(2), StraightDownCamera(0.65));
+  PlanOptions options;
+  options.target_mask = cv::Mat::zeros(frame.image.depth.size(), CV_8UC1);
+  const PlanResult none = planner.Plan(frame.image, &frame.X_WC, options);
+  EXPECT_EQ(none.status, PlanStatus::kNoObjects);
+  EXPECT_NE(none.message.find("inside the target mask"), std::string::npos) << none.message;
+  options.target_mask = cv::Mat::ones(10, 10, CV_8UC1);
+  try {
+    planner.Plan(frame.image, &frame.X_WC, options);
+    ADD_FAILURE() << "a 10 x 10 mask for a 640 x 480 frame was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("target_mask"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("640 x 480"), std::string::npos) << e.what();
+  }
+}
+
+// The shared real PrimeSense frames with their segmasks as target masks:
+// every returned grasp (all top_n) is centred on the masked object.
+TEST(PlannerTarget, RealFramesEveryGraspOnTheMaskedObject) {
+  GADS_REQUIRE_REAL_DATA(dir);
+  PlannerConfig config = FastConfig();
+  WorkspaceBox box;  // deploy/primesense.yaml
+  box.min_T = {-0.24, -0.145, -0.01};
+  box.max_T = {0.24, 0.22, 0.30};
+  config.scene.table.workspace = box;
+  const Planner planner(config);
+  int grasps = 0, on_mask = 0;
+  for (const std::string set : {"single_object-primesense", "clutter-primesense"}) {
+    const std::string base = dir + "/" + set + "/";
+    const Pose X_WC = ReadPose(base + "primesense.tf");
+    for (int i = 0; i < 5; ++i) {
+      const DepthImage image = ReadDepthImage(base + "depth_" + std::to_string(i) + ".npy",
+                                              base + "primesense.intr", DepthReadOptions{});
+      const cv::Mat mask = cv::imread(base + "segmask_" + std::to_string(i) + ".png", cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(mask.empty());
+      PlanOptions options;
+      options.target_mask = mask != 0;
+      const PlanResult r = planner.Plan(image, &X_WC, options);
+      ASSERT_EQ(r.status, PlanStatus::kOk) << set << " " << i << ": " << r.message;
+      for (const Grasp6& g : r.grasps) {
+        ++grasps;
+        const int u = static_cast<int>(std::lround(g.input_pixel.x()));
+        const int v = static_cast<int>(std::lround(g.input_pixel.y()));
+        const cv::Rect band = cv::Rect(u - 3, v - 3, 7, 7) & cv::Rect(0, 0, mask.cols, mask.rows);
+        if (band.area() > 0 && cv::countNonZero(mask(band)) > 0) {
+          ++on_mask;
+        } else {
+          ADD_FAILURE() << set << " frame " << i << ": grasp pixel (" << u << ", " << v << ") off the mask";
+        }
+      }
+    }
+  }
+  EXPECT_GE(grasps, 10);
+  EXPECT_EQ(on_mask, grasps);
+}
+
 }  // namespace
 }  // namespace gads

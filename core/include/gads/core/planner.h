@@ -108,6 +108,13 @@ struct PlanOptions {
   std::optional<Method> method;       ///< method instead of config.method
   std::optional<int> k;               ///< k instead of config.k
   std::optional<std::uint64_t> seed;  ///< seed instead of config.seed
+  /// Target object(s) of this frame (the gqcnn segmask convention): CV_8UC1
+  /// of the input image's size, non-zero on the target's pixels; empty: every
+  /// object. Grasps go to the target only (seeds, the centres every view
+  /// scores); every observed point still counts as an obstacle (views,
+  /// collision check). Shared, not copied; the caller keeps it unchanged
+  /// during the call.
+  cv::Mat target_mask;
 };
 
 /// Expected outcomes of planning.

@@ -6,6 +6,7 @@
 /// the first call.
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,7 @@ struct ReprojectionConfig {
 /// Per-worker buffers for Reprojector::Render (owned by the worker).
 struct ReprojectionScratch {
   cv::Mat depth;     ///< CV_32FC1 z-buffer [m], +inf = empty (work buffer only)
+  cv::Mat labels;    ///< CV_8UC1 label of each z-buffer pixel's point (labelled renders only)
 };
 
 /// Renders virtual depth maps of one scene.
@@ -47,8 +49,11 @@ class Reprojector {
   /// InvariantError; callers check the status first).
   /// `virtual_intrinsics`: camera matrix of the virtual view; nullptr means
   /// the input intrinsics scaled to config's size.
+  /// `label_objects`: also keep, per point, whether it is one of the
+  /// scene's object points (scene.object_mask), for RenderLabels().
   Reprojector(const Scene& scene, const ReprojectionConfig& config,
-              const CameraIntrinsics* virtual_intrinsics = nullptr);
+              const CameraIntrinsics* virtual_intrinsics = nullptr,
+              bool label_objects = false);
 
   /// Renders the depth map seen by a camera at X_TV (pose in T) into `out`
   /// (CV_32FC1 metres, 0 where nothing and no table is seen): z-buffer
@@ -60,6 +65,17 @@ class Reprojector {
   void Render(const Pose& X_TV, ReprojectionScratch* scratch,
               cv::Mat* out) const;
 
+  /// Render() that also writes `labels` (CV_8UC1, borrowed, not null): 255
+  /// where the visible point (or the point a hole was filled from) is an
+  /// object point of the scene, 0 elsewhere and on the table fill. The
+  /// depth written is the same as Render()'s. InvariantError unless the
+  /// re-projector was built with label_objects.
+  void RenderLabelled(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out,
+                      cv::Mat* labels) const;
+
+  /// True when built with label_objects.
+  bool labelled() const { return !labels_.empty(); }
+
   /// Intrinsics of the virtual camera.
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
   /// Number of points re-projected per view.
@@ -68,7 +84,15 @@ class Reprojector {
  private:
   ReprojectionConfig config_;
   CameraIntrinsics intrinsics_;
+  // The z-buffer of Render; with `labels` (labelled renders) each pixel also
+  // takes the label of its nearest point.
+  void ZBuffer(const Pose& X_VT, float* zbuf, std::uint8_t* labels) const;
+  // Hole filling and table fill from the z-buffer into `out` (and labels).
+  void Fill(const Pose& X_VT, const float* zbuf, const std::uint8_t* zlabels, cv::Mat* out,
+            cv::Mat* labels) const;
+
   std::vector<float> points_T_;  // xyz interleaved, table frame
+  std::vector<std::uint8_t> labels_;  // per point: 255 object point, 0 not (labelled only)
   std::vector<std::array<int, 2>> fill_offsets_;  // (du, dv), nearest first
 };
 
