@@ -365,6 +365,9 @@ TEST_F(PlannerClientMemq, BadUseIsInputError) {
   wrong.intrinsics.width += 1;
   EXPECT_THROW(client.MakeFrame(wrong, nullptr, 1, 0), InputError);
   EXPECT_THROW(PlannerClient(nullptr, options_), InputError);
+  PlanOptions targeted;  // not in the LCM frame yet: refused, not dropped
+  targeted.target_mask = cv::Mat(image_.depth.size(), CV_8UC1, cv::Scalar(255));
+  EXPECT_THROW(client.MakeFrame(image_, nullptr, 1, 0, targeted), InputError);
 }
 
 }  // namespace

@@ -69,7 +69,9 @@ struct PlanReply {
 /// overrides (method, k, seed; unset = the daemon's configuration). `X_WC`:
 /// the camera pose (nullptr: pose_known = false, which for a SECOND_SIGHT
 /// frame means "at the overview's X_WV"; not owned). Throws InputError on an
-/// image that does not match its intrinsics or an invalid encoding.
+/// image that does not match its intrinsics, an invalid encoding, or a
+/// PlanOptions::target_mask (depth_frame_t has no mask field yet: refused
+/// rather than dropped).
 depth_frame_t MakeClientFrame(const PlannerClientOptions& options, const DepthImage& image,
                               const Pose* X_WC, std::int64_t request_id, std::int8_t stage,
                               const PlanOptions& overrides = {});
