@@ -763,7 +763,7 @@ struct Planner::Impl {
 
   // The 4-DoF baseline: the input view itself (resampled to the view size),
   // its direction the one toward the input camera. Not scored here: the
-  // chosen view's evaluation gives its quality (FillSingleCandidate).
+  // chosen view's evaluation gives its quality (set in Plan).
   Pose ChooseInputView(const Scene& scene, PlanResult* result) {
     const Pose X_TV = scene.X_TC();
     result->direction = UnitVectorToDirection(-X_TV.linear().col(2));
