@@ -264,30 +264,22 @@ bool IsObjectPoint(const Eigen::Vector3d& p_T, const TableConfig& table) {
 
 // Marks the grasp centres that see an object point of the scene: grasps go
 // to objects, not to the table, the robot itself or clutter outside the
-// workspace. The model scores only these.
-void ObjectCentreMask(const cv::Mat& view, const CameraIntrinsics& k, const Pose& X_TV,
-                      const TableConfig& table, int stride, cv::Mat* mask) {
+// workspace. The model scores only these. `labels` (target plans; null
+// otherwise): the view's object labels (RenderLabelled); a centre must then
+// also show a target point.
+void ObjectCentreMask(const cv::Mat& view, const cv::Mat* labels, const CameraIntrinsics& k,
+                      const Pose& X_TV, const TableConfig& table, int stride, cv::Mat* mask) {
   const int rows = view.rows / stride, cols = view.cols / stride;
   mask->create(rows, cols, CV_8UC1);
   for (int r = 0; r < rows; ++r) {
     uchar* out = mask->ptr<uchar>(r);
+    const int v = r * stride + stride / 2;
+    const uchar* target = labels != nullptr ? labels->ptr<uchar>(v) : nullptr;
     for (int c = 0; c < cols; ++c) {
       const int u = c * stride + stride / 2;
-      const int v = r * stride + stride / 2;
       const float z = view.at<float>(v, u);
-      out[c] = z > 0 && IsObjectPoint(X_TV * k.Backproject(u, v, z), table) ? 255 : 0;
-    }
-  }
-}
-
-// Clears the grid centres whose view pixel does not show a target point
-// (`labels`: the view's object labels, RenderLabelled).
-void KeepTargetCentres(const cv::Mat& labels, int stride, cv::Mat* mask) {
-  for (int r = 0; r < mask->rows; ++r) {
-    uchar* out = mask->ptr<uchar>(r);
-    const uchar* row = labels.ptr<uchar>(r * stride + stride / 2);
-    for (int c = 0; c < mask->cols; ++c) {
-      if (row[c * stride + stride / 2] == 0) out[c] = 0;
+      const bool on_target = target == nullptr || target[u] != 0;
+      out[c] = on_target && z > 0 && IsObjectPoint(X_TV * k.Backproject(u, v, z), table) ? 255 : 0;
     }
   }
 }
@@ -632,8 +624,8 @@ struct Planner::Impl {
       reprojector.Render(X_TV, &s->reprojection, &s->view);
     }
     const auto t1 = Clock::now();
-    ObjectCentreMask(s->view, view_k, X_TV, config.scene.table, model.layout().stride, &s->object_centres);
-    if (reprojector.labelled()) KeepTargetCentres(s->labels, model.layout().stride, &s->object_centres);
+    ObjectCentreMask(s->view, reprojector.labelled() ? &s->labels : nullptr, view_k, X_TV,
+                     config.scene.table, model.layout().stride, &s->object_centres);
     model.Evaluate(s->view, view_k, s->quality.get(), &s->tensor, &s->object_centres);
     ViewScore score;
     score.quality = config.direction_score == DirectionScore::kCentres

@@ -91,6 +91,25 @@ std::size_t MaskedOutEntries(const QualityTensor& tensor, const cv::Mat* centre_
   return (centres - static_cast<std::size_t>(cv::countNonZero(*centre_mask))) * per_centre;
 }
 
+// Throws InputError (prefixed by `who`) unless `centre_mask` (when given) is a
+// continuous CV_8UC1 of the tensor's grid.
+void CheckCentreMask(const QualityTensor& tensor, const cv::Mat* centre_mask, const char* who) {
+  if (centre_mask == nullptr) return;
+  GADS_THROW_UNLESS(centre_mask->type() == CV_8UC1 && centre_mask->rows == tensor.rows &&
+                        centre_mask->cols == tensor.cols && centre_mask->isContinuous(),
+                    who << ": centre_mask must be a continuous CV_8UC1 of the grid's "
+                        << tensor.rows << " x " << tensor.cols << " centres");
+}
+
+// The mean of the heap's entries, summed largest first in double (exact for
+// these float values whatever the order).
+double MeanOfHeap(std::vector<float>* heap) {
+  std::sort(heap->begin(), heap->end(), std::greater<float>());
+  double sum = 0.0;
+  for (float v : *heap) sum += v;
+  return sum / static_cast<double>(heap->size());
+}
+
 }  // namespace
 
 double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
@@ -99,12 +118,7 @@ double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
   GADS_THROW_UNLESS(buffer != nullptr, "TopKMean: buffer must not be null");
   const std::vector<float>& q = tensor.quality;
   if (q.empty()) return 0.0;
-  if (centre_mask != nullptr) {
-    GADS_THROW_UNLESS(centre_mask->type() == CV_8UC1 && centre_mask->rows == tensor.rows &&
-                          centre_mask->cols == tensor.cols && centre_mask->isContinuous(),
-                      "TopKMean: centre_mask must be a continuous CV_8UC1 of the grid's "
-                          << tensor.rows << " x " << tensor.cols << " centres");
-  }
+  CheckCentreMask(tensor, centre_mask, "TopKMean");
   const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), q.size());
   // One pass with a min-heap of the kk largest entries seen so far (no copy
   // of the tensor): an entry enters only when it beats the heap's smallest,
@@ -127,11 +141,7 @@ double TopKMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
     std::make_heap(buffer->begin(), buffer->end(), std::greater<float>());
     for (std::size_t i = kk; i < q.size(); ++i) OfferTopK(q[i], buffer);
   }
-  // Summed largest first, in double (exact for these float values whatever the order).
-  std::sort(buffer->begin(), buffer->end(), std::greater<float>());
-  double sum = 0.0;
-  for (float v : *buffer) sum += v;
-  return sum / static_cast<double>(kk);
+  return MeanOfHeap(buffer);
 }
 
 double TopKCentreMean(const QualityTensor& tensor, int k, std::vector<float>* buffer,
@@ -140,12 +150,7 @@ double TopKCentreMean(const QualityTensor& tensor, int k, std::vector<float>* bu
   GADS_THROW_UNLESS(buffer != nullptr, "TopKCentreMean: buffer must not be null");
   const std::size_t centres = static_cast<std::size_t>(tensor.rows) * tensor.cols;
   if (centres == 0 || tensor.quality.empty()) return 0.0;
-  if (centre_mask != nullptr) {
-    GADS_THROW_UNLESS(centre_mask->type() == CV_8UC1 && centre_mask->rows == tensor.rows &&
-                          centre_mask->cols == tensor.cols && centre_mask->isContinuous(),
-                      "TopKCentreMean: centre_mask must be a continuous CV_8UC1 of the grid's "
-                          << tensor.rows << " x " << tensor.cols << " centres");
-  }
+  CheckCentreMask(tensor, centre_mask, "TopKCentreMean");
   const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), centres);
   const std::size_t per_centre = static_cast<std::size_t>(tensor.num_angles) * tensor.num_depths;
   const std::uint8_t* mask = centre_mask != nullptr ? centre_mask->ptr<std::uint8_t>(0) : nullptr;
@@ -155,10 +160,7 @@ double TopKCentreMean(const QualityTensor& tensor, int k, std::vector<float>* bu
     const float* cell = tensor.quality.data() + c * per_centre;
     OfferTopK(*std::max_element(cell, cell + per_centre), buffer);
   }
-  std::sort(buffer->begin(), buffer->end(), std::greater<float>());
-  double sum = 0.0;
-  for (float v : *buffer) sum += v;
-  return sum / static_cast<double>(kk);
+  return MeanOfHeap(buffer);
 }
 
 }  // namespace gads

@@ -22,7 +22,7 @@ bool ReprojectionConfig::IsValid(std::string* error) const {
 
 Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
                          const CameraIntrinsics* virtual_intrinsics, bool label_objects)
-    : config_(config) {
+    : config_(config), labelled_(label_objects) {
   ThrowIfInvalid(config, "reprojection");
   // Callers check the scene status first (a frame without a table is a
   // planner status, not an error).
@@ -82,8 +82,7 @@ Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
       if (with_labels) labels_.push_back(object_mask[static_cast<size_t>(v) * W + u] != 0 ? 255 : 0);
     }
   }
-  if (label_objects && labels_.empty()) labels_.assign(points_T_.size() / 3, 0);
-  if (label_objects && labels_.empty()) labels_.push_back(0);  // labelled() even without points
+  if (label_objects && !with_labels) labels_.assign(points_T_.size() / 3, 0);  // no object points
   // Hole-filling neighbourhood, nearest offsets first.
   const int r = config.hole_fill_radius;
   for (int dv = -r; dv <= r; ++dv) {
@@ -98,16 +97,7 @@ Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
 
 void Reprojector::Render(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out) const {
   GADS_INVARIANT(scratch != nullptr && out != nullptr, "Render: scratch and out are required");
-  const int w = intrinsics_.width, h = intrinsics_.height;
-  // The z-buffer starts at +inf (no point yet), so that "nearest wins" is a branch-free
-  // min in the hot loop; pixels still at +inf are empty.
-  scratch->depth.create(h, w, CV_32FC1);
-  scratch->depth.setTo(std::numeric_limits<float>::infinity());
-  out->create(h, w, CV_32FC1);
-  GADS_INVARIANT(out->data != scratch->depth.data, "Render: out must not alias scratch->depth");
-  const Pose X_VT = X_TV.inverse();
-  ZBuffer(X_VT, scratch->depth.ptr<float>(0), nullptr);
-  Fill(X_VT, scratch->depth.ptr<float>(0), nullptr, out, nullptr);
+  RenderInto(X_TV, scratch, out, nullptr);
 }
 
 void Reprojector::RenderLabelled(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out,
@@ -115,18 +105,29 @@ void Reprojector::RenderLabelled(const Pose& X_TV, ReprojectionScratch* scratch,
   GADS_INVARIANT(scratch != nullptr && out != nullptr && labels != nullptr,
                  "RenderLabelled: scratch, out and labels are required");
   GADS_INVARIANT(labelled(), "RenderLabelled: the re-projector was built without label_objects");
+  RenderInto(X_TV, scratch, out, labels);
+}
+
+void Reprojector::RenderInto(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out,
+                             cv::Mat* labels) const {
   const int w = intrinsics_.width, h = intrinsics_.height;
+  // The z-buffer starts at +inf (no point yet), so that "nearest wins" is a branch-free
+  // min in the hot loop; pixels still at +inf are empty.
   scratch->depth.create(h, w, CV_32FC1);
   scratch->depth.setTo(std::numeric_limits<float>::infinity());
-  scratch->labels.create(h, w, CV_8UC1);
-  scratch->labels.setTo(0);
   out->create(h, w, CV_32FC1);
-  labels->create(h, w, CV_8UC1);
-  GADS_INVARIANT(out->data != scratch->depth.data && labels->data != scratch->labels.data,
-                 "RenderLabelled: outputs must not alias the scratch");
+  GADS_INVARIANT(out->data != scratch->depth.data, "Render: out must not alias scratch->depth");
+  std::uint8_t* zlabels = nullptr;
+  if (labels != nullptr) {
+    scratch->labels.create(h, w, CV_8UC1);
+    scratch->labels.setTo(0);
+    labels->create(h, w, CV_8UC1);
+    GADS_INVARIANT(labels->data != scratch->labels.data, "Render: labels must not alias the scratch");
+    zlabels = scratch->labels.ptr<std::uint8_t>(0);
+  }
   const Pose X_VT = X_TV.inverse();
-  ZBuffer(X_VT, scratch->depth.ptr<float>(0), scratch->labels.ptr<std::uint8_t>(0));
-  Fill(X_VT, scratch->depth.ptr<float>(0), scratch->labels.ptr<std::uint8_t>(0), out, labels);
+  ZBuffer(X_VT, scratch->depth.ptr<float>(0), zlabels);
+  Fill(X_VT, scratch->depth.ptr<float>(0), zlabels, out, labels);
 }
 
 void Reprojector::ZBuffer(const Pose& X_VT, float* zbuf, std::uint8_t* labels) const {

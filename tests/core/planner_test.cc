@@ -20,6 +20,18 @@ PlannerConfig FastConfig(int workers = 2) {
   return config;
 }
 
+// FastConfig() with the workspace of deploy/primesense.yaml: it excludes the
+// robot's own gripper fingers at the bottom of the shared PrimeSense images
+// (14 cm above the table) and the table's far edge from the object points.
+PlannerConfig PrimesenseConfig() {
+  PlannerConfig config = FastConfig();
+  WorkspaceBox box;
+  box.min_T = {-0.24, -0.145, -0.01};
+  box.max_T = {0.24, 0.22, 0.30};
+  config.scene.table.workspace = box;
+  return config;
+}
+
 SyntheticScene Clutter(std::uint64_t seed, int count = 8) {
   return MakeClutterScene(count, 0.12, seed);
 }
@@ -268,15 +280,7 @@ TEST(Planner, SecondSightGraspsTheObjectSeenFromTheChosenViewpoint) {
 
 TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
   GADS_REQUIRE_REAL_DATA(dir);
-  // The workspace of deploy/primesense.yaml: it excludes the robot's own
-  // gripper fingers at the bottom of these images (14 cm above the table)
-  // and the table's far edge from the object points.
-  PlannerConfig config = FastConfig();
-  WorkspaceBox box;
-  box.min_T = {-0.24, -0.145, -0.01};
-  box.max_T = {0.24, 0.22, 0.30};
-  config.scene.table.workspace = box;
-  Planner planner(config);
+  Planner planner(PrimesenseConfig());
   int inside = 0, total = 0;
   for (const std::string set : {"single_object-primesense", "clutter-primesense"}) {
     const std::string base = dir + "/" + set + "/";
@@ -409,12 +413,7 @@ TEST(PlannerTarget, EmptyOrMismatchedMasksAreSaidSo) {
 // every returned grasp (all top_n) is centred on the masked object.
 TEST(PlannerTarget, RealFramesEveryGraspOnTheMaskedObject) {
   GADS_REQUIRE_REAL_DATA(dir);
-  PlannerConfig config = FastConfig();
-  WorkspaceBox box;  // deploy/primesense.yaml
-  box.min_T = {-0.24, -0.145, -0.01};
-  box.max_T = {0.24, 0.22, 0.30};
-  config.scene.table.workspace = box;
-  const Planner planner(config);
+  const Planner planner(PrimesenseConfig());
   int grasps = 0, on_mask = 0;
   for (const std::string set : {"single_object-primesense", "clutter-primesense"}) {
     const std::string base = dir + "/" + set + "/";

@@ -6,35 +6,36 @@
 #include "gads/core/validate.h"
 
 namespace gads {
+namespace {
+
+// parse(name), its InputError prefixed by the key path.
+template <typename Parse>
+auto ParseAt(const std::string& name, const std::string& path, Parse parse) {
+  try {
+    return parse(name);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+}  // namespace
 
 std::string EnumToYaml(Method method) { return ToString(method); }
 
 Method EnumFromYaml(const std::string& name, Method*, const std::string& path) {
-  try {
-    return ParseMethod(name);
-  } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
-  }
+  return ParseAt(name, path, ParseMethod);
 }
 
 std::string EnumToYaml(DirectionScore value) { return ToString(value); }
 
 DirectionScore EnumFromYaml(const std::string& name, DirectionScore*, const std::string& path) {
-  try {
-    return ParseDirectionScore(name);
-  } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
-  }
+  return ParseAt(name, path, ParseDirectionScore);
 }
 
 std::string EnumToYaml(UnknownSpace value) { return ToString(value); }
 
 UnknownSpace EnumFromYaml(const std::string& name, UnknownSpace*, const std::string& path) {
-  try {
-    return ParseUnknownSpace(name);
-  } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
-  }
+  return ParseAt(name, path, ParseUnknownSpace);
 }
 
 namespace yaml {

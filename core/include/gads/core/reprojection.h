@@ -74,7 +74,7 @@ class Reprojector {
                       cv::Mat* labels) const;
 
   /// True when built with label_objects.
-  bool labelled() const { return !labels_.empty(); }
+  bool labelled() const { return labelled_; }
 
   /// Intrinsics of the virtual camera.
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
@@ -84,6 +84,9 @@ class Reprojector {
  private:
   ReprojectionConfig config_;
   CameraIntrinsics intrinsics_;
+  // Render and RenderLabelled (labels null: depth only), arguments checked.
+  void RenderInto(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out,
+                  cv::Mat* labels) const;
   // The z-buffer of Render; with `labels` (labelled renders) each pixel also
   // takes the label of its nearest point.
   void ZBuffer(const Pose& X_VT, float* zbuf, std::uint8_t* labels) const;
@@ -92,6 +95,7 @@ class Reprojector {
             cv::Mat* labels) const;
 
   std::vector<float> points_T_;  // xyz interleaved, table frame
+  bool labelled_ = false;             // built with label_objects
   std::vector<std::uint8_t> labels_;  // per point: 255 object point, 0 not (labelled only)
   std::vector<std::array<int, 2>> fill_offsets_;  // (du, dv), nearest first
 };
