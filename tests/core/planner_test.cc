@@ -32,6 +32,22 @@ PlannerConfig PrimesenseConfig() {
   return config;
 }
 
+// Frame i of a shared real-depth set, with its camera pose and segmask.
+struct RealFrame {
+  DepthImage image;
+  Pose X_WC;
+  cv::Mat mask;  // CV_8UC1, non-zero on the objects
+};
+RealFrame LoadRealFrame(const std::string& dir, const std::string& set, int i) {
+  const std::string base = dir + "/" + set + "/";
+  RealFrame f;
+  f.image = ReadDepthImage(base + "depth_" + std::to_string(i) + ".npy", base + "primesense.intr",
+                           DepthReadOptions{});
+  f.X_WC = ReadPose(base + "primesense.tf");
+  f.mask = cv::imread(base + "segmask_" + std::to_string(i) + ".png", cv::IMREAD_GRAYSCALE);
+  return f;
+}
+
 SyntheticScene Clutter(std::uint64_t seed, int count = 8) {
   return MakeClutterScene(count, 0.12, seed);
 }
@@ -283,13 +299,12 @@ TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
   Planner planner(PrimesenseConfig());
   int inside = 0, total = 0;
   for (const std::string set : {"single_object-primesense", "clutter-primesense"}) {
-    const std::string base = dir + "/" + set + "/";
-    const Pose X_WC = ReadPose(base + "primesense.tf");
     for (int i = 0; i < 3; ++i) {
-      const DepthImage image = ReadDepthImage(base + "depth_" + std::to_string(i) + ".npy",
-                                              base + "primesense.intr", DepthReadOptions{});
-      const cv::Mat mask = cv::imread(base + "segmask_" + std::to_string(i) + ".png", cv::IMREAD_GRAYSCALE);
-      ASSERT_FALSE(mask.empty());
+      const RealFrame f = LoadRealFrame(dir, set, i);
+      ASSERT_FALSE(f.mask.empty());
+      const DepthImage& image = f.image;
+      const Pose& X_WC = f.X_WC;
+      const cv::Mat& mask = f.mask;
       const PlanResult r = planner.Plan(image, &X_WC);
       ASSERT_EQ(r.status, PlanStatus::kOk) << set << " " << i << ": " << r.message;
       ++total;
@@ -416,13 +431,12 @@ TEST(PlannerTarget, RealFramesEveryGraspOnTheMaskedObject) {
   const Planner planner(PrimesenseConfig());
   int grasps = 0, on_mask = 0;
   for (const std::string set : {"single_object-primesense", "clutter-primesense"}) {
-    const std::string base = dir + "/" + set + "/";
-    const Pose X_WC = ReadPose(base + "primesense.tf");
     for (int i = 0; i < 5; ++i) {
-      const DepthImage image = ReadDepthImage(base + "depth_" + std::to_string(i) + ".npy",
-                                              base + "primesense.intr", DepthReadOptions{});
-      const cv::Mat mask = cv::imread(base + "segmask_" + std::to_string(i) + ".png", cv::IMREAD_GRAYSCALE);
-      ASSERT_FALSE(mask.empty());
+      const RealFrame f = LoadRealFrame(dir, set, i);
+      ASSERT_FALSE(f.mask.empty());
+      const DepthImage& image = f.image;
+      const Pose& X_WC = f.X_WC;
+      const cv::Mat& mask = f.mask;
       PlanOptions options;
       options.target_mask = mask != 0;
       const PlanResult r = planner.Plan(image, &X_WC, options);
