@@ -7,6 +7,9 @@ project(gads VERSION 0.1.0 LANGUAGES C CXX
 option(GADS_BUILD_TESTS "Build the unit tests and benchmarks" ON)
 option(GADS_BUILD_DAEMON "Build the planner daemon gadsd (needs LCM)" ON)
 option(GADS_BUILD_SIM "Build the MuJoCo simulator" ON)
+set(GADS_SANITIZE "" CACHE STRING
+    "Sanitizers for every GADS target: empty, 'address,undefined' (preset asan) or 'thread' (preset tsan)")
+set_property(CACHE GADS_SANITIZE PROPERTY STRINGS "" "address,undefined" "thread")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -19,6 +22,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GadsCompileOptions)
+gads_enable_sanitizers("${GADS_SANITIZE}")
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -446,7 +446,9 @@ TEST_F(DaemonMemq, OverloadTwoRobotsAnswersEveryFrameAndPlansTheNewest) {
   EXPECT_EQ(s.frames_planned, planned);
   EXPECT_EQ(s.frames_received, 2 * kPerRobot);
   const long growth_mb = (RssKb() - rss_before) / 1024;
-  EXPECT_LT(growth_mb, 200) << "memory grew by " << growth_mb << " MB";
+  if (!testing::kAddressSanitizer) {
+    EXPECT_LT(growth_mb, 200) << "memory grew by " << growth_mb << " MB";
+  }
   std::printf("overload: %d planned, %d dropped, max queue %d, RSS growth %ld MB\n", planned,
               dropped, max_queue, growth_mb);
 }

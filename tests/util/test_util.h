@@ -14,6 +14,22 @@
 
 namespace gads::testing {
 
+/// True in a build with AddressSanitizer (preset `asan`): its quarantine of
+/// freed memory (256 MB by default) makes the resident size no measure of
+/// what the program keeps, so memory-growth bounds are checked elsewhere
+/// (the release build and the soak benchmark).
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kAddressSanitizer = true;
+#else
+inline constexpr bool kAddressSanitizer = false;
+#endif
+#else
+inline constexpr bool kAddressSanitizer = false;
+#endif
+
 /// The real-depth data folder (../shared/data/real-depth beside the source
 /// tree, or $GADS_SHARED_DATA/real-depth), if it exists.
 std::optional<std::string> RealDepthDir();
