@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <string>
@@ -170,6 +171,15 @@ bool PlannerConfig::IsValid(std::string* error) const {
   check.Nested("gripper.", gripper);
   check.Nested("model.", model);
   check.Nested("collision.", collision);
+  check.Nested("alternatives.", alternatives);
+  return check.ok();
+}
+
+bool AlternativesConfig::IsValid(std::string* error) const {
+  Checker check(error);
+  check.InRange("count", count, 0, kMaxAlternatives);
+  check.Require(std::isfinite(min_separation) && min_separation > 0 && min_separation <= M_PI,
+                "min_separation", min_separation, "must be in (0, pi] [rad]");
   return check.ok();
 }
 
@@ -488,6 +498,43 @@ const char kSecondSight[] = "second sight: ";
 // candidate) until the chosen view's evaluation replaces it.
 constexpr double kUnscored = -1.0;
 
+// Angle between the approach axes of two directions [rad].
+double AngleBetween(const ApproachDirection& a, const ApproachDirection& b) {
+  const double cosine = DirectionToUnitVector(a).dot(DirectionToUnitVector(b));
+  return std::acos(std::clamp(cosine, -1.0, 1.0));
+}
+
+// True when `v` lies at least `separation` [rad] from every direction of `picked`.
+bool FarFromAllDirections(const ApproachDirection& v, const std::vector<ApproachDirection>& picked,
+                          double separation) {
+  for (const auto& w : picked) {
+    if (AngleBetween(v, w) < separation) return false;
+  }
+  return true;
+}
+
+// The directions of a plan's alternatives: the best-scoring scored entries
+// of `evaluated` (equal scores: the earlier entry) at least
+// config.min_separation from `chosen` and from each other; config.count at
+// most.
+std::vector<ApproachDirection> AlternativeDirections(const std::vector<EvaluatedDirection>& evaluated,
+                                                     const ApproachDirection& chosen,
+                                                     const AlternativesConfig& config) {
+  std::vector<size_t> order(evaluated.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return evaluated[a].quality > evaluated[b].quality; });
+  std::vector<ApproachDirection> picked = {chosen};  // picked[0]: the chosen one itself
+  for (size_t i : order) {
+    if (static_cast<int>(picked.size()) > config.count) break;
+    const EvaluatedDirection& e = evaluated[i];
+    if (e.quality == kUnscored) continue;
+    if (FarFromAllDirections(e.direction, picked, config.min_separation)) picked.push_back(e.direction);
+  }
+  picked.erase(picked.begin());
+  return picked;
+}
+
 // The re-projector of the views that score candidate directions: `full`'s
 // size times selection_view_scale (nullopt at scale 1: `full` itself).
 std::optional<Reprojector> SelectionReprojector(const Scene& scene, const Reprojector& full,
@@ -600,6 +647,33 @@ void AddCollisionFreeGrasps(const Scene& scene, const PlannerConfig& config, std
     result->grasps.push_back(std::move(g));
   }
   result->timing_ms.collision += MillisecondsSince(start);
+}
+
+// The best grasp of a view's tensor (its camera V at X_TV, approach
+// `direction`) with quality >= min_quality that does not collide
+// (`checker` null: unchecked): the first of the view's candidate_factor
+// best distinct grasps (1 without the check) that passes; nullopt if none.
+std::optional<Grasp6> BestCollisionFreeGrasp(const QualityTensor& tensor, const CameraIntrinsics& view_k,
+                                             const Pose& X_TV, const Scene& scene,
+                                             const ApproachDirection& direction, const PlannerConfig& config,
+                                             const GraspCollisionChecker* checker) {
+  const int candidates = checker != nullptr ? config.collision.candidate_factor : 1;
+  for (const Grasp4& g : TopDistinctGrasps(tensor, view_k, candidates, config.min_grasp_separation, 0.0)) {
+    if (g.quality < config.min_quality) break;  // best first: the rest are lower
+    Grasp6 grasp = ToGrasp6(g, view_k, X_TV, scene, direction);
+    if (checker != nullptr && checker->Check(grasp.X_CG, grasp.width).collides) continue;
+    return grasp;
+  }
+  return std::nullopt;
+}
+
+// Sorts alternatives best grasp quality first (equal qualities keep their
+// direction order).
+void RankAlternatives(std::vector<AlternativeGrasp>* alternatives) {
+  std::stable_sort(alternatives->begin(), alternatives->end(),
+                   [](const AlternativeGrasp& a, const AlternativeGrasp& b) {
+                     return a.grasp.quality > b.grasp.quality;
+                   });
 }
 
 }  // namespace
@@ -724,6 +798,58 @@ struct Planner::Impl {
     return view.score;
   }
 
+  // One alternative: the best collision-free grasp of the full-size view
+  // of `direction` (from `kept` when it holds that view, else scored now in
+  // `s`). `rendered` tells whether the view was scored here.
+  std::optional<AlternativeGrasp> AlternativeOf(const Scene& scene, const Reprojector& reprojector,
+                                                const Hemisphere& hemisphere,
+                                                const ApproachDirection& direction, int k,
+                                                const KeptViews* kept, const GraspCollisionChecker* checker,
+                                                WorkerScratch* s, ViewScore* score, bool* rendered) const {
+    const Pose X_TV = hemisphere.CameraPose(direction);
+    const KeptView* view = kept != nullptr ? kept->Find(X_TV) : nullptr;
+    *rendered = view == nullptr;
+    *score = view != nullptr ? view->score : ScoreView(reprojector, X_TV, k, s);
+    const QualityTensor& tensor = view != nullptr ? view->tensor : s->tensor;
+    const std::optional<Grasp6> grasp =
+        BestCollisionFreeGrasp(tensor, reprojector.intrinsics(), X_TV, scene, direction, config, checker);
+    if (!grasp) return std::nullopt;
+    return AlternativeGrasp{*grasp, score->quality, scene.X_WT() * X_TV};
+  }
+
+  // Adds the alternatives across directions of an ok plan to `result`
+  // (PlanResult::alternatives), one view per worker task; their times go to
+  // timing_ms.alternatives (and the views' to reprojection and quality).
+  void AddAlternatives(const Scene& scene, const Reprojector& reprojector, const Hemisphere& hemisphere,
+                       const KeptViews* kept, PlanResult* result) {
+    if (result->status != PlanStatus::kOk || config.alternatives.count == 0) return;
+    const auto start = Clock::now();
+    const std::vector<ApproachDirection> directions =
+        AlternativeDirections(result->directions, result->direction, config.alternatives);
+    const int n = static_cast<int>(directions.size());
+    std::optional<GraspCollisionChecker> checker;
+    if (config.collision.enabled && n > 0) checker.emplace(scene, config.gripper, config.collision);
+    std::vector<std::optional<AlternativeGrasp>> found(directions.size());
+    std::vector<ViewScore> scores(directions.size());
+    std::vector<char> rendered(directions.size(), 0);
+    pool.ParallelFor(n, [&](int task, int worker) {
+      bool here = false;
+      found[task] = AlternativeOf(scene, reprojector, hemisphere, directions[task], result->k, kept,
+                                  checker ? &*checker : nullptr, &scratch[worker], &scores[task], &here);
+      rendered[task] = here;
+    });
+    for (int i = 0; i < n; ++i) {
+      if (rendered[i]) {
+        ++result->evaluated_views;
+        result->timing_ms.reprojection += scores[i].reprojection_ms;
+        result->timing_ms.quality += scores[i].quality_ms;
+      }
+      if (found[i]) result->alternatives.push_back(std::move(*found[i]));
+    }
+    RankAlternatives(&result->alternatives);
+    result->timing_ms.alternatives = MillisecondsSince(start);
+  }
+
   // Scores directions through their hemisphere viewpoints.
   std::vector<double> ScoreDirections(const Reprojector& reprojector, const Hemisphere& hemisphere,
                                       const std::vector<ApproachDirection>& directions, int k,
@@ -841,6 +967,7 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC, const PlanOp
   impl_->AddGraspsOfView(scene, reprojector, X_TV, result.direction, "", keep ? kept.get() : nullptr,
                          &result);
   if (unscored) result.directions.front().quality = result.direction_quality;
+  impl_->AddAlternatives(scene, reprojector, hemisphere, keep ? kept.get() : nullptr, &result);
   result.timing_ms.total = MillisecondsSince(start);
   return result;
 }

@@ -170,18 +170,32 @@ void BM_RealView(benchmark::State& state) {
 }
 BENCHMARK(BM_RealView)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The long-lived planner of a set's config (one per process and alternatives
+// setting, built on first use, never freed); `alternatives` false:
+// alternatives.count = 0, the plan before alternatives across directions.
+const Planner& RealPlanner(const RealSet& set, bool alternatives) {
+  static Planner* planners[2] = {nullptr, nullptr};
+  Planner*& planner = planners[alternatives ? 1 : 0];
+  if (planner == nullptr) {
+    PlannerConfig config = set.config;
+    if (!alternatives) config.alternatives.count = 0;
+    planner = new Planner(config);
+  }
+  return *planner;
+}
+
 // A whole warm plan (one long-lived planner, as in gadsd) on each frame of a set: total
-// p50/p95 and the planner's own stage times (PlanTiming) as p50 counters.
+// p50/p95 and the planner's own stage times (PlanTiming) as p50 counters. Third
+// argument: 1 with the config's alternatives across directions, 0 without.
 void BM_RealPlan(benchmark::State& state) {
   const RealSet& set = Set(static_cast<int>(state.range(0)));
   if (!Usable(set, state)) return;
   const Method method = state.range(1) == 0 ? Method::kGads : Method::kTopDown;
-  static Planner* planner = nullptr;  // one per process, built on first use, never freed
-  if (planner == nullptr) planner = new Planner(set.config);
+  const Planner* planner = &RealPlanner(set, state.range(2) != 0);
   PlanOptions options;
   options.method = method;
-  Samples total, scene, seeds, selection, grasps, ranking;
-  double reprojection = 0, quality = 0, views = 0;
+  Samples total, scene, seeds, selection, grasps, ranking, alternatives;
+  double reprojection = 0, quality = 0, views = 0, found = 0;
   size_t i = 0;
   for (auto _ : state) {
     const PlanResult r = planner->Plan(set.frames[i++ % set.frames.size()], &set.X_WC, options);
@@ -192,6 +206,8 @@ void BM_RealPlan(benchmark::State& state) {
     selection.Add(r.timing_ms.selection);
     grasps.Add(r.timing_ms.grasps);
     ranking.Add(r.timing_ms.ranking);
+    alternatives.Add(r.timing_ms.alternatives);
+    found += static_cast<double>(r.alternatives.size());
     reprojection += r.timing_ms.reprojection;
     quality += r.timing_ms.quality;
     views += r.evaluated_views;
@@ -202,13 +218,15 @@ void BM_RealPlan(benchmark::State& state) {
   state.counters["selection_p50_ms"] = selection.Percentile(0.5);
   state.counters["grasps_p50_ms"] = grasps.Percentile(0.5);
   state.counters["ranking_p50_ms"] = ranking.Percentile(0.5);
+  state.counters["alternatives_p50_ms"] = alternatives.Percentile(0.5);
+  state.counters["alternatives"] = found / static_cast<double>(state.iterations());
   state.counters["views"] = views / static_cast<double>(state.iterations());
   state.counters["reproj_ms_per_view"] = views > 0 ? reprojection / views : 0.0;
   state.counters["quality_ms_per_view"] = views > 0 ? quality / views : 0.0;
   state.SetLabel(std::string(SetName(static_cast<int>(state.range(0)))) + " " + ToString(method));
 }
 BENCHMARK(BM_RealPlan)
-    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

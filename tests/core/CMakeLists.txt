@@ -15,5 +15,6 @@ target_include_directories(analytic_reference_test PRIVATE ${PROJECT_SOURCE_DIR}
 gads_add_test(thread_pool_test thread_pool_test.cc)
 gads_add_test(cem_test cem_test.cc)
 gads_add_test(planner_test planner_test.cc LIBS opencv_imgcodecs)
+gads_add_test(planner_alternatives_test planner_alternatives_test.cc)
 gads_add_test(yaml_config_test yaml_config_test.cc LIBS gads::yaml)
 gads_add_test(grasp_collision_test grasp_collision_test.cc)

@@ -331,6 +331,7 @@ TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
 TEST(PlannerViews, ChosenViewIsKeptFromTheSelection) {
   PlannerConfig config = FastConfig();
   config.selection_view_scale = 1.0;
+  config.alternatives.count = 0;  // their views: planner_alternatives_test
   const Planner planner(config);
   const auto frame = RenderFrame(Clutter(5), StraightDownCamera(0.65));
   PlanOptions options;
@@ -362,6 +363,7 @@ TEST(PlannerViews, ChosenViewIsKeptFromTheSelection) {
 TEST(PlannerViews, SmallSelectionViewsEvaluateTheChosenOneAtFullSize) {
   PlannerConfig config = FastConfig();
   config.selection_view_scale = 0.5;
+  config.alternatives.count = 0;  // their views: planner_alternatives_test
   const Planner planner(config);
   const auto frame = RenderFrame(Clutter(5), StraightDownCamera(0.65));
   const PlanResult r = planner.Plan(frame.image, &frame.X_WC, {});

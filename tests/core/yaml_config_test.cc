@@ -70,6 +70,20 @@ TEST(PlannerYaml, SelectionKeys) {
       << ErrorOf("selection_view_scale: 2\n");
 }
 
+TEST(PlannerYaml, AlternativesKeys) {
+  const auto config = yaml::ReadPlannerConfigFile(
+      WriteFile("alt.yaml", "alternatives: {count: 4, min_separation: 0.25}\n"));
+  EXPECT_EQ(config.alternatives.count, 4);
+  EXPECT_DOUBLE_EQ(config.alternatives.min_separation, 0.25);
+  const std::string dump = yaml::DumpPlannerConfig(PlannerConfig{});
+  EXPECT_NE(dump.find("alternatives:"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("  min_separation: 0.3"), std::string::npos) << dump;
+  EXPECT_NE(ErrorOf("alternatives: {count: 99}\n").find("alternatives.count = 99"), std::string::npos)
+      << ErrorOf("alternatives: {count: 99}\n");
+  EXPECT_NE(ErrorOf("alternatives: {cuont: 1}\n").find("unknown key 'alternatives.cuont'"), std::string::npos)
+      << ErrorOf("alternatives: {cuont: 1}\n");
+}
+
 TEST(PlannerYaml, CollisionKeysAndPregraspDistance) {
   const auto config = yaml::ReadPlannerConfigFile(WriteFile("coll.yaml",
       "gripper: {pregrasp_distance: 0.12}\n"

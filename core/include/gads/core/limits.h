@@ -13,6 +13,9 @@ inline constexpr int kMaxTopK = 100000;
 inline constexpr int kMaxWorkers = 256;
 /// Largest number of distinct grasps a plan returns (PlannerConfig::top_n).
 inline constexpr int kMaxTopN = 100;
+/// Largest number of alternative directions a plan returns
+/// (AlternativesConfig::count).
+inline constexpr int kMaxAlternatives = 16;
 /// Largest number of theta bins of the normal histogram
 /// (NormalHistogramConfig::theta_bins).
 inline constexpr int kMaxThetaBins = 3600;

@@ -59,6 +59,24 @@ const char* ToString(DirectionScore score);
 /// Parses "entries" or "centres"; throws InputError listing both.
 DirectionScore ParseDirectionScore(const std::string& name);
 
+/// Alternatives across directions (issue 9, item 5): besides the grasps of
+/// the chosen direction, a plan carries the best collision-free grasp of
+/// each of the next-best distinct evaluated directions, so that an arm that
+/// cannot execute the first grasp takes the next. Methods that evaluate one
+/// candidate only (top-down, random) and second sights have none.
+struct AlternativesConfig {
+  /// Alternatives per plan, in [0, kMaxAlternatives] (0: none). Each costs
+  /// one full-size view (re-projection + model), run in parallel, unless
+  /// the selection kept that view.
+  int count = 2;
+  /// Least angle between the approach axes of any two of the chosen and the
+  /// alternative directions [rad], in [0, pi].
+  double min_separation = 0.35;
+
+  /// Checks the fields above; names the violated one.
+  bool IsValid(std::string* error) const;
+};
+
 /// Every planner parameter (YAML: docs/configuration.md).
 struct PlannerConfig {
   Method method = Method::kGads;  ///< default method
@@ -97,6 +115,8 @@ struct PlannerConfig {
   /// 3-D collision check of the returned grasps (palm, fingers, approach
   /// sweep over gripper.pregrasp_distance, table) against the frame's cloud.
   CollisionConfig collision;
+  /// Best grasps of other, distinct directions (PlanResult::alternatives).
+  AlternativesConfig alternatives;
 
   /// Checks every member; names the violated field (e.g. "k = 0: must be in
   /// [1, 100000]").
@@ -142,6 +162,15 @@ struct EvaluatedDirection {
   int iteration = 0;            ///< 0: seeds/candidates, j: CEM iteration j
 };
 
+/// The best grasp of a direction other than the chosen one.
+struct AlternativeGrasp {
+  /// Best collision-free grasp of the direction's full-size view (its
+  /// direction, X_WG and X_CG as for the chosen direction's grasps).
+  Grasp6 grasp;
+  double direction_quality = 0.0;  ///< top-k mean of that full-size view
+  Pose X_WV = Pose::Identity();    ///< its viewpoint, in world (for a second sight)
+};
+
 /// Wall-clock breakdown [ms].
 struct PlanTiming {
   double scene = 0.0;         ///< cloud, table, normals
@@ -153,6 +182,9 @@ struct PlanTiming {
   double grasps = 0.0;        ///< the chosen (or second-sight) view: render, quality, ranking; wall clock
   double ranking = 0.0;       ///< of which: distinct best grasps, quality map, 6-DoF poses, collision checks
   double collision = 0.0;     ///< collision checks of the final grasps, wall clock
+  /// Alternatives across directions: their views (when not kept from the
+  /// selection), grasps and collision checks, wall clock.
+  double alternatives = 0.0;
   double total = 0.0;         ///< whole Plan call, wall clock
 };
 
@@ -175,10 +207,16 @@ struct PlanResult {
   /// Candidates dropped because they collide (collision.enabled): those
   /// checked, best first, before top_n collision-free ones were found.
   int grasps_in_collision = 0;
+  /// Best grasp of each of up to alternatives.count other directions: the
+  /// best-scoring evaluated directions at least alternatives.min_separation
+  /// from the chosen one and from each other, each with a collision-free
+  /// grasp of quality >= min_quality; best grasp quality first. Empty unless
+  /// status is kOk; always empty for top-down, random and second sights.
+  std::vector<AlternativeGrasp> alternatives;
   std::vector<EvaluatedDirection> directions;  ///< every evaluated direction
   /// Views rendered and evaluated by the quality model: the scored
-  /// candidates, plus the chosen view unless it was kept from the selection
-  /// (full-size scoring keeps each worker's best view).
+  /// candidates, plus the chosen view and the alternatives' views unless
+  /// kept from the selection (full-size scoring keeps each worker's best view).
   int evaluated_views = 0;
   PlanTiming timing_ms;                      ///< timing breakdown
   cv::Mat view_depth;                        ///< depth of the chosen view [m]

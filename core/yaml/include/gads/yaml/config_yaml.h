@@ -111,6 +111,11 @@ template <class A> void Serialize(A* a, CollisionConfig* c) {
   a->Visit("candidate_factor", &c->candidate_factor);
 }
 
+template <class A> void Serialize(A* a, AlternativesConfig* c) {
+  a->Visit("count", &c->count);
+  a->Visit("min_separation", &c->min_separation);
+}
+
 /// "entries", "centres" (names of ToString(DirectionScore)).
 std::string EnumToYaml(DirectionScore value);
 /// Parses "entries" or "centres"; throws InputError naming `path` and the choices.
@@ -142,6 +147,7 @@ template <class A> void Serialize(A* a, PlannerConfig* c) {
   a->Visit("gripper", &c->gripper);
   a->Visit("model", &c->model);
   a->Visit("collision", &c->collision);
+  a->Visit("alternatives", &c->alternatives);
 }
 
 namespace yaml {

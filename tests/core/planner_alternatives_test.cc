@@ -1,0 +1,163 @@
+// Alternatives across directions (issue 9, item 5; PlanResult::alternatives):
+// distinct directions, ranked, collision-free, deterministic.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "gads/core/grasp_collision.h"
+#include "gads/core/planner.h"
+#include "test_util.h"
+
+namespace gads {
+namespace {
+
+using testing::RenderFrame;
+
+PlannerConfig AlternativesConfigWith(int count, double min_separation, int workers = 2) {
+  PlannerConfig config;
+  config.num_workers = workers;
+  config.alternatives.count = count;
+  config.alternatives.min_separation = min_separation;
+  return config;
+}
+
+double AngleBetween(const ApproachDirection& a, const ApproachDirection& b) {
+  return std::acos(std::clamp(DirectionToUnitVector(a).dot(DirectionToUnitVector(b)), -1.0, 1.0));
+}
+
+bool IsEvaluated(const PlanResult& r, const ApproachDirection& v) {
+  for (const auto& d : r.directions) {
+    if (d.direction.theta == v.theta && d.direction.phi == v.phi) return true;
+  }
+  return false;
+}
+
+testing::SyntheticFrame ClutterFrame(std::uint64_t seed) {
+  return RenderFrame(MakeClutterScene(8, 0.12, seed), StraightDownCamera(0.65));
+}
+
+TEST(AlternativesConfig, ValidationNamesTheField) {
+  PlannerConfig config;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  config.alternatives.count = kMaxAlternatives + 1;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("alternatives.count = 17: must be in [0, 16]"), std::string::npos) << error;
+  config = PlannerConfig{};
+  config.alternatives.count = -1;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("alternatives.count = -1"), std::string::npos) << error;
+  config = PlannerConfig{};
+  config.alternatives.min_separation = 0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("alternatives.min_separation = 0"), std::string::npos) << error;
+  config.alternatives.min_separation = 4;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("alternatives.min_separation = 4"), std::string::npos) << error;
+  EXPECT_THROW(Planner{config}, InputError);
+}
+
+// Each alternative: an evaluated direction at least min_separation from the
+// chosen one and from the others, its grasp from that direction, quality at
+// least min_quality, collision-free against the frame's cloud; best first.
+TEST(PlannerAlternatives, DistinctDirectionsRankedAndCollisionFree) {
+  const PlannerConfig config = AlternativesConfigWith(3, 0.2);
+  const Planner planner(config);
+  int found = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const auto frame = ClutterFrame(seed);
+    for (Method method : {Method::kGads, Method::kSmoothedNormals, Method::kCemRandom}) {
+      PlanOptions options;
+      options.method = method;
+      const PlanResult r = planner.Plan(frame.image, &frame.X_WC, options);
+      ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+      const std::string where = "scene " + std::to_string(seed) + " " + ToString(method);
+      ASSERT_LE(r.alternatives.size(), 3u) << where;
+      const Scene scene = AnalyzeScene(frame.image, &frame.X_WC, config.scene);
+      const GraspCollisionChecker checker(scene, config.gripper, config.collision);
+      for (size_t i = 0; i < r.alternatives.size(); ++i) {
+        const AlternativeGrasp& a = r.alternatives[i];
+        ++found;
+        EXPECT_TRUE(IsEvaluated(r, a.grasp.direction)) << where;
+        EXPECT_GE(AngleBetween(a.grasp.direction, r.direction), 0.2) << where;
+        for (size_t j = 0; j < i; ++j) {
+          EXPECT_GE(AngleBetween(a.grasp.direction, r.alternatives[j].grasp.direction), 0.2) << where;
+          EXPECT_GE(r.alternatives[j].grasp.quality, a.grasp.quality) << where << ": not ranked";
+        }
+        EXPECT_GE(a.grasp.quality, config.min_quality) << where;
+        EXPECT_GT(a.direction_quality, 0.0) << where;
+        EXPECT_FALSE(checker.Check(a.grasp.X_CG, a.grasp.width).collides) << where << " alternative " << i;
+        EXPECT_TRUE((frame.X_WC * a.grasp.X_CG).isApprox(a.grasp.X_WG, 1e-9)) << where;
+        // The viewpoint looks along the alternative's approach axis.
+        const Eigen::Vector3d z_V = a.X_WV.linear().col(2), z_G = a.grasp.X_WG.linear().col(2);
+        EXPECT_NEAR(z_V.dot(-DirectionToUnitVector(a.grasp.direction)), 1.0, 1e-9) << where;
+        EXPECT_LT(std::acos(std::clamp(z_V.dot(z_G), -1.0, 1.0)), 1e-6) << where;
+      }
+    }
+  }
+  EXPECT_GE(found, 18) << "fewer alternatives than expected over 9 plans of count 3";
+}
+
+// Bit-identical whatever the number of workers, and at selection_view_scale
+// < 1 (views then rendered at full size rather than kept) the same
+// directions are evaluated again at full size.
+TEST(PlannerAlternatives, DeterministicAcrossWorkerCounts) {
+  const auto frame = RenderFrame(MakeClutterScene(8, 0.12, 11), LookAtCamera({0.05, -0.1, 0.6}, {0, 0, 0}));
+  const Planner one(AlternativesConfigWith(3, 0.3, 1));
+  const Planner three(AlternativesConfigWith(3, 0.3, 3));
+  const PlanResult a = one.Plan(frame.image, &frame.X_WC);
+  const PlanResult b = three.Plan(frame.image, &frame.X_WC);
+  const PlanResult c = three.Plan(frame.image, &frame.X_WC);
+  ASSERT_EQ(a.status, PlanStatus::kOk) << a.message;
+  ASSERT_FALSE(a.alternatives.empty());
+  for (const PlanResult* other : {&b, &c}) {
+    ASSERT_EQ(a.alternatives.size(), other->alternatives.size());
+    for (size_t i = 0; i < a.alternatives.size(); ++i) {
+      EXPECT_TRUE(a.alternatives[i].grasp.X_WG.isApprox(other->alternatives[i].grasp.X_WG, 0.0));
+      EXPECT_EQ(a.alternatives[i].grasp.quality, other->alternatives[i].grasp.quality);
+      EXPECT_EQ(a.alternatives[i].direction_quality, other->alternatives[i].direction_quality);
+    }
+    EXPECT_EQ(a.evaluated_views, other->evaluated_views);
+  }
+}
+
+// Views: each alternative costs at most one full-size view (none when the
+// selection kept it); count 0 renders none and returns none.
+TEST(PlannerAlternatives, EachCostsAtMostOneView) {
+  const auto frame = ClutterFrame(5);
+  const PlanResult none = Planner(AlternativesConfigWith(0, 0.35)).Plan(frame.image, &frame.X_WC);
+  const PlanResult some = Planner(AlternativesConfigWith(3, 0.35)).Plan(frame.image, &frame.X_WC);
+  ASSERT_EQ(none.status, PlanStatus::kOk) << none.message;
+  EXPECT_TRUE(none.alternatives.empty());
+  EXPECT_EQ(none.evaluated_views, 28);  // 12 + 8 + 8 candidates; the chosen one kept
+  EXPECT_EQ(none.timing_ms.alternatives, 0.0);
+  EXPECT_GT(some.evaluated_views, 28);
+  EXPECT_LE(some.evaluated_views, 28 + 3);
+  EXPECT_GT(some.timing_ms.alternatives, 0.0);
+  // The chosen direction's plan is the same with or without alternatives.
+  ASSERT_TRUE(some.grasp.has_value());
+  EXPECT_TRUE(some.grasp->X_WG.isApprox(none.grasp->X_WG, 0.0));
+  EXPECT_EQ(some.direction_quality, none.direction_quality);
+}
+
+// One evaluated candidate (top-down, random) and second sights: none.
+TEST(PlannerAlternatives, SingleViewMethodsAndSecondSightsHaveNone) {
+  const Planner planner(AlternativesConfigWith(3, 0.1));
+  const auto frame = ClutterFrame(2);
+  for (Method method : {Method::kTopDown, Method::kRandom}) {
+    PlanOptions options;
+    options.method = method;
+    const PlanResult r = planner.Plan(frame.image, &frame.X_WC, options);
+    ASSERT_EQ(r.status, PlanStatus::kOk) << ToString(method) << ": " << r.message;
+    EXPECT_TRUE(r.alternatives.empty()) << ToString(method);
+  }
+  const PlanResult first = planner.Plan(frame.image, &frame.X_WC);
+  ASSERT_EQ(first.status, PlanStatus::kOk) << first.message;
+  EXPECT_FALSE(first.alternatives.empty());
+  const auto second = RenderFrame(MakeClutterScene(8, 0.12, 2), first.X_WV);
+  const PlanResult r2 = planner.PlanSecondSight(second.image, first.X_WV, first.direction);
+  EXPECT_TRUE(r2.alternatives.empty());
+}
+
+}  // namespace
+}  // namespace gads
