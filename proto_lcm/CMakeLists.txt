@@ -9,8 +9,8 @@ pkg_check_modules(LCM REQUIRED IMPORTED_TARGET GLOBAL lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
 
 set(GADS_LCM_TYPES
-  pose_t depth_frame_t grasp_t evaluated_direction_t timing_t plan_t status_t
-  grasp_command_t)
+  pose_t depth_frame_t grasp_t evaluated_direction_t timing_t alternative_t plan_t
+  status_t grasp_command_t)
 set(GADS_LCM_SOURCES "")
 foreach(t ${GADS_LCM_TYPES})
   list(APPEND GADS_LCM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/gads/${t}.lcm)

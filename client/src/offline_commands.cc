@@ -311,6 +311,13 @@ Command AddPlan(CLI::App* app) {
                             "input pixel (%.1f, %.1f)\n",
                             p.x(), p.y(), p.z(), g.width, g.quality, g.input_pixel.x(), g.input_pixel.y());
               }
+              for (size_t i = 0; i < result.alternatives.size(); ++i) {
+                const Grasp6& g = result.alternatives[i].grasp;
+                const Eigen::Vector3d p = g.X_WG.translation();
+                std::printf("alternative %zu: theta=%.3f phi=%.3f, position_world (%.4f, %.4f, %.4f) m, "
+                            "quality %.3f\n",
+                            i + 1, g.direction.theta, g.direction.phi, p.x(), p.y(), p.z(), g.quality);
+              }
               std::printf("timing: selection %.1f ms, total %.1f ms\n", result.timing_ms.selection,
                           result.timing_ms.total);
             }

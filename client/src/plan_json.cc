@@ -24,6 +24,13 @@ nlohmann::json GraspToJson(const Grasp6& g) {
   };
 }
 
+nlohmann::json AlternativeToJson(const AlternativeGrasp& a) {
+  nlohmann::json j = GraspToJson(a.grasp);
+  j["direction_quality"] = a.direction_quality;
+  j["viewpoint"] = PoseToJson(a.X_WV);
+  return j;
+}
+
 nlohmann::json PlanResultToJson(const PlanResult& r, const std::string& stage) {
   nlohmann::json j;
   j["status"] = ToString(r.status);
@@ -39,6 +46,8 @@ nlohmann::json PlanResultToJson(const PlanResult& r, const std::string& stage) {
   j["grasps"] = nlohmann::json::array();
   for (const auto& g : r.grasps) j["grasps"].push_back(GraspToJson(g));
   j["grasps_in_collision"] = r.grasps_in_collision;
+  j["alternatives"] = nlohmann::json::array();
+  for (const auto& a : r.alternatives) j["alternatives"].push_back(AlternativeToJson(a));
   j["directions"] = nlohmann::json::array();
   for (const auto& d : r.directions) {
     j["directions"].push_back({{"theta", d.direction.theta}, {"phi", d.direction.phi},
@@ -47,7 +56,7 @@ nlohmann::json PlanResultToJson(const PlanResult& r, const std::string& stage) {
   const PlanTiming& t = r.timing_ms;
   j["timing_ms"] = {{"scene", t.scene},   {"seeds", t.seeds},         {"reprojection", t.reprojection},
                     {"quality", t.quality}, {"selection", t.selection}, {"collision", t.collision},
-                    {"total", t.total}};
+                    {"alternatives", t.alternatives}, {"total", t.total}};
   return j;
 }
 

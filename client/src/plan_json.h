@@ -18,8 +18,12 @@ namespace gads {
 /// view_pixel, approach {theta, phi}).
 nlohmann::json GraspToJson(const Grasp6& grasp);
 
+/// JSON of an alternative across directions: its grasp's keys (GraspToJson)
+/// plus direction_quality and viewpoint (the view's pose X_WV).
+nlohmann::json AlternativeToJson(const AlternativeGrasp& alternative);
+
 /// JSON of a whole plan result (status, method, approach, viewpoint, grasp,
-/// grasps, directions, timing_ms, ...). `stage` is "overview" or
+/// grasps, alternatives, directions, timing_ms, ...). `stage` is "overview" or
 /// "second_sight".
 nlohmann::json PlanResultToJson(const PlanResult& result,
                                 const std::string& stage = "overview");

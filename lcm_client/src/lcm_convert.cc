@@ -549,6 +549,22 @@ Grasp6 LcmToGrasp(const grasp_t& m) {
   return g;
 }
 
+alternative_t AlternativeToLcm(const AlternativeGrasp& a) {
+  alternative_t m{};
+  m.grasp = GraspToLcm(a.grasp);
+  m.direction_quality = a.direction_quality;
+  m.X_WV = PoseToLcm(a.X_WV);
+  return m;
+}
+
+AlternativeGrasp LcmToAlternative(const alternative_t& m) {
+  AlternativeGrasp a;
+  a.grasp = LcmToGrasp(m.grasp);
+  a.direction_quality = m.direction_quality;
+  a.X_WV = LcmToPose(m.X_WV, "alternative.X_WV");
+  return a;
+}
+
 // ---------------------------------------------------------------- statuses
 
 std::int8_t PlanStatusToLcm(PlanStatus status) {
@@ -612,6 +628,9 @@ plan_t PlanResultToLcm(const PlanResult& r) {
   m.grasps.reserve(r.grasps.size());
   for (const auto& g : r.grasps) m.grasps.push_back(GraspToLcm(g));
   m.grasps_in_collision = r.grasps_in_collision;
+  m.num_alternatives = static_cast<std::int32_t>(r.alternatives.size());
+  m.alternatives.reserve(r.alternatives.size());
+  for (const auto& a : r.alternatives) m.alternatives.push_back(AlternativeToLcm(a));
   m.num_directions = static_cast<std::int32_t>(r.directions.size());
   m.directions.reserve(r.directions.size());
   for (const auto& d : r.directions) {
@@ -629,6 +648,7 @@ plan_t PlanResultToLcm(const PlanResult& r) {
   m.timing.quality_ms = r.timing_ms.quality;
   m.timing.selection_ms = r.timing_ms.selection;
   m.timing.collision_ms = r.timing_ms.collision;
+  m.timing.alternatives_ms = r.timing_ms.alternatives;
   m.timing.plan_ms = r.timing_ms.total;
   return m;
 }
@@ -639,6 +659,9 @@ PlanResult LcmToPlanResult(const plan_t& m) {
                                    << ") carries no planner result: " << m.message);
   GADS_THROW_UNLESS(m.num_grasps >= 0 && static_cast<size_t>(m.num_grasps) == m.grasps.size(),
                     "plan: num_grasps = " << m.num_grasps << " does not match its array");
+  GADS_THROW_UNLESS(
+      m.num_alternatives >= 0 && static_cast<size_t>(m.num_alternatives) == m.alternatives.size(),
+      "plan: num_alternatives = " << m.num_alternatives << " does not match its array");
   GADS_THROW_UNLESS(
       m.num_directions >= 0 && static_cast<size_t>(m.num_directions) == m.directions.size(),
       "plan: num_directions = " << m.num_directions << " does not match its array");
@@ -661,6 +684,7 @@ PlanResult LcmToPlanResult(const plan_t& m) {
   if (m.has_grasp) r.grasp = LcmToGrasp(m.grasp);
   for (const auto& g : m.grasps) r.grasps.push_back(LcmToGrasp(g));
   r.grasps_in_collision = m.grasps_in_collision;
+  for (const auto& a : m.alternatives) r.alternatives.push_back(LcmToAlternative(a));
   for (const auto& d : m.directions) {
     EvaluatedDirection e;
     e.direction.theta = d.theta;
@@ -675,6 +699,7 @@ PlanResult LcmToPlanResult(const plan_t& m) {
   r.timing_ms.quality = m.timing.quality_ms;
   r.timing_ms.selection = m.timing.selection_ms;
   r.timing_ms.collision = m.timing.collision_ms;
+  r.timing_ms.alternatives = m.timing.alternatives_ms;
   r.timing_ms.total = m.timing.plan_ms;
   return r;
 }

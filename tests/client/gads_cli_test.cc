@@ -125,6 +125,21 @@ TEST_F(GadsCli, PlanWritesTheDocumentedJson) {
   const auto k = nlohmann::json::parse(again.out);
   EXPECT_EQ(k["grasp"]["position_world"], j["grasp"]["position_world"]);
   EXPECT_EQ(k["directions"], j["directions"]);
+  EXPECT_EQ(k["alternatives"], j["alternatives"]);
+  // Alternatives across directions (default count 2): grasp keys plus
+  // direction_quality and viewpoint, best quality first.
+  ASSERT_TRUE(j["alternatives"].is_array());
+  EXPECT_GE(j["alternatives"].size(), 1u);
+  EXPECT_LE(j["alternatives"].size(), 2u);
+  for (const auto& a : j["alternatives"]) {
+    for (const char* key : {"position_world", "quaternion_world_wxyz", "quality", "approach",
+                            "direction_quality", "viewpoint"}) {
+      EXPECT_TRUE(a.contains(key)) << key;
+    }
+    EXPECT_LE(a["quality"].get<double>(), j["alternatives"][0]["quality"].get<double>());
+    EXPECT_NE(a["approach"], j["grasp"]["approach"]);
+  }
+  EXPECT_TRUE(j["timing_ms"].contains("alternatives"));
 }
 
 TEST_F(GadsCli, NothingGraspableExitsZeroWithAStatus) {

@@ -357,7 +357,17 @@ PlanResult TestResult() {
   r.timing_ms.selection = 5;
   r.timing_ms.total = 6;
   r.timing_ms.collision = 7;
+  r.timing_ms.alternatives = 8;
   r.grasps_in_collision = 3;
+  AlternativeGrasp alt;
+  alt.grasp = g;
+  alt.grasp.quality = 0.7;
+  alt.grasp.direction = {0.2, 0.25};
+  alt.grasp.X_WG = MakePose({0.03, 0.01, 0.02}, Eigen::Quaterniond(0, 0, 1, 0));
+  alt.direction_quality = 0.6;
+  alt.X_WV = MakePose({0.1, 0.1, 0.5}, Eigen::Quaterniond(0, 1, 0, 0));
+  r.alternatives = {alt, alt};
+  r.alternatives[1].grasp.quality = 0.4;
   return r;
 }
 
@@ -399,6 +409,36 @@ TEST(PlanConvert, RoundTripKeepsEveryField) {
   EXPECT_EQ(back.timing_ms.total, 6);
   EXPECT_EQ(back.timing_ms.collision, 7);
   EXPECT_EQ(back.grasps_in_collision, 3);
+  EXPECT_EQ(back.timing_ms.alternatives, 8);
+  ASSERT_EQ(back.alternatives.size(), 2u);
+  const AlternativeGrasp& alt = back.alternatives[0];
+  EXPECT_TRUE(alt.grasp.X_WG.isApprox(r.alternatives[0].grasp.X_WG, 1e-12));
+  EXPECT_TRUE(alt.grasp.X_CG.isApprox(r.alternatives[0].grasp.X_CG, 1e-12));
+  EXPECT_TRUE(alt.X_WV.isApprox(r.alternatives[0].X_WV, 1e-12));
+  EXPECT_EQ(alt.grasp.quality, 0.7);
+  EXPECT_EQ(alt.grasp.direction.theta, 0.2);
+  EXPECT_EQ(alt.grasp.direction.phi, 0.25);
+  EXPECT_EQ(alt.direction_quality, 0.6);
+  EXPECT_EQ(back.alternatives[1].grasp.quality, 0.4);
+}
+
+TEST(PlanConvert, InconsistentAlternativesAreInputErrors) {
+  plan_t m = PlanResultToLcm(TestResult());
+  m.num_alternatives = 3;  // the array holds 2
+  try {
+    LcmToPlanResult(m);
+    FAIL() << "num_alternatives 3 with 2 entries was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("num_alternatives = 3"), std::string::npos) << e.what();
+  }
+  m = PlanResultToLcm(TestResult());
+  m.alternatives[1].X_WV.quaternion_wxyz[0] = 2;
+  try {
+    LcmToPlanResult(m);
+    FAIL() << "a non-unit quaternion was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("alternative.X_WV"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PlanConvert, StatusesMapBothWays) {

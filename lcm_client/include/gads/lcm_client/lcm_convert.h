@@ -18,6 +18,7 @@
 #include "gads/core/depth_image.h"
 #include "gads/core/planner.h"
 #include "gads/core/pose.h"
+#include "gads/alternative_t.hpp"
 #include "gads/depth_frame_t.hpp"
 #include "gads/grasp_t.hpp"
 #include "gads/plan_t.hpp"
@@ -145,6 +146,11 @@ Pose LcmToPose(const pose_t& msg, const std::string& what, double tolerance = 1e
 grasp_t GraspToLcm(const Grasp6& grasp);
 Grasp6 LcmToGrasp(const grasp_t& msg);
 
+/// An alternative across directions as its message, and back
+/// (LcmToAlternative throws InputError on non-finite poses).
+alternative_t AlternativeToLcm(const AlternativeGrasp& alternative);
+AlternativeGrasp LcmToAlternative(const alternative_t& msg);
+
 /// The plan_t status of a planner outcome.
 std::int8_t PlanStatusToLcm(PlanStatus status);
 /// True for the statuses that carry a planner result (OK, NO_TABLE,
@@ -157,7 +163,7 @@ const char* LcmStatusName(std::int8_t status);
 const char* StageName(std::int8_t stage);
 
 /// The planner fields of a plan message (status, message, method, k, seed,
-/// direction, X_WV, X_WT, grasp(s), directions, planner timing). Request
+/// direction, X_WV, X_WT, grasp(s), alternatives, directions, planner timing). Request
 /// identity, daemon timing and version are left for the caller.
 plan_t PlanResultToLcm(const PlanResult& result);
 
