@@ -13,6 +13,7 @@
 #include "gads/core/depth_image.h"
 #include "gads/core/pose.h"
 #include "gads/plan_t.hpp"
+#include "grasp_choice.h"
 
 namespace lcm {
 class LCM;
@@ -26,16 +27,18 @@ class GraspExecutor {
   virtual ~GraspExecutor() = default;
   /// Short name for logs ("log", "lcm").
   virtual std::string name() const = 0;
-  /// Executes plan.grasp (plan.has_grasp is true). `provisional`: the grasp
-  /// comes from the OVERVIEW's virtual view (no second sight was taken).
-  virtual void Execute(const plan_t& plan, bool provisional) = 0;
+  /// Executes `choice.grasp` of `plan` (plan.has_grasp is true): the plan's
+  /// grasp, or the alternative the reach check fell back to
+  /// (choice.alternative >= 1). `provisional`: the grasp comes from the
+  /// OVERVIEW's virtual view (no second sight was taken).
+  virtual void Execute(const plan_t& plan, const GraspChoice& choice, bool provisional) = 0;
 };
 
 /// Prints one line per grasp to stdout (for dry runs and tests).
 class LogExecutor : public GraspExecutor {
  public:
   std::string name() const override { return "log"; }
-  void Execute(const plan_t& plan, bool provisional) override;
+  void Execute(const plan_t& plan, const GraspChoice& choice, bool provisional) override;
 };
 
 /// Publishes a gads.grasp_command_t per grasp on `channel` (a robot
@@ -46,7 +49,7 @@ class LcmCommandExecutor : public GraspExecutor {
   /// `lcm`: the bus (not owned; must outlive the executor).
   LcmCommandExecutor(::lcm::LCM* lcm, std::string channel, double pregrasp_offset);
   std::string name() const override { return "lcm"; }
-  void Execute(const plan_t& plan, bool provisional) override;
+  void Execute(const plan_t& plan, const GraspChoice& choice, bool provisional) override;
 
  private:
   ::lcm::LCM* lcm_;

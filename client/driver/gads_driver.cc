@@ -5,6 +5,10 @@
 // `log` prints it, `lcm` publishes a gads.grasp_command_t for a controller.
 // Two-phase: after an OVERVIEW plan the CameraMover may capture the second
 // sight at X_WV; recorded data cannot, so the provisional grasp is executed.
+// Reach (grasp_choice.h): with --reach-radius, a grasp whose pose or
+// pre-grasp pose lies farther than the radius from --reach-base is out of
+// reach; the driver then executes the plan's first reachable alternative
+// across directions and logs which ("fallback ... alternative=i").
 // The protocol side (frames in flight, matching answers by request id and
 // stage) is gads::lcm_client's PlannerClient, pipelined: Send() + Poll().
 #include <algorithm>
@@ -13,6 +17,7 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <regex>
@@ -149,8 +154,51 @@ struct Options {
   int count = 0;
   double timeout = 10.0;
   double pregrasp_offset = 0.10;
+  double reach_radius = 0.0;
+  std::vector<double> reach_base = {0.0, 0.0, 0.0};
   std::int64_t first_id = 1;
 };
+
+// The reach rule of the options; throws InputError naming the flag.
+ReachCheck MakeReachCheck(const Options& o) {
+  GADS_THROW_UNLESS(o.reach_base.size() == 3,
+                    "--reach-base: expected X,Y,Z (3 values), got " << o.reach_base.size());
+  ReachCheck reach;
+  reach.radius = o.reach_radius;
+  reach.p_WB = Eigen::Vector3d(o.reach_base[0], o.reach_base[1], o.reach_base[2]);
+  reach.pregrasp_offset = o.pregrasp_offset;
+  std::string error;
+  GADS_THROW_UNLESS(reach.IsValid(&error), "--reach-radius/--reach-base/--pregrasp-offset: " << error);
+  return reach;
+}
+
+// What the driver did with the plans, for the summary line.
+struct Tally {
+  int sent = 0, ok = 0, dropped = 0, other = 0, executed = 0, fallbacks = 0, unreachable = 0;
+};
+
+// Executes the first reachable of the plan's grasp and `alternatives`
+// (provisional: an OVERVIEW grasp), logging a fallback; counts in `tally`.
+void ExecuteReachable(const plan_t& plan, const std::vector<alternative_t>& alternatives,
+                      bool provisional, const ReachCheck& reach, GraspExecutor* executor,
+                      Tally* tally) {
+  const std::optional<GraspChoice> choice = ChooseGrasp(plan.grasp, alternatives, reach);
+  if (!choice) {
+    std::cout << "unreachable robot=" << plan.robot << " id=" << plan.request_id
+              << ": neither the grasp nor its " << alternatives.size()
+              << " alternative(s) within --reach-radius " << reach.radius << " m" << std::endl;
+    ++tally->unreachable;
+    return;
+  }
+  if (choice->alternative > 0) {
+    std::cout << "fallback robot=" << plan.robot << " id=" << plan.request_id
+              << " alternative=" << choice->alternative << " of " << alternatives.size()
+              << " (the grasp is out of reach)" << std::endl;
+    ++tally->fallbacks;
+  }
+  executor->Execute(plan, *choice, provisional);
+  ++tally->executed;
+}
 
 int Run(const Options& o) {
   GADS_THROW_UNLESS(o.folder.empty() != o.log.empty(), "give exactly one of --folder and --log");
@@ -183,13 +231,17 @@ int Run(const Options& o) {
     executor = std::make_unique<LogExecutor>();
   }
   NoCameraMover mover;  // replace with your robot's CameraMover
+  const ReachCheck reach = MakeReachCheck(o);
 
   PlannerClientOptions client_options;
   client_options.prefix = o.prefix;
   client_options.robot = o.robot;
   client_options.encoding = encoding;
   PlannerClient client(&bus, client_options);
-  int sent = 0, ok = 0, dropped = 0, other = 0, executed = 0;
+  Tally tally;
+  // Alternatives of the OVERVIEW plans whose second sight is pending (a
+  // SECOND_SIGHT answer carries none): the fallbacks of its final grasp.
+  std::map<std::int64_t, std::vector<alternative_t>> pending_alternatives;
 
   auto consume = [&](std::vector<PlanReply> replies) {
     for (const PlanReply& reply : replies) {
@@ -201,20 +253,24 @@ int Run(const Options& o) {
       if (plan.status == plan_t::STATUS_OK && plan.has_grasp) {
         if (plan.stage == depth_frame_t::STAGE_OVERVIEW) {
           if (auto frame = mover.MoveAndCapture(LcmToPose(plan.X_WV, "plan.X_WV"))) {
+            pending_alternatives[plan.request_id] = plan.alternatives;
             client.Send(client.MakeFrame(frame->image, frame->X_WC ? &*frame->X_WC : nullptr,
                                          plan.request_id, depth_frame_t::STAGE_SECOND_SIGHT));
             continue;  // still pending: wait for the final grasp
           }
-          executor->Execute(plan, /*provisional=*/true);
+          ExecuteReachable(plan, plan.alternatives, /*provisional=*/true, reach, executor.get(), &tally);
         } else {
-          executor->Execute(plan, /*provisional=*/false);
+          const auto it = pending_alternatives.find(plan.request_id);
+          const std::vector<alternative_t> alternatives =
+              it != pending_alternatives.end() ? it->second : std::vector<alternative_t>{};
+          if (it != pending_alternatives.end()) pending_alternatives.erase(it);
+          ExecuteReachable(plan, alternatives, /*provisional=*/false, reach, executor.get(), &tally);
         }
-        ++ok;
-        ++executed;
+        ++tally.ok;
       } else if (plan.status == plan_t::STATUS_DROPPED) {
-        ++dropped;
+        ++tally.dropped;
       } else {
-        ++other;
+        ++tally.other;
       }
     }
   };
@@ -225,7 +281,7 @@ int Run(const Options& o) {
   auto next_send = Clock::now();
   std::int64_t next_id = o.first_id;
   bool exhausted = false;
-  while (!g_interrupted && !exhausted && (o.count == 0 || sent < o.count)) {
+  while (!g_interrupted && !exhausted && (o.count == 0 || tally.sent < o.count)) {
     std::optional<depth_frame_t> frame = source->Next();
     if (!frame && o.loop) {
       source->Rewind();
@@ -245,7 +301,7 @@ int Run(const Options& o) {
     frame->stage = depth_frame_t::STAGE_OVERVIEW;
     frame->utime = NowUtime();
     client.Send(*frame);
-    ++sent;
+    ++tally.sent;
     next_send += period;
   }
   const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -253,9 +309,10 @@ int Run(const Options& o) {
   while (client.num_pending() > 0 && Clock::now() < deadline && !g_interrupted) {
     consume(client.Poll(0.05));
   }
-  std::cout << "driver: sent " << sent << ", executed " << executed << " (" << executor->name()
-            << " executor), ok " << ok << ", dropped " << dropped << ", other " << other
-            << ", unanswered " << client.num_pending() << std::endl;
+  std::cout << "driver: sent " << tally.sent << ", executed " << tally.executed << " ("
+            << executor->name() << " executor), ok " << tally.ok << ", dropped " << tally.dropped
+            << ", other " << tally.other << ", unanswered " << client.num_pending() << ", fallbacks "
+            << tally.fallbacks << ", unreachable " << tally.unreachable << std::endl;
   return client.num_pending() == 0 ? 0 : 1;
 }
 
@@ -279,6 +336,14 @@ int main(int argc, char** argv) {
   app.add_option("--command-channel", o.command_channel, "lcm executor: channel after the prefix")
       ->capture_default_str();
   app.add_option("--pregrasp-offset", o.pregrasp_offset, "lcm executor: pre-grasp back-off [m]")
+      ->capture_default_str();
+  app.add_option("--reach-radius", o.reach_radius,
+                 "arm reach [m] around --reach-base: a grasp (or its pre-grasp pose) farther away "
+                 "is skipped for the plan's next alternative direction (0: no limit)")
+      ->capture_default_str();
+  app.add_option("--reach-base", o.reach_base, "arm base position X,Y,Z in world [m]")
+      ->delimiter(',')
+      ->expected(3)
       ->capture_default_str();
   app.add_option("--encoding", o.encoding, "uint16 or float32")->capture_default_str();
   app.add_flag("--zlib", o.zlib, "compress the pixels with zlib");

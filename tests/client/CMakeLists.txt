@@ -7,3 +7,8 @@ add_dependencies(gads_cli_test gads)
 add_test(NAME client.golden_plans
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden_plans.sh $<TARGET_FILE:gads>)
 set_tests_properties(client.golden_plans PROPERTIES TIMEOUT 300)
+
+# gads-driver's grasp choice: reach check and fallback to alternatives.
+if(TARGET gads_driver_choice)
+  gads_add_test(driver_grasp_choice_test driver/grasp_choice_test.cc LIBS gads_driver_choice)
+endif()
