@@ -229,11 +229,41 @@ Failure ClassifyExecution(const World& world, const AttemptRecord& r, int pinche
 
 }  // namespace
 
+namespace {
+
+/// Places the gripper at the pre-grasp pose of `grasp` (returned), fingers
+/// open to the width plus the opening margin; steps no physics.
+Pose PlaceAtPregrasp(World* world, const GraspCommand& grasp) {
+  const auto& g = world->gripper();
+  const Pose X_WP = Translate(grasp.X_WG, {0, 0, -g.pregrasp_distance});
+  world->TeleportGripper(X_WP);
+  world->SetOpening(std::clamp(grasp.width + world->config().attempt.opening_margin, g.min_opening,
+                               g.max_opening));
+  world->Forward();
+  return X_WP;
+}
+
+}  // namespace
+
+bool PregraspInContact(World* world, const GraspCommand& grasp) {
+  GADS_THROW_UNLESS(world, "PregraspInContact: world must not be null");
+  GADS_THROW_UNLESS(IsRigid(grasp.X_WG, 1e-4), "PregraspInContact: X_WG is not a rigid transform");
+  PlaceAtPregrasp(world, grasp);
+  return world->GripperContacts() > 0;
+}
+
+int FirstFreeGrasp(World* world, const std::vector<GraspCommand>& grasps) {
+  GADS_THROW_UNLESS(!grasps.empty(), "FirstFreeGrasp: no grasps");
+  for (size_t i = 0; i < grasps.size(); ++i) {
+    if (!PregraspInContact(world, grasps[i])) return static_cast<int>(i);
+  }
+  return 0;
+}
+
 void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record) {
   GADS_THROW_UNLESS(world && record, "ExecuteGrasp: world and record must not be null");
   GADS_THROW_UNLESS(IsRigid(grasp.X_WG, 1e-4), "ExecuteGrasp: X_WG is not a rigid transform");
   const auto& ac = world->config().attempt;
-  const auto& g = world->gripper();
   record->grasp = grasp;
   record->objects_before = static_cast<int>(world->ObjectsOnTable().size());
   std::vector<double> z0(world->num_objects());
@@ -243,10 +273,7 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
   // pregrasp_distance, the one the planner's collision check sweeps),
   // fingers open to the width.
   double t = NowMs();
-  const Pose X_WP = Translate(grasp.X_WG, {0, 0, -g.pregrasp_distance});
-  world->TeleportGripper(X_WP);
-  world->SetOpening(std::clamp(grasp.width + ac.opening_margin, g.min_opening, g.max_opening));
-  world->Forward();
+  const Pose X_WP = PlaceAtPregrasp(world, grasp);
   record->target = FindTarget(*world, X_WP, grasp.X_WG);
   if (world->GripperContacts() > 0) {
     record->outcome = Outcome::kPregraspCollision;
@@ -298,6 +325,20 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
   record->phase_ms.settle += NowMs() - t;
 }
 
+namespace {
+
+/// The grasps an attempt may execute, in order: `chosen`, then (with
+/// fallback_to_alternatives) the first plan's alternatives.
+std::vector<GraspCommand> CandidateGrasps(const Grasp6& chosen, const PlanResult& first,
+                                          const AttemptConfig& config) {
+  std::vector<GraspCommand> grasps = {{chosen.X_WG, chosen.width}};
+  if (!config.fallback_to_alternatives) return grasps;
+  for (const auto& a : first.alternatives) grasps.push_back({a.grasp.X_WG, a.grasp.width});
+  return grasps;
+}
+
+}  // namespace
+
 AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backend,
                          const AttemptOptions& options) {
   GADS_THROW_UNLESS(world && renderer && backend, "RunAttempt: null world, renderer or backend");
@@ -345,8 +386,12 @@ AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backe
       rec.used_second_sight = true;
     }
   }
-  rec.grasp_quality = chosen.quality;
-  const GraspCommand command{chosen.X_WG, chosen.width};
+  t0 = NowMs();
+  const std::vector<GraspCommand> candidates = CandidateGrasps(chosen, first, world->config().attempt);
+  rec.alternative = FirstFreeGrasp(world, candidates);
+  rec.phase_ms.approach += NowMs() - t0;
+  rec.grasp_quality = rec.alternative == 0 ? chosen.quality : first.alternatives[rec.alternative - 1].grasp.quality;
+  const GraspCommand& command = candidates[rec.alternative];
   t0 = NowMs();
   if (options.picture) rec.picture = AttemptPicture(world, renderer, &command, &image);
   rec.phase_ms.render += NowMs() - t0;

@@ -75,6 +75,10 @@ BenchCell AggregateCell(const BenchResult& result, Method m, const std::string& 
     cell.cleared += static_cast<int>(a.held.size());
     if (!first_objects.count(a.scene)) first_objects[a.scene] = r.objects_before;
     CountBlockage(r, &cell);
+    if (r.alternative > 0) {
+      ++cell.fallbacks;
+      if (r.outcome == Outcome::kSuccess) ++cell.fallback_successes;
+    }
     if (r.approach_blocked && r.blocked) shortfalls.push_back(r.blocked->shortfall);
     if (StillGripped(r)) slips.push_back(r.slip);
     cell.mean_selection_s += r.selection_ms / 1000.0;
@@ -203,7 +207,7 @@ json AttemptJson(const BenchAttempt& a) {
             {"variant", a.variant}, {"attempt", a.attempt}, {"outcome", ToString(r.outcome)},
             {"failure", ToString(r.failure)}, {"plan_status", r.plan_status},
             {"plan_message", r.plan_message}, {"second_status", r.second_status},
-            {"used_second_sight", r.used_second_sight},
+            {"used_second_sight", r.used_second_sight}, {"alternative", r.alternative},
             {"direction", {{"theta", r.direction.theta}, {"phi", r.direction.phi}}},
             {"direction_quality", r.direction_quality},
             {"target", a.target.empty() ? json(nullptr) : json(a.target)},
@@ -243,6 +247,7 @@ json CellJson(const BenchCell& c, const BenchComparison* cmp) {
             {"mean_selection_s", c.mean_selection_s}, {"mean_plan_s", c.mean_plan_s},
             {"mean_attempt_s", c.mean_attempt_s}, {"objects", c.objects}, {"cleared", c.cleared},
             {"failures", c.failures}, {"blocked", blocked},
+            {"fallbacks", {{"count", c.fallbacks}, {"successes", c.fallback_successes}}},
             {"median_slip", Nullable(c.median_slip)}};
   x["difference_vs_top_down"] = nullptr;
   if (cmp) {
@@ -357,6 +362,8 @@ BenchAttempt AttemptFromJson(const json& x) {
   r.plan_message = x.at("plan_message").get<std::string>();
   r.second_status = x.at("second_status").get<std::string>();
   r.used_second_sight = x.at("used_second_sight").get<bool>();
+  // Results written before alternatives existed executed the plan's grasp.
+  r.alternative = x.contains("alternative") ? x.at("alternative").get<int>() : 0;
   r.direction.theta = Num(x.at("direction").at("theta"));
   r.direction.phi = Num(x.at("direction").at("phi"));
   r.direction_quality = Num(x.at("direction_quality"));
@@ -464,7 +471,7 @@ void CsvHeader(std::ostream& f) {
        "diff_vs_top_down,diff_vs_top_down_lo95,diff_vs_top_down_hi95,diff_vs_top_down_significant";
   for (const Failure k : AllFailures()) f << ",failure_" << ToString(k);
   f << ",blocked,blocked_palm,blocked_finger,blocked_target,blocked_neighbour,blocked_table,"
-       "blocked_successes,median_shortfall_m,median_slip_m\n";
+       "blocked_successes,median_shortfall_m,median_slip_m,fallbacks,fallback_successes\n";
 }
 
 void CsvRow(std::ostream& f, const BenchCell& c, const BenchComparison* cmp) {
@@ -485,7 +492,7 @@ void CsvRow(std::ostream& f, const BenchCell& c, const BenchComparison* cmp) {
   f << ',' << c.blocked << ',' << c.blocked_palm << ',' << c.blocked_finger << ','
     << c.blocked_target << ',' << c.blocked_neighbour << ',' << c.blocked_table << ','
     << c.blocked_successes << ',' << CsvNumber(c.median_shortfall) << ','
-    << CsvNumber(c.median_slip) << '\n';
+    << CsvNumber(c.median_slip) << ',' << c.fallbacks << ',' << c.fallback_successes << '\n';
 }
 
 // ------------------------------------------------------------------ Markdown
@@ -592,17 +599,20 @@ std::string RateOrDash(int successes, int attempts) {
 
 void MdBlocked(std::ostream& f, const BenchResult& r) {
   f << "\nApproaches stopped on contact (by gripper part and obstacle), the median approach left "
-       "when they stopped, and the success rate of blocked and unblocked attempts:\n\n"
+       "when they stopped, the success rate of blocked and unblocked attempts, and the "
+       "fallbacks (an alternative direction executed because the plan's grasp had its "
+       "pre-grasp pose in contact):\n\n"
        "| Method | variant | condition | blocked | palm | finger | target | neighbour | table | "
-       "median shortfall | success blocked | success unblocked |\n"
-       "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "median shortfall | success blocked | success unblocked | fallbacks | success fallbacks |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& x : r.cells)
     f << "| " << ToString(x.method) << " | " << x.variant << " | " << x.condition << " | "
       << x.blocked << " | " << x.blocked_palm << " | " << x.blocked_finger << " | "
       << x.blocked_target << " | " << x.blocked_neighbour << " | " << x.blocked_table << " | "
       << MillimetresOrDash(x.median_shortfall) << " | "
       << RateOrDash(x.blocked_successes, x.blocked) << " | "
-      << RateOrDash(x.successes - x.blocked_successes, x.attempts - x.blocked) << " |\n";
+      << RateOrDash(x.successes - x.blocked_successes, x.attempts - x.blocked) << " | "
+      << x.fallbacks << " | " << RateOrDash(x.fallback_successes, x.fallbacks) << " |\n";
 }
 
 void MdPictures(std::ostream& f, const BenchResult& r) {

@@ -270,6 +270,7 @@ BenchResult SyntheticResult() {
           rec.held = {2};
           x.held = {"mug"};
         }
+        if (a == 1) rec.alternative = 1;  // a fallback to the first alternative
         if (a == 2) {
           rec.approach_blocked = true;
           rec.blocked = Blockage{"palm", "neighbour", "bowl", 0.0125};
@@ -308,6 +309,13 @@ TEST(SimBench, ReportsCarryIntervalsDifferencesAndFailureKinds) {
   EXPECT_DOUBLE_EQ(td_light->median_shortfall, 0.0125);
   EXPECT_DOUBLE_EQ(td_light->median_slip, 0.001);  // only the held attempts count
   EXPECT_DOUBLE_EQ(td_light->rate_ci.lo, WilsonInterval(4, 12).lo);
+  EXPECT_EQ(td_light->fallbacks, 4);
+  EXPECT_EQ(td_light->fallback_successes, 0);
+  for (const auto& c : r.cells) {
+    if (c.method != Method::kGads || c.condition != "light") continue;
+    EXPECT_EQ(c.fallbacks, 4);
+    EXPECT_EQ(c.fallback_successes, 4);
+  }
 
   const fs::path dir = fs::path(testing::TempDir()) / "synthetic";
   WriteBenchReports(r, dir.string());
@@ -337,6 +345,9 @@ TEST(SimBench, ReportsCarryIntervalsDifferencesAndFailureKinds) {
   EXPECT_EQ(j["attempts"][0]["target"], "mug");
   EXPECT_EQ(j["attempts"][0]["failure"], "none");
   EXPECT_EQ(j["attempts"][0]["phase_ms"]["plan"], 20.25);
+  EXPECT_EQ(j["attempts"][0]["alternative"], 0);
+  EXPECT_EQ(j["attempts"][1]["alternative"], 1);
+  EXPECT_NE(md.find("| 4 | 0.0 % (0/4) |\n"), std::string::npos) << md;  // top-down's fallbacks
 }
 
 /// Writes shard `index` of `count` of `full` (its units u % count == index)

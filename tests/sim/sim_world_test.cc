@@ -227,6 +227,101 @@ TEST(SimAttempt, PregraspInCollisionFails) {
   EXPECT_EQ(rec.outcome, Outcome::kPregraspCollision);
 }
 
+/// A backend that answers every plan with one fixed result (no planner):
+/// injects the grasp and alternatives an attempt is to execute.
+class FixedPlanBackend : public PlannerBackend {
+ public:
+  explicit FixedPlanBackend(PlanResult result) : result_(std::move(result)) {}
+  PlanResult Plan(const DepthImage&, const Pose&, const PlanOptions&) override { return result_; }
+  PlanResult PlanSecondSight(const DepthImage&, const Pose&, const ApproachDirection&,
+                             const PlanOptions&) override {
+    return result_;
+  }
+
+ private:
+  PlanResult result_;
+};
+
+/// An ok plan whose grasp is `first` and whose alternatives are `others`.
+PlanResult PlanOf(const GraspCommand& first, const std::vector<GraspCommand>& others) {
+  PlanResult r;
+  r.status = PlanStatus::kOk;
+  Grasp6 g;
+  g.X_WG = first.X_WG;
+  g.width = first.width;
+  g.quality = 0.9;
+  r.grasp = g;
+  r.grasps = {g};
+  for (size_t i = 0; i < others.size(); ++i) {
+    AlternativeGrasp a;
+    a.grasp.X_WG = others[i].X_WG;
+    a.grasp.width = others[i].width;
+    a.grasp.quality = 0.8 - 0.1 * static_cast<double>(i);
+    r.alternatives.push_back(a);
+  }
+  return r;
+}
+
+/// A 19 cm cracker box at the origin and a brick at (0.2, 0, 0); the grasp
+/// at 5 cm inside the box has its pre-grasp pose inside it.
+std::unique_ptr<World> BoxAndBrick(const SimConfig& config) {
+  auto world = std::make_unique<World>(config, GripperConfig{},
+                                       std::vector<ObjectSpec>{Builtin("cracker_box"), Builtin("brick")});
+  world->SetObjectPose(0, MakePose({0, 0, 0.095}, Eigen::Quaterniond::Identity()));
+  world->SetObjectPose(1, MakePose({0.2, 0, 0.025}, Eigen::Quaterniond::Identity()));
+  world->Settle(0.01, 1.0);
+  return world;
+}
+
+GraspCommand InsideTheBox() { return TopDownGrasp(0, 0, 0.05, 0.06); }
+
+GraspCommand AcrossTheBrick() {
+  GraspCommand g = TopDownGrasp(0.2, 0, 0.015, 0.05);
+  g.X_WG.linear() = g.X_WG.linear() * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return g;
+}
+
+TEST(SimAttempt, PregraspContactIsPhysicalContact) {
+  auto world = BoxAndBrick(SimConfig{});
+  EXPECT_TRUE(PregraspInContact(world.get(), InsideTheBox()));
+  EXPECT_FALSE(PregraspInContact(world.get(), AcrossTheBrick()));
+  EXPECT_EQ(FirstFreeGrasp(world.get(), {InsideTheBox(), InsideTheBox(), AcrossTheBrick()}), 2);
+  EXPECT_EQ(FirstFreeGrasp(world.get(), {InsideTheBox(), InsideTheBox()}), 0);  // all in contact
+  EXPECT_EQ(FirstFreeGrasp(world.get(), {AcrossTheBrick(), InsideTheBox()}), 0);
+}
+
+// The plan's grasp has its pre-grasp pose inside the box: the attempt
+// executes the alternative instead (and records which), and lifts the brick.
+TEST(SimAttempt, PregraspCollisionFallsBackToTheNextAlternative) {
+  SimConfig config;
+  auto world = BoxAndBrick(config);
+  Renderer renderer(world.get());
+  FixedPlanBackend backend(PlanOf(InsideTheBox(), {InsideTheBox(), AcrossTheBrick()}));
+  AttemptOptions options;
+  options.second_sight = false;
+  const AttemptRecord rec = RunAttempt(world.get(), &renderer, &backend, options);
+  EXPECT_EQ(rec.alternative, 2);  // alternatives[0] collides as well
+  ASSERT_TRUE(rec.grasp.has_value());
+  EXPECT_TRUE(rec.grasp->X_WG.isApprox(AcrossTheBrick().X_WG, 1e-12));
+  EXPECT_DOUBLE_EQ(rec.grasp_quality, 0.7);
+  EXPECT_EQ(rec.outcome, Outcome::kSuccess) << ToString(rec.outcome) << " " << ToString(rec.failure);
+  EXPECT_TRUE(world->Removed(1));
+}
+
+TEST(SimAttempt, WithoutFallbackThePregraspCollisionStands) {
+  SimConfig config;
+  config.attempt.fallback_to_alternatives = false;
+  auto world = BoxAndBrick(config);
+  Renderer renderer(world.get());
+  FixedPlanBackend backend(PlanOf(InsideTheBox(), {AcrossTheBrick()}));
+  AttemptOptions options;
+  options.second_sight = false;
+  const AttemptRecord rec = RunAttempt(world.get(), &renderer, &backend, options);
+  EXPECT_EQ(rec.alternative, 0);
+  EXPECT_EQ(rec.outcome, Outcome::kPregraspCollision);
+  EXPECT_FALSE(world->Removed(1));
+}
+
 TEST(SimRender, DepthMatchesRayCasting) {
   SimConfig config;
   SceneRequest req;

@@ -102,6 +102,10 @@ struct AttemptRecord {
   std::string plan_message;       ///< first plan's status detail
   std::string second_status;      ///< second sight's status ("" when not used)
   bool used_second_sight = false; ///< the executed grasp came from the second sight
+  /// Which grasp was executed: 0 the plan's (or second sight's) grasp; i >= 1
+  /// the first plan's alternatives[i - 1], taken because the pre-grasp poses
+  /// of the grasps before it were in contact (attempt.fallback_to_alternatives).
+  int alternative = 0;
   ApproachDirection direction;    ///< chosen approach direction
   double direction_quality = 0.0; ///< its top-k mean
   std::optional<GraspCommand> grasp;  ///< executed grasp
@@ -143,6 +147,19 @@ Pose TopViewCameraPose(const AttemptConfig& config);
 /// receives where the camera really is.
 DepthImage Capture(World* world, Renderer* renderer, const Pose& X_WC, std::mt19937_64* noise_rng,
                    Pose* X_WC_actual);
+
+/// True when the gripper at the pre-grasp pose of `grasp` (gripper
+/// pregrasp_distance back along -z_G, fingers open to width +
+/// attempt.opening_margin) is in contact with anything (MuJoCo contacts of
+/// a gripper geom). Moves the gripper there; steps no physics.
+bool PregraspInContact(World* world, const GraspCommand& grasp);
+
+/// The grasp an attempt executes: `grasps[0]` (the plan's grasp) unless its
+/// pre-grasp pose is in contact (PregraspInContact), then the first of the
+/// others whose pre-grasp pose is free; 0 when all are in contact (the
+/// attempt then records the pre-grasp collision of the plan's grasp).
+/// Returns its index in `grasps` (not empty).
+int FirstFreeGrasp(World* world, const std::vector<GraspCommand>& grasps);
 
 /// Executes `grasp` (pre-grasp check, approach, close, lift, success check,
 /// clean-up: held and fallen objects to the drop zone, gripper home, settle)

@@ -119,6 +119,10 @@ struct BenchCell {
   int blocked_neighbour = 0;  ///< ... against another object
   int blocked_table = 0;      ///< ... against the table
   int blocked_successes = 0;  ///< successes among the blocked attempts
+  /// Attempts that executed an alternative across directions because the
+  /// plan's grasp had its pre-grasp pose in contact (AttemptRecord::alternative > 0).
+  int fallbacks = 0;
+  int fallback_successes = 0;  ///< successes among the fallbacks
   /// Median Blockage::shortfall of the blocked approaches [m]; NaN: none.
   double median_shortfall = std::numeric_limits<double>::quiet_NaN();
   /// Median slip of the attempts still holding something after the lift

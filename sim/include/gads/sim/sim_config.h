@@ -110,6 +110,10 @@ struct AttemptConfig {
   double success_height = 0.10;  ///< held this far above where it lay [m], > 0
   double settle_time = 0.4;      ///< max settling after an attempt [s], >= 0
   bool second_sight = true;      ///< re-capture at the chosen viewpoint
+  /// When the gripper at the pre-grasp pose of the plan's grasp touches
+  /// anything, execute the first of the plan's alternatives across
+  /// directions whose pre-grasp pose is free (AttemptRecord::alternative).
+  bool fallback_to_alternatives = true;
 
   /// Checks every bound above; names the violated field.
   bool IsValid(std::string* error) const;
