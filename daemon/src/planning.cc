@@ -25,6 +25,8 @@ PlanResult JobPlanner::PlanOverview(const Job& job, const DecodedFrame& frame) {
     session.options.method = result.method;
     session.options.k = result.k;
     session.options.seed = result.seed;
+    // A mask is in the pixels of its own frame: the second sight brings its own.
+    session.options.target_mask = cv::Mat();
     sessions_->Put(SessionStore::Key(job.key, job.frame.request_id), session);
   }
   return result;
@@ -38,6 +40,7 @@ PlanResult JobPlanner::PlanSecondSight(const Job& job, const DecodedFrame& frame
   if (frame.options.method) options.method = frame.options.method;
   if (frame.options.k) options.k = frame.options.k;
   if (frame.options.seed) options.seed = frame.options.seed;
+  options.target_mask = frame.options.target_mask;  // this frame's own (or none)
   const Pose X_WV = frame.X_WC ? *frame.X_WC : s.X_WV;
   return planner_->PlanSecondSight(frame.image, X_WV, s.direction, options);
 }

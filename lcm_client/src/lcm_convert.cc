@@ -139,6 +139,14 @@ std::string WalkDepthFrame(const std::uint8_t* data, std::int64_t size, FramePee
   if (std::string e = r.Str("method", nullptr); !e.empty()) return e;
   // k (4), seed_set (1), seed (8).
   if (!r.Skip(4 + 1 + 8)) return r.Truncated("k .. seed");
+  std::int32_t mask_size = 0;
+  if (!r.I32(&mask_size)) return r.Truncated("mask_size");
+  if (mask_size < 0) return "payload: mask_size = " + std::to_string(mask_size) + ": must be >= 0";
+  if (mask_size > r.left()) {
+    return "payload: mask_size = " + std::to_string(mask_size) + " bytes, only " +
+           std::to_string(r.left()) + " left (truncated message)";
+  }
+  r.Skip(mask_size);
   if (r.left() != 0) {
     return "payload: " + std::to_string(r.left()) + " trailing bytes after the message";
   }
@@ -352,6 +360,17 @@ FrameCheck CheckDepthFrame(const depth_frame_t& f, const FrameLimits& limits) {
     e << "k = " << f.k << ": expected 0 (configured k) or a value in [1, " << kMaxTopK << "]";
     return invalid();
   }
+  const std::int64_t pixels = static_cast<std::int64_t>(f.width) * f.height;
+  if (f.mask_size < 0 || static_cast<size_t>(f.mask_size) != f.mask.size()) {
+    e << "mask_size = " << f.mask_size << " does not match the " << f.mask.size()
+      << " bytes of mask";
+    return invalid();
+  }
+  if (f.mask_size != 0 && f.mask_size != pixels) {
+    e << "mask_size = " << f.mask_size << ": expected 0 (no target mask) or width x height = "
+      << f.width << " x " << f.height << " = " << pixels << " bytes";
+    return invalid();
+  }
   return check;
 }
 
@@ -413,6 +432,10 @@ DecodedFrame DepthFrameToImage(const depth_frame_t& f, const FrameLimits& limits
   if (!f.method.empty()) out.options.method = ParseMethod(f.method);
   if (f.k > 0) out.options.k = f.k;
   if (f.seed_set) out.options.seed = SeedFromLcm(f.seed);
+  if (f.mask_size > 0) {
+    out.options.target_mask.create(f.height, f.width, CV_8UC1);  // continuous: freshly created
+    std::memcpy(out.options.target_mask.data, f.mask.data(), f.mask.size());
+  }
   return out;
 }
 
@@ -484,7 +507,29 @@ depth_frame_t MakeDepthFrame(const DepthImage& image, const Pose* X_WC,
   f.k = 0;
   f.seed_set = false;
   f.seed = 0;
+  f.mask_size = 0;
+  f.mask.clear();
   return f;
+}
+
+void SetFrameTargetMask(const cv::Mat& target, depth_frame_t* frame) {
+  GADS_THROW_UNLESS(frame != nullptr, "SetFrameTargetMask: no frame");
+  if (target.empty()) {
+    frame->mask.clear();
+    frame->mask_size = 0;
+    return;
+  }
+  GADS_THROW_UNLESS(target.type() == CV_8UC1 && target.cols == frame->width &&
+                        target.rows == frame->height,
+                    "target_mask must be an 8-bit single-channel image of the frame's "
+                        << frame->width << " x " << frame->height << " pixels (got " << target.cols
+                        << " x " << target.rows << ", " << target.channels() << " channel(s))");
+  frame->mask.resize(static_cast<size_t>(target.total()));
+  for (int r = 0; r < target.rows; ++r) {
+    std::memcpy(frame->mask.data() + static_cast<size_t>(r) * target.cols, target.ptr<uchar>(r),
+                static_cast<size_t>(target.cols));
+  }
+  frame->mask_size = static_cast<std::int32_t>(frame->mask.size());
 }
 
 // ------------------------------------------------------------ poses, grasps

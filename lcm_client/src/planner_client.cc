@@ -40,9 +40,6 @@ typename Clock::time_point After(double seconds) {
 depth_frame_t MakeClientFrame(const PlannerClientOptions& options, const DepthImage& image,
                               const Pose* X_WC, std::int64_t request_id, std::int8_t stage,
                               const PlanOptions& overrides) {
-  GADS_THROW_UNLESS(overrides.target_mask.empty(),
-                    "PlanOptions::target_mask cannot be sent: depth_frame_t has no target mask "
-                    "field yet (plan with gads::Planner or `gads plan --mask` instead)");
   depth_frame_t f =
       MakeDepthFrame(image, X_WC, options.encoding, request_id, options.robot, stage);
   f.camera = options.camera;
@@ -50,6 +47,7 @@ depth_frame_t MakeClientFrame(const PlannerClientOptions& options, const DepthIm
   f.k = overrides.k.value_or(0);
   f.seed_set = overrides.seed.has_value();
   f.seed = overrides.seed ? SeedToLcm(*overrides.seed) : 0;
+  SetFrameTargetMask(overrides.target_mask, &f);
   return f;
 }
 

@@ -178,6 +178,33 @@ TEST_F(DaemonMemq, OverviewAnswerEqualsInProcessPlan) {
   EXPECT_TRUE(remote.X_WV.isApprox(local.X_WV, 1e-9));
 }
 
+// A target mask in the frame (depth_frame_t.mask): every grasp of the
+// answer, alternatives included, closes on the masked object, for each of
+// the scene's objects in turn.
+TEST_F(DaemonMemq, TargetMaskInTheFrameGivesGraspsOnTheMaskedObjectOnly) {
+  Start();
+  const SyntheticScene scene = testing::TestScene();
+  std::int64_t id = 300;
+  int grasps = 0;
+  for (int object = 0; object < static_cast<int>(scene.objects.size()); ++object) {
+    depth_frame_t f = Frame(++id);
+    const cv::Mat target = frame_.object_id == object + 1;  // CV_8UC1, 255 on the object
+    SetFrameTargetMask(target, &f);
+    Publish(f);
+    const plan_t p = Answer(id);
+    ASSERT_EQ(p.status, plan_t::STATUS_OK) << "object " << object << ": " << p.message;
+    const PlanResult r = LcmToPlanResult(p);
+    std::vector<Grasp6> all = r.grasps;
+    for (const auto& a : r.alternatives) all.push_back(a.grasp);
+    for (const Grasp6& g : all) {
+      ++grasps;
+      EXPECT_EQ(testing::ObjectBetweenJaws(scene, g.X_WG, g.width), object)
+          << "target " << object << ": grasp at " << g.X_WG.translation().transpose();
+    }
+  }
+  EXPECT_GE(grasps, 6);
+}
+
 TEST_F(DaemonMemq, Uint16ZlibBigEndianFramesArePlanned) {
   Start();
   FrameEncoding e;
@@ -302,6 +329,8 @@ TEST_F(DaemonMemq, EveryInvalidFieldIsAnsweredAndNamed) {
       {"robot", [](depth_frame_t* f) { f->robot = "no spaces"; }, "robot"},
       {"camera", [](depth_frame_t* f) { f->camera = "tab\there"; }, "camera"},
       {"k", [](depth_frame_t* f) { f->k = -1; }, "k = -1"},
+      {"mask-size", [](depth_frame_t* f) { f->mask.assign(100, 1); f->mask_size = 100; },
+       "mask_size = 100: expected 0 (no target mask) or width x height = 320 x 240 = 76800 bytes"},
       {"zlib-corrupt", [](depth_frame_t* f) {
          f->compression = depth_frame_t::COMPRESSION_ZLIB;
          f->data.resize(100);

@@ -166,10 +166,16 @@ echo "send_rc=$?"
 echo "send_zlib_rc=$?"
 "$GADS" send --lcm-url "$URL" --depth depth.npy --intrinsics intrinsics.json --method nonsense
 echo "send_bad_rc=$?"
+"$GADS" send --lcm-url "$URL" --depth depth.npy --intrinsics intrinsics.json \
+  --camera-pose pose.json --seed 3 --roi 0,0,160,240 --json send_roi.json
+echo "send_roi_rc=$?"
 stop_gadsd
 "$GADS" plan --config gadsd.yaml --depth depth.npy --intrinsics intrinsics.json \
   --camera-pose pose.json --seed 3 --json plan.json > /dev/null
 echo "plan_rc=$?"
+"$GADS" plan --config gadsd.yaml --depth depth.npy --intrinsics intrinsics.json \
+  --camera-pose pose.json --seed 3 --roi 0,0,160,240 --json plan_roi.json > /dev/null
+echo "plan_roi_rc=$?"
 )SH");
   const std::string out = Out("send");
   ASSERT_EQ(rc, 0) << out;
@@ -191,6 +197,16 @@ echo "plan_rc=$?"
   const auto zlib = nlohmann::json::parse(Read(dir_ + "/send_zlib.json"));
   EXPECT_EQ(zlib["status"], "ok");
   EXPECT_EQ(zlib["daemon"]["robot"], "arm2");
+  // --roi travels as the frame's target mask: the daemon plans what `gads plan --roi` plans.
+  ASSERT_NE(out.find("send_roi_rc=0"), std::string::npos) << out;
+  ASSERT_NE(out.find("plan_roi_rc=0"), std::string::npos) << out;
+  const auto sent_roi = nlohmann::json::parse(Read(dir_ + "/send_roi.json"));
+  const auto offline_roi = nlohmann::json::parse(Read(dir_ + "/plan_roi.json"));
+  EXPECT_EQ(offline_roi["status"], "ok");
+  EXPECT_FALSE(JsonNear(offline_roi["grasps"], offline["grasps"], "grasps")) << "the roi changed nothing";
+  for (const char* key : {"status", "approach", "grasps", "alternatives", "directions"}) {
+    EXPECT_TRUE(JsonNear(sent_roi[key], offline_roi[key], key)) << key;
+  }
 }
 
 TEST_F(DaemonProcess, TwoPhaseSendWatchAndStatus) {
@@ -416,6 +432,9 @@ echo "driver_rc=$?"
 sleep 0.3
 kill -INT $L; wait $L
 "$DRIVER" --folder frames --executor teleport; echo "bad_executor_rc=$?"
+"$DRIVER" --lcm-url "$URL" --folder frames --rate 2 --reach-radius 0.001 > unreachable.txt
+echo "unreachable_rc=$?"
+"$DRIVER" --folder frames --reach-base 1,2; echo "bad_base_rc=$?"
 stop_gadsd
 )SH");
   const std::string out = Out("driver");
@@ -423,6 +442,17 @@ stop_gadsd
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("driver_rc=0"), std::string::npos) << out << driver;
   EXPECT_NE(out.find("bad_executor_rc=2"), std::string::npos) << out;
+  EXPECT_NE(out.find("bad_base_rc=2"), std::string::npos) << out;
+  // A 1 mm reach: neither a grasp nor its alternatives is reachable, nothing is executed.
+  const std::string unreachable = Read(dir_ + "/unreachable.txt");
+  EXPECT_NE(out.find("unreachable_rc=0"), std::string::npos) << out << unreachable;
+  std::smatch u;
+  ASSERT_TRUE(std::regex_search(unreachable, u, std::regex(
+      R"(driver: sent 3, executed 0 \(log executor\), ok (\d+), .*, fallbacks 0, unreachable (\d+))")))
+      << unreachable;
+  EXPECT_EQ(u[1], u[2]) << unreachable;
+  EXPECT_GE(std::stoi(u[2]), 1) << unreachable;
+  EXPECT_NE(unreachable.find("within --reach-radius 0.001 m"), std::string::npos) << unreachable;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(driver, m, std::regex(
       R"(driver: sent 3, executed (\d+) \(lcm executor\), ok \d+, dropped (\d+), other 0, unanswered 0)")))

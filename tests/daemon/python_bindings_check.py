@@ -14,6 +14,8 @@ with open(sys.argv[2], "rb") as f:
 print("plan status=%d method=%s k=%d grasps=%d directions=%d width=%.3f robot=%s"
       % (plan.status, plan.method, plan.k, plan.num_grasps, plan.num_directions,
          plan.grasp.width, plan.robot))
+print("alternatives=%d first_quality=%.2f"
+      % (plan.num_alternatives, plan.alternatives[0].grasp.quality))
 
 frame = gads.depth_frame_t()
 frame.utime = 1
@@ -36,6 +38,8 @@ frame.method = "top-down"
 frame.k = 3
 frame.seed_set = True
 frame.seed = -1
+frame.mask = bytes([0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0])  # the middle two pixels: the target
+frame.mask_size = len(frame.mask)
 with open(sys.argv[3], "wb") as f:
     f.write(frame.encode())
 print("frame written")

@@ -27,6 +27,9 @@ TEST(PythonBindings, EncodeDecodeAcrossLanguages) {
   r.grasp = g;
   r.grasps = {g, g, g};
   r.directions.resize(5);
+  AlternativeGrasp alternative;
+  alternative.grasp.quality = 0.25;
+  r.alternatives = {alternative};
   plan_t plan = PlanResultToLcm(r);
   plan.robot = "cpp";
   std::vector<std::uint8_t> bytes(plan.getEncodedSize());
@@ -45,6 +48,7 @@ TEST(PythonBindings, EncodeDecodeAcrossLanguages) {
                            "width=0.042 robot=cpp"),
             std::string::npos)
       << out.str();
+  EXPECT_NE(out.str().find("alternatives=1 first_quality=0.25"), std::string::npos) << out.str();
 
   std::ifstream in(dir + "/frame.bin", std::ios::binary);
   const std::string frame_bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -61,6 +65,10 @@ TEST(PythonBindings, EncodeDecodeAcrossLanguages) {
   EXPECT_EQ(*frame.options.method, Method::kTopDown);
   EXPECT_EQ(*frame.options.k, 3);
   EXPECT_EQ(*frame.options.seed, 0xffffffffffffffffULL);
+  ASSERT_EQ(frame.options.target_mask.size(), cv::Size(4, 3));
+  EXPECT_EQ(cv::countNonZero(frame.options.target_mask), 2);
+  EXPECT_NE(frame.options.target_mask.at<uchar>(1, 1), 0);
+  EXPECT_NE(frame.options.target_mask.at<uchar>(1, 2), 0);
 }
 
 }  // namespace

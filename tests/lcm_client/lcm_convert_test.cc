@@ -290,6 +290,41 @@ TEST(CheckDepthFrame, NamesTheFieldAndSeparatesTooLarge) {
   EXPECT_NE(c.message.find("data_size = 3"), std::string::npos) << c.message;
   c = check([](depth_frame_t* f) { f->compression = depth_frame_t::COMPRESSION_ZLIB; f->data.clear(); f->data_size = 0; });
   EXPECT_NE(c.message.find("ZLIB"), std::string::npos) << c.message;
+  // The optional target mask: 0 or width x height bytes (40 x 30 here).
+  c = check([](depth_frame_t* f) { f->mask.assign(1200, 1); f->mask_size = 1200; });
+  EXPECT_EQ(c.kind, FrameCheck::Kind::kOk) << c.message;
+  c = check([](depth_frame_t* f) { f->mask.assign(100, 1); f->mask_size = 100; });
+  EXPECT_EQ(c.kind, FrameCheck::Kind::kInvalid);
+  EXPECT_NE(c.message.find("mask_size = 100: expected 0 (no target mask) or width x height = 40 x 30 = 1200"),
+            std::string::npos)
+      << c.message;
+  c = check([](depth_frame_t* f) { f->mask.assign(1200, 1); f->mask_size = 1199; });
+  EXPECT_NE(c.message.find("mask_size = 1199 does not match"), std::string::npos) << c.message;
+}
+
+// A mask goes through the wire and into PlanOptions::target_mask; a frame
+// without one plans every object.
+TEST(FrameConvert, TargetMaskRoundTrip) {
+  depth_frame_t f = MakeDepthFrame(TestImage(), nullptr, FrameEncoding{}, 1, "r");
+  EXPECT_EQ(f.mask_size, 0);
+  EXPECT_TRUE(DepthFrameToImage(f, FrameLimits{}).options.target_mask.empty());
+  cv::Mat target(30, 40, CV_8UC1, cv::Scalar(0));
+  target(cv::Rect(10, 5, 7, 3)).setTo(9);
+  SetFrameTargetMask(target, &f);
+  const auto bytes = Encode(f);
+  depth_frame_t out;
+  const DecodeResult d = DecodeDepthFrame(bytes.data(), static_cast<std::int64_t>(bytes.size()), FrameLimits{}, &out);
+  ASSERT_EQ(d.kind, DecodeResult::Kind::kOk) << d.message;
+  const cv::Mat back = DepthFrameToImage(out, FrameLimits{}).options.target_mask;
+  ASSERT_EQ(back.size(), target.size());
+  EXPECT_EQ(back.type(), CV_8UC1);
+  EXPECT_EQ(cv::countNonZero(back != target), 0);
+  // A declared mask longer than the bytes left is malformed, not allocated.
+  auto truncated = bytes;
+  truncated.resize(truncated.size() - 10);
+  EXPECT_EQ(DecodeDepthFrame(truncated.data(), static_cast<std::int64_t>(truncated.size()), FrameLimits{}, &out).kind,
+            DecodeResult::Kind::kMalformed);
+  EXPECT_THROW(SetFrameTargetMask(cv::Mat(30, 41, CV_8UC1, cv::Scalar(1)), &f), InputError);
 }
 
 TEST(FrameLimits, Validation) {

@@ -365,9 +365,28 @@ TEST_F(PlannerClientMemq, BadUseIsInputError) {
   wrong.intrinsics.width += 1;
   EXPECT_THROW(client.MakeFrame(wrong, nullptr, 1, 0), InputError);
   EXPECT_THROW(PlannerClient(nullptr, options_), InputError);
-  PlanOptions targeted;  // not in the LCM frame yet: refused, not dropped
-  targeted.target_mask = cv::Mat(image_.depth.size(), CV_8UC1, cv::Scalar(255));
+  PlanOptions targeted;  // a mask of another size is refused, not dropped
+  targeted.target_mask = cv::Mat(image_.depth.rows, image_.depth.cols + 1, CV_8UC1, cv::Scalar(255));
   EXPECT_THROW(client.MakeFrame(image_, nullptr, 1, 0, targeted), InputError);
+  targeted.target_mask = cv::Mat(image_.depth.size(), CV_16UC1, cv::Scalar(255));
+  EXPECT_THROW(client.MakeFrame(image_, nullptr, 1, 0, targeted), InputError);
+}
+
+// A target mask travels in the frame: row-major, width x height bytes, and
+// back into PlanOptions::target_mask on the daemon's side.
+TEST_F(PlannerClientMemq, TargetMaskIsSentInTheFrame) {
+  PlannerClient client(lcm_.get(), options_);
+  PlanOptions targeted;
+  cv::Mat target(image_.depth.size(), CV_8UC1, cv::Scalar(0));
+  target(cv::Rect(3, 2, 5, 4)).setTo(255);
+  targeted.target_mask = target(cv::Rect(0, 0, target.cols, target.rows));
+  const depth_frame_t f = client.MakeFrame(image_, nullptr, 1, 0, targeted);
+  ASSERT_EQ(f.mask_size, image_.depth.cols * image_.depth.rows);
+  EXPECT_EQ(f.mask[2 * image_.depth.cols + 3], 255);
+  EXPECT_EQ(f.mask[0], 0);
+  const DecodedFrame back = DepthFrameToImage(f, FrameLimits{});
+  EXPECT_EQ(cv::countNonZero(back.options.target_mask != target), 0);
+  EXPECT_EQ(client.MakeFrame(image_, nullptr, 1, 0).mask_size, 0);  // none: 0
 }
 
 }  // namespace

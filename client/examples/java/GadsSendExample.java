@@ -134,6 +134,8 @@ public class GadsSendExample {
     f.method = "";
     f.k = 0;
     f.seed_set = false;
+    f.mask_size = 0;  // no target mask (else width x height bytes, non-zero = target)
+    f.mask = new byte[0];
 
     LCM lcm = url == null ? new LCM() : new LCM(url);
     final LinkedBlockingQueue<gads.plan_t> plans = new LinkedBlockingQueue<>();

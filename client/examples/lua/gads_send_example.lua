@@ -117,6 +117,8 @@ f.method = ''
 f.k = 0
 f.seed_set = false
 f.seed = 0
+f.mask_size = 0  -- no target mask (else width x height bytes, non-zero = target)
+f.mask = {}
 
 local lc = args.url and lcm.lcm.new(args.url) or lcm.lcm.new()
 local plan = nil

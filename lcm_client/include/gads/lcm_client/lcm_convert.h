@@ -96,7 +96,8 @@ struct FrameCheck {
 /// sizes against the limits and against data_size, encoding, depth_scale,
 /// byte order, compression, intrinsics (finite, positive focal lengths,
 /// principal point inside the image), pose (finite, unit quaternion within
-/// 1e-3), names, method, k. Cheap: no allocation beyond the message.
+/// 1e-3), names, method, k, mask_size (0 or width x height). Cheap: no
+/// allocation beyond the message.
 FrameCheck CheckDepthFrame(const depth_frame_t& frame, const FrameLimits& limits);
 
 /// A frame converted into core types.
@@ -109,7 +110,8 @@ struct DecodedFrame {
 
 /// Checks the frame (CheckDepthFrame) and converts it: inflates zlib data
 /// (its size must be exactly width * height * bytes per pixel), swaps byte
-/// order, scales uint16 to metres; non-finite and negative depths become 0.
+/// order, scales uint16 to metres; non-finite and negative depths become 0;
+/// a mask becomes options.target_mask (CV_8UC1, non-zero = target).
 /// Throws InputError naming the field for any invalid frame.
 DecodedFrame DepthFrameToImage(const depth_frame_t& frame, const FrameLimits& limits);
 
@@ -128,11 +130,17 @@ struct FrameEncoding {
 /// Builds a frame from a depth image (CV_32FC1 metres, size matching its
 /// intrinsics; throws InputError otherwise). `X_WC`: camera pose (nullptr:
 /// pose_known = false; not owned). UINT16 values are rounded and clamped
-/// to [0, 65535]; non-finite depths are sent as 0. Overrides are left unset.
+/// to [0, 65535]; non-finite depths are sent as 0. Overrides are left unset
+/// (no target mask: mask_size 0).
 depth_frame_t MakeDepthFrame(const DepthImage& image, const Pose* X_WC,
                              const FrameEncoding& encoding,
                              std::int64_t request_id, const std::string& robot,
                              std::int8_t stage = depth_frame_t::STAGE_OVERVIEW);
+
+/// Sets the frame's target mask from `target` (CV_8UC1 of the frame's width
+/// x height, non-zero = target; empty: no mask). Throws InputError naming
+/// target_mask for another type or size.
+void SetFrameTargetMask(const cv::Mat& target, depth_frame_t* frame);
 
 /// A pose as its message (quaternion with w >= 0).
 pose_t PoseToLcm(const Pose& X);

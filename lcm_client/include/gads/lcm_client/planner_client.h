@@ -66,12 +66,12 @@ struct PlanReply {
 /// Builds a frame as PlannerClient::MakeFrame() does, without a bus (so that
 /// bad input is reported before the bus is opened): MakeDepthFrame() with
 /// options.encoding, options.robot and options.camera, plus the per-request
-/// overrides (method, k, seed; unset = the daemon's configuration). `X_WC`:
-/// the camera pose (nullptr: pose_known = false, which for a SECOND_SIGHT
-/// frame means "at the overview's X_WV"; not owned). Throws InputError on an
-/// image that does not match its intrinsics, an invalid encoding, or a
-/// PlanOptions::target_mask (depth_frame_t has no mask field yet: refused
-/// rather than dropped).
+/// overrides (method, k, seed; unset = the daemon's configuration) and
+/// target mask (PlanOptions::target_mask, CV_8UC1 of the image's size; empty:
+/// none). `X_WC`: the camera pose (nullptr: pose_known = false, which for a
+/// SECOND_SIGHT frame means "at the overview's X_WV"; not owned). Throws
+/// InputError on an image that does not match its intrinsics, an invalid
+/// encoding, or a target mask of another type or size.
 depth_frame_t MakeClientFrame(const PlannerClientOptions& options, const DepthImage& image,
                               const Pose* X_WC, std::int64_t request_id, std::int8_t stage,
                               const PlanOptions& overrides = {});
