@@ -13,7 +13,7 @@ target_link_libraries(gads_plan_json PUBLIC gads::core gads::json nlohmann_json:
 # The `gads` command-line program: offline tools (view, seeds, plan, config)
 # and LCM clients (send, watch, status; gads::lcm_client's PlannerClient).
 # Without LCM, send/watch/status only say so (lcm_commands_disabled.cc).
-add_executable(gads src/main.cc src/offline_commands.cc src/visualize.cc)
+add_executable(gads src/main.cc src/offline_commands.cc src/target_mask.cc src/visualize.cc)
 gads_target_defaults(gads)
 target_link_libraries(gads PRIVATE gads::core gads::yaml gads::plan_json CLI11::CLI11
                       opencv_imgproc)  # PNGs through gads::core's lazily loaded imgcodecs

@@ -28,6 +28,7 @@
 #include "gads/plan_t.hpp"
 #include "gads/status_t.hpp"
 #include "plan_json.h"
+#include "target_mask.h"
 
 namespace gads::cli {
 namespace {
@@ -101,6 +102,7 @@ struct SendOptions {
   std::string robot = "gads-send";
   std::string json = "-";
   std::string method;
+  std::string mask, roi;  // target (target_mask.h): its pixels go in the OVERVIEW frame
   std::string encoding = "float32";  // lossless: the daemon plans what `gads plan` would
   double depth_scale = 0.001;
   bool zlib = false;
@@ -133,6 +135,13 @@ nlohmann::json PlanJson(const PlanReply& reply) {
   return j;
 }
 
+// The overrides of the SECOND_SIGHT frame: the overview's without its
+// target mask (a mask is in the pixels of the frame it came with).
+PlanOptions SecondSightOverrides(PlanOptions overrides) {
+  overrides.target_mask = cv::Mat();
+  return overrides;
+}
+
 int RunSend(const SendOptions& o) {
   PlannerClientOptions client_options;
   client_options.prefix = o.prefix;
@@ -154,6 +163,7 @@ int RunSend(const SendOptions& o) {
 
   const DepthReadOptions read_options;
   const DepthImage image = ReadDepthImage(o.depth, o.intrinsics, read_options);
+  if (auto target = TargetMaskOf(o.mask, o.roi, image.depth.size())) overrides.target_mask = *target;
   std::optional<Pose> X_WC;
   if (!o.camera_pose.empty()) X_WC = ReadPose(o.camera_pose);
   std::optional<DepthImage> second;
@@ -194,7 +204,8 @@ int RunSend(const SendOptions& o) {
       return kExitOk;
     }
     std::optional<PlanReply> final_plan = client.PlanSecondSight(
-        *second, X_WV_real ? &*X_WV_real : nullptr, request_id, overrides, o.timeout);
+        *second, X_WV_real ? &*X_WV_real : nullptr, request_id, SecondSightOverrides(overrides),
+        o.timeout);
     if (!final_plan) {
       std::cerr << "gads send: no answer to the second sight within " << o.timeout << " s\n";
       return kExitFailure;
@@ -395,6 +406,12 @@ void RegisterLcmCommands(CLI::App* app, std::vector<Command>* commands) {
     sub->add_option("--json", o->json, "write the plan JSON here (- = stdout)")->capture_default_str();
     sub->add_option("--method", o->method, "method override (gads, cem-random, ...)");
     sub->add_option("--k", o->k, "k override (0: the daemon's)");
+    sub->add_option("--mask", o->mask,
+                    "target object(s): PNG of the depth map's size, non-zero on the target; sent "
+                    "in the OVERVIEW frame (depth_frame_t.mask)");
+    sub->add_option("--roi", o->roi,
+                    "target rectangle X,Y,W,H [px] of the OVERVIEW frame; with --mask: their "
+                    "intersection");
     CLI::Option* seed_opt = sub->add_option("--seed", *seed, "seed override");
     CLI::Option* id_opt = sub->add_option("--request-id", *request_id,
                                           "request id (default: the current time in us)");

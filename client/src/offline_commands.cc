@@ -22,6 +22,7 @@
 #include "gads/core/synthetic_scene.h"
 #include "gads/yaml/config_yaml.h"
 #include "plan_json.h"
+#include "target_mask.h"
 #include "visualize.h"
 
 namespace gads::cli {
@@ -73,23 +74,6 @@ void CheckExtension(const std::string& path, const std::vector<std::string>& all
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
   GADS_THROW(flag << " " << path << ": extension '" << ext << "' not supported; expected " << list);
-}
-
-// The --mask file: any 8- or 16-bit single-channel PNG of the depth map's size; non-zero
-// pixels are the target (CV_8UC1 255).
-cv::Mat ReadTargetMask(const std::string& path, const cv::Size& depth_size) {
-  CheckExtension(path, {".png"}, "--mask");
-  const cv::Mat raw = ReadImageFile(path, cv::IMREAD_UNCHANGED);
-  GADS_THROW_UNLESS(!raw.empty(), path << ": --mask: cannot read the PNG");
-  GADS_THROW_UNLESS(raw.channels() == 1 && (raw.depth() == CV_8U || raw.depth() == CV_16U),
-                    path << ": --mask must be a single-channel 8- or 16-bit PNG (got "
-                         << raw.channels() << " channels)");
-  GADS_THROW_UNLESS(raw.size() == depth_size, path << ": --mask is " << raw.cols << " x " << raw.rows
-                                                   << " pixels; the depth map is " << depth_size.width
-                                                   << " x " << depth_size.height);
-  const cv::Mat target = raw != 0;
-  GADS_THROW_UNLESS(cv::countNonZero(target) > 0, path << ": --mask has no non-zero (target) pixel");
-  return target;
 }
 
 void WritePng(const std::string& path, const cv::Mat& image) {
@@ -272,10 +256,13 @@ Command AddPlan(CLI::App* app) {
   auto vis = std::make_shared<std::string>();
   auto workers = std::make_shared<int>(-1);
   auto mask = std::make_shared<std::string>();
+  auto roi = std::make_shared<std::string>();
   in->Add(sub);
   sub->add_option("--mask", *mask,
                   "target object(s): PNG of the depth map's size, non-zero on the target "
                   "(gqcnn segmask convention); grasps only on it, every point still an obstacle");
+  sub->add_option("--roi", *roi,
+                  "target rectangle X,Y,W,H of the depth map [px]; with --mask: their intersection");
   sub->add_option("--method", *method,
                   "gads | cem-random | smoothed-normals | normal-histogram | random | top-down");
   sub->add_option("--k", *k, "top-k for direction quality")->check(CLI::Range(1, 1000000));
@@ -293,7 +280,7 @@ Command AddPlan(CLI::App* app) {
             if (*k > 0) options.k = *k;
             if (seed->has_value()) options.seed = **seed;
             const DepthImage image = in->LoadImage(config);
-            if (!mask->empty()) options.target_mask = ReadTargetMask(*mask, image.depth.size());
+            if (auto target = TargetMaskOf(*mask, *roi, image.depth.size())) options.target_mask = *target;
             const std::optional<Pose> X_WC = in->LoadPose();
             const Planner planner(config);
             const PlanResult result = planner.Plan(image, X_WC ? &*X_WC : nullptr, options);

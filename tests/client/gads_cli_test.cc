@@ -213,5 +213,32 @@ TEST_F(GadsCli, PlanMaskTargetsAnObjectAndRejectsBadMasks) {
   EXPECT_NE(not_png.out.find("--mask"), std::string::npos) << not_png.out;
 }
 
+// --roi: a rectangle becomes the target (grasps centred inside it); with
+// --mask the intersection; malformed or outside rectangles exit 2 naming --roi.
+TEST_F(GadsCli, PlanRoiTargetsARectangleAndRejectsBadOnes) {
+  const std::string pose = " --camera-pose " + *dir_ + "/camera_pose.json";
+  const CliRun left = Gads("plan " + In() + pose + " --roi 0,0,320,480 --json -");
+  ASSERT_EQ(left.code, 0) << left.out;
+  const auto j = nlohmann::json::parse(left.out);
+  ASSERT_EQ(j["status"], "ok") << left.out;
+  for (const auto& g : j["grasps"]) EXPECT_LT(g["input_pixel"][0].get<double>(), 320.0 + 8.0) << g;
+  const CliRun right = Gads("plan " + In() + pose + " --roi 320,0,320,480 --json -");
+  ASSERT_EQ(right.code, 0) << right.out;
+  for (const auto& g : nlohmann::json::parse(right.out)["grasps"]) {
+    EXPECT_GT(g["input_pixel"][0].get<double>(), 320.0 - 8.0) << g;
+  }
+  const struct { std::string args, expect; } cases[] = {
+      {" --roi 1,2,3", "expected X,Y,W,H"},
+      {" --roi 600,400,100,100", "must lie inside the 640 x 480 depth map"},
+      {" --roi 0,0,0,10", "W and H must be >= 1"},
+      {" --roi 0,0,1,1 --mask " + *dir_ + "/object_ids.png", "do not intersect"},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = Gads("plan " + In() + c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
+  }
+}
+
 }  // namespace
 }  // namespace gads
