@@ -28,6 +28,7 @@ daemon:
   max_width: 8192             # [px]
   max_height: 8192            # [px]
   session_capacity: 256       # overview plans remembered for their second sight
+  session_timeout: 60.0       # [s] ... and for how long (after the plan or its last use)
   shutdown_grace: 0.5         # [s] a plan in flight may still take at SIGTERM
   latency_window: 1000        # answers behind the heartbeat's latency figures
   log_level: info             # trace, debug, info, warn, error, off

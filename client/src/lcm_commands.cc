@@ -92,6 +92,18 @@ std::string Stamp() {
   return s.str();
 }
 
+// `utime` [us since the epoch] as local "YYYY-MM-DD HH:MM:SS.mmm".
+std::string LocalTime(std::int64_t utime) {
+  const std::time_t t = static_cast<std::time_t>(utime / 1000000);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S", &tm);
+  std::ostringstream s;
+  s << buf << '.' << std::setw(3) << std::setfill('0') << (utime / 1000) % 1000;
+  return s.str();
+}
+
 // ------------------------------------------------------------------- send
 
 struct SendOptions {
@@ -244,11 +256,13 @@ std::string PlanLine(const std::string& channel, const plan_t& p) {
 std::string StatusLine(const std::string& channel, const status_t& st) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(1);
-  s << Stamp() << ' ' << channel << " up=" << st.uptime_s << "s recv=" << st.frames_received
+  s << Stamp() << ' ' << channel << " start_utime=" << st.start_utime << " up=" << st.uptime_s
+    << "s recv=" << st.frames_received
     << " planned=" << st.frames_planned << " ok=" << st.frames_ok
     << " dropped=" << st.frames_dropped << " rejected=" << st.frames_rejected
     << " failed=" << st.frames_failed << " queue=" << st.queue_depth
     << " in_flight=" << st.in_flight << " robots=" << st.num_robots
+    << " sessions=" << st.sessions_active << " expired=" << st.sessions_expired
     << " latency_mean_ms=" << st.latency_mean_ms << " p95_ms=" << st.latency_p95_ms
     << " workers=" << st.num_workers << " digest=" << st.config_digest;
   return s.str();
@@ -344,6 +358,7 @@ int RunStatus(const StatusOptions& o) {
   if (o.json) {
     nlohmann::json j = {
         {"daemon_version", s.daemon_version}, {"uptime_s", s.uptime_s},
+        {"start_utime", s.start_utime},
         {"frames_received", s.frames_received}, {"frames_planned", s.frames_planned},
         {"frames_ok", s.frames_ok}, {"frames_dropped", s.frames_dropped},
         {"frames_failed", s.frames_failed}, {"frames_aborted", s.frames_aborted},
@@ -352,7 +367,10 @@ int RunStatus(const StatusOptions& o) {
                       {"too_large", s.rejected_too_large},
                       {"unknown_request", s.rejected_unknown_request},
                       {"too_many_robots", s.rejected_too_many_robots}}},
-        {"decode_failures", s.decode_failures}, {"queue_depth", s.queue_depth},
+        {"decode_failures", s.decode_failures},
+        {"sessions", {{"active", s.sessions_active}, {"expired", s.sessions_expired},
+                      {"evicted", s.sessions_evicted}}},
+        {"queue_depth", s.queue_depth},
         {"in_flight", s.in_flight}, {"num_robots", s.num_robots},
         {"latency_mean_ms", s.latency_mean_ms}, {"latency_p95_ms", s.latency_p95_ms},
         {"num_workers", s.num_workers}, {"planning_threads", s.planning_threads},
@@ -361,7 +379,8 @@ int RunStatus(const StatusOptions& o) {
     return kExitOk;
   }
   std::cout << std::fixed << std::setprecision(1);
-  std::cout << "gadsd " << s.daemon_version << ", up " << s.uptime_s << " s, config "
+  std::cout << "gadsd " << s.daemon_version << ", started " << LocalTime(s.start_utime)
+            << " (up " << s.uptime_s << " s; a restart shows as a new start time), config "
             << s.config_digest << "\n"
             << "frames:   received " << s.frames_received << ", planned " << s.frames_planned
             << " (ok " << s.frames_ok << "), dropped " << s.frames_dropped << ", failed "
@@ -373,6 +392,9 @@ int RunStatus(const StatusOptions& o) {
             << s.decode_failures << "\n"
             << "now:      queue " << s.queue_depth << ", in flight " << s.in_flight
             << ", robots seen " << s.num_robots << "\n"
+            << "sessions: " << s.sessions_active << " awaiting a second sight; forgotten unused: "
+            << s.sessions_expired << " expired (daemon.session_timeout), " << s.sessions_evicted
+            << " evicted (daemon.session_capacity)\n"
             << "latency:  mean " << s.latency_mean_ms << " ms, p95 " << s.latency_p95_ms
             << " ms (frame received -> plan published)\n"
             << "threads:  " << s.num_workers << " planner workers, " << s.planning_threads

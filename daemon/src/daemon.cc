@@ -51,20 +51,25 @@ struct Daemon::Impl {
         stats(config.daemon.latency_window),
         publisher(lcm, &config.planner, config.daemon.plan_channel, config.daemon.status_channel,
                   &stats),
-        sessions(config.daemon.session_capacity),
+        sessions(config.daemon.session_capacity,
+                 std::chrono::duration_cast<Clock::duration>(
+                     std::chrono::duration<double>(config.daemon.session_timeout))),
         planner(config.planner, std::move(model), config.daemon.limits(), &sessions),
         scheduler(config.daemon.max_robots, &publisher),
         heartbeat({config.daemon.heartbeat_period, config.daemon.planning_threads,
                    planner.planner().num_workers(), ConfigDigest(config)},
-                  &stats, &scheduler, &publisher),
+                  &stats, &scheduler, &sessions, &publisher),
         receiver(lcm, &config.daemon, &stats, &publisher, &scheduler, &sessions),
         planning_threads(&scheduler, &planner, &publisher) {}
 
-  // The receive thread: the bus, the heartbeat, the stashed errors.
+  // The receive thread: the bus, session expiry, the heartbeat, the stashed
+  // errors.
   void ReceiveLoop() {
     while (!stopping.load()) {
       receiver.HandleBus();
-      heartbeat.PublishIfDue(Clock::now());
+      const Clock::time_point now = Clock::now();
+      sessions.Expire(now);
+      heartbeat.PublishIfDue(now);
       stats.ReportStashedErrors();
     }
   }

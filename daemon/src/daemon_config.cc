@@ -54,6 +54,8 @@ bool DaemonConfig::IsValid(std::string* error) const {
   ExpectIntRange(&c, "max_robots", max_robots, 1, 1024);
   c.Nested("", limits());
   ExpectIntRange(&c, "session_capacity", session_capacity, 1, 1000000);
+  c.Require(std::isfinite(session_timeout) && session_timeout >= 0.05 && session_timeout <= 86400,
+            "session_timeout", session_timeout, "must be in [0.05, 86400] s");
   c.Require(std::isfinite(shutdown_grace) && shutdown_grace >= 0 && shutdown_grace <= 0.9,
             "shutdown_grace", shutdown_grace, "must be in [0, 0.9] s");
   ExpectIntRange(&c, "latency_window", latency_window, 1, 1000000);

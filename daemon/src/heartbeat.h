@@ -11,6 +11,7 @@
 #include "job.h"
 #include "publisher.h"
 #include "scheduler.h"
+#include "session_store.h"
 #include "stats.h"
 
 namespace gads::gadsd {
@@ -26,12 +27,13 @@ class Heartbeat {
     std::string config_digest;  ///< ConfigDigest() of the config in use
   };
 
-  /// `stats`, `scheduler` and `publisher` are borrowed (not null; must
-  /// outlive the heartbeat).
+  /// `stats`, `scheduler`, `sessions` and `publisher` are borrowed (not
+  /// null; must outlive the heartbeat).
   Heartbeat(Info info, const DaemonStats* stats, const Scheduler* scheduler,
-            Publisher* publisher);
+            const SessionStore* sessions, Publisher* publisher);
 
-  /// Uptime counts from `now`; the next heartbeat is due at once.
+  /// Uptime counts from `now` (start_utime: the wall clock now); the next
+  /// heartbeat is due at once.
   void Start(Clock::time_point now);
 
   /// The heartbeat as it would be published now.
@@ -53,8 +55,10 @@ class Heartbeat {
   const Clock::duration period_;
   const DaemonStats* const stats_;
   const Scheduler* const scheduler_;
+  const SessionStore* const sessions_;
   Publisher* const publisher_;
   Clock::time_point start_time_ = Clock::now();
+  std::int64_t start_utime_ = 0;
   Clock::time_point next_ = Clock::now();  // receive thread only
 };
 

@@ -27,7 +27,7 @@ PlanResult JobPlanner::PlanOverview(const Job& job, const DecodedFrame& frame) {
     session.options.seed = result.seed;
     // A mask is in the pixels of its own frame: the second sight brings its own.
     session.options.target_mask = cv::Mat();
-    sessions_->Put(SessionStore::Key(job.key, job.frame.request_id), session);
+    sessions_->Put(SessionStore::Key(job.key, job.frame.request_id), session, Clock::now());
   }
   return result;
 }

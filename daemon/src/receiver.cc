@@ -1,6 +1,7 @@
 #include "receiver.h"
 
 #include <exception>
+#include <sstream>
 #include <thread>
 
 #include <lcm/lcm-cpp.hpp>
@@ -125,16 +126,17 @@ void Receiver::Admit(const JobPtr& job) {
 
 bool Receiver::AttachSession(Job& job) {
   if (job.frame.stage != depth_frame_t::STAGE_SECOND_SIGHT) return true;
-  job.session = sessions_->Get(SessionStore::Key(job.key, job.frame.request_id));
+  job.session = sessions_->Get(SessionStore::Key(job.key, job.frame.request_id), Clock::now());
   if (job.session) return true;
-  publisher_->AnswerStatus(
-      job, plan_t::STATUS_INVALID_FRAME,
-      "request_id = " + std::to_string(job.frame.request_id) + ": no OVERVIEW plan of robot '" +
-          job.frame.robot +
-          "' with this id is remembered (send the OVERVIEW frame first; the daemon keeps the "
-          "last daemon.session_capacity = " +
-          std::to_string(config_->session_capacity) + ")",
-      Outcome::kUnknownRequest);
+  std::ostringstream message;
+  message << "request_id = " << job.frame.request_id << ": no OVERVIEW plan of robot '"
+          << job.frame.robot
+          << "' with this id is remembered (send the OVERVIEW frame first; the daemon keeps the "
+             "last daemon.session_capacity = "
+          << config_->session_capacity << " for daemon.session_timeout = "
+          << config_->session_timeout << " s after planning or last use)";
+  publisher_->AnswerStatus(job, plan_t::STATUS_INVALID_FRAME, message.str(),
+                           Outcome::kUnknownRequest);
   return false;
 }
 

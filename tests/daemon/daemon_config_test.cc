@@ -37,7 +37,7 @@ TEST(DaemonConfig, ReadsBothSections) {
   const std::string path = Write("gadsd.yaml",
                                  "planner:\n  k: 4\n  method: top-down\n  gripper:\n    max_opening: 0.07\n"
                                  "daemon:\n  lcm_url: memq://\n  planning_threads: 2\n"
-                                 "  max_frame_bytes: 1048576\n  shutdown_grace: 0.25\n");
+                                 "  max_frame_bytes: 1048576\n  shutdown_grace: 0.25\n  session_timeout: 5\n");
   const GadsdConfig c = yaml::ReadGadsdConfigFile(path);
   EXPECT_EQ(c.planner.k, 4);
   EXPECT_EQ(c.planner.method, Method::kTopDown);
@@ -46,6 +46,7 @@ TEST(DaemonConfig, ReadsBothSections) {
   EXPECT_EQ(c.daemon.planning_threads, 2);
   EXPECT_EQ(c.daemon.max_frame_bytes, 1048576);
   EXPECT_DOUBLE_EQ(c.daemon.shutdown_grace, 0.25);
+  EXPECT_DOUBLE_EQ(c.daemon.session_timeout, 5.0);
   EXPECT_EQ(c.daemon.heartbeat_period, 1.0);  // default kept
   EXPECT_EQ(c.daemon.limits().max_frame_bytes, 1048576);
 }
@@ -68,6 +69,9 @@ TEST(DaemonConfig, ErrorsNameFileAndKey) {
   EXPECT_NE(e.find("planner.k"), std::string::npos) << e;
   e = ErrorOf("k: 3\n");
   EXPECT_NE(e.find("unknown key 'k'"), std::string::npos) << e;
+  e = ErrorOf("daemon:\n  session_timeout: 0\n");
+  EXPECT_NE(e.find("daemon.session_timeout = 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("[0.05, 86400] s"), std::string::npos) << e;
   e = ErrorOf("daemon: [1, 2]\n");
   EXPECT_NE(e.find("daemon"), std::string::npos) << e;
 }

@@ -264,6 +264,50 @@ TEST_F(DaemonMemq, SecondSightWithoutOverviewIsRejected) {
   EXPECT_EQ(daemon_->Status().rejected_unknown_request, 1);
 }
 
+// An overview whose second sight never comes (the robot died between its
+// two frames) is forgotten after daemon.session_timeout and counted; a
+// used session is not counted; capacity evictions are counted apart.
+TEST_F(DaemonMemq, UnusedSessionsExpireAndAreCounted) {
+  GadsdConfig config = TestConfig();
+  config.daemon.session_timeout = 0.5;
+  config.daemon.session_capacity = 2;
+  Start(config);
+  FrameEncoding e;
+  e.encoding = depth_frame_t::ENCODING_FLOAT32;
+  // 7: used by its second sight at once; 8 (another robot): never.
+  Publish(Frame(7));
+  ASSERT_EQ(Answer(7).status, plan_t::STATUS_OK);
+  Publish(MakeDepthFrame(frame_.image, &frame_.X_WC, e, 7, "r1", depth_frame_t::STAGE_SECOND_SIGHT));
+  Publish(Frame(8, "r2"));
+  ASSERT_TRUE(plans_->WaitForCount(3, 30));
+  EXPECT_EQ(PlansFor(plans_->messages(), 7).back().status, plan_t::STATUS_OK);
+  // Both go after the timeout (the receive thread sweeps); only 8 counts.
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (daemon_->Status().sessions_active > 0 && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  status_t s = daemon_->Status();
+  EXPECT_EQ(s.sessions_active, 0);
+  EXPECT_EQ(s.sessions_expired, 1);
+  EXPECT_EQ(s.sessions_evicted, 0);
+  // Its second sight, late: rejected, naming the timeout.
+  plans_->Clear();
+  Publish(MakeDepthFrame(frame_.image, &frame_.X_WC, e, 8, "r2", depth_frame_t::STAGE_SECOND_SIGHT));
+  const plan_t late = Answer(8);
+  EXPECT_EQ(late.status, plan_t::STATUS_INVALID_FRAME);
+  EXPECT_NE(late.message.find("daemon.session_timeout = 0.5 s"), std::string::npos) << late.message;
+  // Three overviews into a store of two: the oldest, unused, is evicted.
+  for (std::int64_t id : {10, 11, 12}) {
+    Publish(Frame(id));
+    ASSERT_EQ(Answer(id).status, plan_t::STATUS_OK);
+  }
+  s = daemon_->Status();
+  EXPECT_EQ(s.sessions_evicted, 1);
+  EXPECT_EQ(s.sessions_expired, 1);
+  EXPECT_LE(s.sessions_active, 2);
+  EXPECT_EQ(s.rejected_unknown_request, 1);
+}
+
 TEST_F(DaemonMemq, PerRequestOverrides) {
   Start();
   depth_frame_t f = Frame(3);
@@ -605,6 +649,11 @@ TEST_F(DaemonMemq, HeartbeatReportsCountersAndLatency) {
   EXPECT_EQ(s.config_digest, daemon_->config_digest());
   EXPECT_EQ(s.daemon_version, DaemonVersion());
   EXPECT_GT(s.uptime_s, 0);
+  // start_utime: when this instance started, the same in every heartbeat.
+  EXPECT_GT(s.start_utime, 0);
+  const std::int64_t started = s.utime - static_cast<std::int64_t>(1e6 * s.uptime_s);
+  EXPECT_NEAR(static_cast<double>(s.start_utime), static_cast<double>(started), 1e5);
+  EXPECT_EQ(statuses_->messages().front().second.start_utime, s.start_utime);
   // Heartbeats keep coming at the configured period (0.05 s).
   const size_t n = statuses_->messages().size();
   EXPECT_TRUE(statuses_->WaitForCount(n + 3, 2));

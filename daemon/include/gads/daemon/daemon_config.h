@@ -31,6 +31,9 @@ struct DaemonConfig {
   int max_height = 8192;           ///< [px], [1, 65535]
   int session_capacity = 256;      ///< overview plans remembered for their
                                    ///< second sight (LRU), [1, 1000000]
+  double session_timeout = 60.0;   ///< seconds an overview plan is remembered
+                                   ///< after it was planned or last used by a
+                                   ///< second sight, [0.05, 86400]
   double shutdown_grace = 0.5;     ///< seconds a plan in flight may still take
                                    ///< at SIGINT/SIGTERM, [0, 0.9]
   int latency_window = 1000;       ///< answers behind latency mean / p95, [1, 1000000]
@@ -66,6 +69,7 @@ template <class A> void Serialize(A* a, DaemonConfig* c) {
   a->Visit("max_width", &c->max_width);
   a->Visit("max_height", &c->max_height);
   a->Visit("session_capacity", &c->session_capacity);
+  a->Visit("session_timeout", &c->session_timeout);
   a->Visit("shutdown_grace", &c->shutdown_grace);
   a->Visit("latency_window", &c->latency_window);
   a->Visit("log_level", &c->log_level);
