@@ -239,6 +239,7 @@ int Run(const Options& o) {
   client_options.encoding = encoding;
   PlannerClient client(&bus, client_options);
   Tally tally;
+  int timed_out = 0;  // frames given up on after --timeout
   // Alternatives of the OVERVIEW plans whose second sight is pending (a
   // SECOND_SIGHT answer carries none): the fallbacks of its final grasp.
   std::map<std::int64_t, std::vector<alternative_t>> pending_alternatives;
@@ -275,6 +276,18 @@ int Run(const Options& o) {
     }
   };
 
+  // Frames without an answer after --timeout are given up on (the daemon
+  // died, restarted or lost them): said once each, with why, and counted.
+  auto give_up = [&](double timeout_s) {
+    for (const Unanswered& u : client.GiveUp(timeout_s)) {
+      std::cout << "unanswered robot=" << o.robot << " id=" << u.request_id
+                << " stage=" << StageName(u.stage) << " after " << u.waited_s << " s: "
+                << u.reason << std::endl;
+      if (u.stage == depth_frame_t::STAGE_SECOND_SIGHT) pending_alternatives.erase(u.request_id);
+      ++timed_out;
+    }
+  };
+
   std::signal(SIGINT, OnInterrupt);
   std::signal(SIGTERM, OnInterrupt);
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate));
@@ -295,6 +308,7 @@ int Run(const Options& o) {
     while (Clock::now() < next_send && !g_interrupted) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next_send - Clock::now());
       consume(client.Poll(std::max<long long>(1, left.count()) / 1000.0));
+      give_up(o.timeout);
     }
     frame->robot = o.robot;
     frame->request_id = next_id++;
@@ -308,12 +322,14 @@ int Run(const Options& o) {
                                            std::chrono::duration<double>(o.timeout));
   while (client.num_pending() > 0 && Clock::now() < deadline && !g_interrupted) {
     consume(client.Poll(0.05));
+    give_up(o.timeout);
   }
+  give_up(0);  // what is still pending now stays unanswered
   std::cout << "driver: sent " << tally.sent << ", executed " << tally.executed << " ("
             << executor->name() << " executor), ok " << tally.ok << ", dropped " << tally.dropped
-            << ", other " << tally.other << ", unanswered " << client.num_pending() << ", fallbacks "
+            << ", other " << tally.other << ", unanswered " << timed_out << ", fallbacks "
             << tally.fallbacks << ", unreachable " << tally.unreachable << std::endl;
-  return client.num_pending() == 0 ? 0 : 1;
+  return timed_out == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -347,7 +363,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--encoding", o.encoding, "uint16 or float32")->capture_default_str();
   app.add_flag("--zlib", o.zlib, "compress the pixels with zlib");
-  app.add_option("--timeout", o.timeout, "seconds to wait for the last answers")->capture_default_str();
+  app.add_option("--timeout", o.timeout,
+                 "seconds to wait for each answer (a frame older is reported unanswered)")
+      ->capture_default_str();
   app.add_option("--first-id", o.first_id, "request id of the first frame")->capture_default_str();
   try {
     app.parse(argc, argv);

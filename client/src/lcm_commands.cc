@@ -199,10 +199,11 @@ int RunSend(const SendOptions& o) {
 
   auto bus = OpenLcm(o.lcm_url);
   PlannerClient client(bus.get(), client_options);
-  std::optional<PlanReply> first = client.Exchange(overview, o.timeout);
+  std::string why;
+  std::optional<PlanReply> first = client.Exchange(overview, o.timeout, &why);
   if (!first) {
     std::cerr << "gads send: no answer on " << client.plan_channel() << " within " << o.timeout
-              << " s (is gadsd running on this LCM URL?)\n";
+              << " s (--timeout): " << why << "\n";
     return kExitFailure;
   }
   if (!IsPlannerStatus(first->plan.status)) return ReportFailure(first->plan);
@@ -217,9 +218,10 @@ int RunSend(const SendOptions& o) {
     }
     std::optional<PlanReply> final_plan = client.PlanSecondSight(
         *second, X_WV_real ? &*X_WV_real : nullptr, request_id, SecondSightOverrides(overrides),
-        o.timeout);
+        o.timeout, &why);
     if (!final_plan) {
-      std::cerr << "gads send: no answer to the second sight within " << o.timeout << " s\n";
+      std::cerr << "gads send: no answer to the second sight within " << o.timeout
+                << " s (--timeout): " << why << "\n";
       return kExitFailure;
     }
     if (!IsPlannerStatus(final_plan->plan.status)) return ReportFailure(final_plan->plan);

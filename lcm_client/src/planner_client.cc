@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 #include <lcm/lcm-cpp.hpp>
@@ -67,10 +69,15 @@ PlannerClient::PlannerClient(::lcm::LCM* bus, PlannerClientOptions options)
   subscription_ = bus_->subscribe(plan_channel_, &PlannerClient::OnPlan, this);
   GADS_THROW_UNLESS(subscription_ != nullptr,
                     "PlannerClient: cannot subscribe to " << plan_channel_);
+  status_subscription_ =
+      bus_->subscribe(options_.status_channel, &PlannerClient::OnStatus, this);
+  GADS_THROW_UNLESS(status_subscription_ != nullptr,
+                    "PlannerClient: cannot subscribe to " << options_.status_channel);
 }
 
 PlannerClient::~PlannerClient() {
   if (subscription_) bus_->unsubscribe(subscription_);
+  if (status_subscription_) bus_->unsubscribe(status_subscription_);
 }
 
 depth_frame_t PlannerClient::MakeFrame(const DepthImage& image, const Pose* X_WC,
@@ -85,7 +92,7 @@ void PlannerClient::Send(const depth_frame_t& frame) {
                                                    << options_.robot << "'");
   const Key key{frame.request_id, frame.stage};
   // Expected before publishing: over memq:// the answer may come at once.
-  pending_[key] = Clock::now();
+  pending_[key] = Pending{Clock::now(), last_status_ ? last_status_->start_utime : 0};
   if (bus_->publish(depth_channel_, &frame) != 0) {
     pending_.erase(key);
     throw std::runtime_error("publishing on " + depth_channel_ + " failed");
@@ -107,7 +114,8 @@ std::vector<PlanReply> PlannerClient::Poll(double timeout_s) {
   return out;
 }
 
-std::optional<PlanReply> PlannerClient::Exchange(const depth_frame_t& frame, double timeout_s) {
+std::optional<PlanReply> PlannerClient::Exchange(const depth_frame_t& frame, double timeout_s,
+                                                 std::string* why) {
   GADS_THROW_UNLESS(timeout_s > 0 && std::isfinite(timeout_s),
                     "PlannerClient::Exchange: timeout " << timeout_s << " s must be > 0");
   const Key key{frame.request_id, frame.stage};
@@ -123,7 +131,13 @@ std::optional<PlanReply> PlannerClient::Exchange(const depth_frame_t& frame, dou
     }
     const long long left = MillisecondsLeft(deadline);
     if (left <= 0) {
-      pending_.erase(key);  // a late answer is ignored
+      const auto it = pending_.find(key);
+      if (why && it != pending_.end()) {
+        *why = ExplainSilence(
+            std::chrono::duration<double>(Clock::now() - it->second.sent).count(),
+            it->second.instance);
+      }
+      if (it != pending_.end()) pending_.erase(it);  // a late answer is ignored
       return std::nullopt;
     }
     HandleFor(static_cast<int>(std::min<long long>(left, 100)));
@@ -133,19 +147,74 @@ std::optional<PlanReply> PlannerClient::Exchange(const depth_frame_t& frame, dou
 std::optional<PlanReply> PlannerClient::PlanOverview(const DepthImage& image, const Pose* X_WC,
                                                      std::int64_t request_id,
                                                      const PlanOptions& overrides,
-                                                     double timeout_s) {
+                                                     double timeout_s, std::string* why) {
   return Exchange(MakeFrame(image, X_WC, request_id, depth_frame_t::STAGE_OVERVIEW, overrides),
-                  timeout_s);
+                  timeout_s, why);
 }
 
 std::optional<PlanReply> PlannerClient::PlanSecondSight(const DepthImage& image,
                                                         const Pose* X_WC,
                                                         std::int64_t request_id,
                                                         const PlanOptions& overrides,
-                                                        double timeout_s) {
+                                                        double timeout_s, std::string* why) {
   return Exchange(
       MakeFrame(image, X_WC, request_id, depth_frame_t::STAGE_SECOND_SIGHT, overrides),
-      timeout_s);
+      timeout_s, why);
+}
+
+std::vector<Unanswered> PlannerClient::GiveUp(double timeout_s) {
+  GADS_THROW_UNLESS(timeout_s >= 0 && std::isfinite(timeout_s),
+                    "PlannerClient::GiveUp: timeout " << timeout_s << " s must be >= 0");
+  const auto now = Clock::now();
+  std::vector<Unanswered> out;
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    const double waited = std::chrono::duration<double>(now - it->second.sent).count();
+    if (waited < timeout_s) {
+      ++it;
+      continue;
+    }
+    out.push_back({it->first.first, it->first.second, waited,
+                   ExplainSilence(waited, it->second.instance)});
+    it = pending_.erase(it);
+  }
+  std::sort(out.begin(), out.end(),
+            [](const Unanswered& a, const Unanswered& b) { return a.waited_s > b.waited_s; });
+  return out;
+}
+
+std::string PlannerClient::ExplainSilence(double waited_s, std::int64_t instance) const {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(1);
+  const std::string& channel = options_.status_channel;
+  if (!last_status_) {
+    s << "no gadsd heartbeat on " << channel << " either (waited " << waited_s
+      << " s): gadsd is not running on this LCM URL, or its traffic does not reach this "
+         "process; start gadsd, or check the LCM URL and the multicast route";
+    return s.str();
+  }
+  const status_t& st = *last_status_;
+  const double since = std::chrono::duration<double>(Clock::now() - last_status_time_).count();
+  // Stale after three missed heartbeats (1 s period assumed until two were
+  // heard), and never sooner than after 1 s.
+  const double period = heartbeat_period_s_ > 0 ? heartbeat_period_s_ : 1.0;
+  if (since > std::max(3 * period, 1.0)) {
+    s << "gadsd's heartbeat on " << channel << " stopped " << since
+      << " s ago (the last one came at uptime " << st.uptime_s
+      << " s): gadsd died or was killed before answering; restart gadsd (`gads status` then "
+         "shows a new start time) and send the frame again";
+    return s.str();
+  }
+  const std::int64_t before = instance != 0 ? instance : first_instance_;
+  if (before != 0 && st.start_utime != before) {
+    s << "gadsd restarted while the frame was pending (the running instance has been up "
+      << st.uptime_s << " s): the frame was lost with the old instance; send it again";
+    return s.str();
+  }
+  s << "gadsd is running (heartbeat " << since << " s ago; queue " << st.queue_depth
+    << ", in flight " << st.in_flight << ") but sent no answer in " << waited_s
+    << " s: a plan slower than the timeout, or a frame lost on the bus (raise "
+       "recv_buf_size / net.core.rmem_max); wait longer or send again";
+  return s.str();
 }
 
 bool PlannerClient::IsPending(std::int64_t request_id, std::int8_t stage) const {
@@ -171,10 +240,28 @@ void PlannerClient::OnPlan(const ::lcm::ReceiveBuffer* rbuf, const std::string&)
     if (it == pending_.end()) return;  // not ours, answered already, or given up
     PlanReply reply;
     reply.round_trip_ms =
-        std::chrono::duration<double, std::milli>(Clock::now() - it->second).count();
+        std::chrono::duration<double, std::milli>(Clock::now() - it->second.sent).count();
     reply.plan = std::move(plan);
     ready_.emplace_back(key, std::move(reply));
     pending_.erase(it);
+  } catch (...) {
+  }
+}
+
+void PlannerClient::OnStatus(const ::lcm::ReceiveBuffer* rbuf, const std::string&) {
+  try {
+    if (!HasFingerprint(rbuf, status_t::getHash())) return;
+    status_t st;
+    if (st.decode(rbuf->data, 0, rbuf->data_size) != static_cast<int>(rbuf->data_size)) return;
+    if (last_status_ && last_status_->start_utime == st.start_utime &&
+        st.utime > last_status_->utime) {
+      heartbeat_period_s_ = static_cast<double>(st.utime - last_status_->utime) / 1e6;
+    } else if (last_status_) {
+      heartbeat_period_s_ = 0;  // a new instance: its period is not known yet
+    }
+    if (first_instance_ == 0) first_instance_ = st.start_utime;
+    last_status_ = std::move(st);
+    last_status_time_ = Clock::now();
   } catch (...) {
   }
 }

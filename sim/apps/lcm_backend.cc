@@ -47,10 +47,12 @@ class LcmBackend : public PlannerBackend {
   PlanResult Exchange(const DepthImage& image, const Pose& X_WC, const PlanOptions& opt,
                       std::int8_t stage) {
     std::optional<PlanReply> reply;
+    std::string why;
     try {
       reply = stage == depth_frame_t::STAGE_OVERVIEW
-                  ? client_->PlanOverview(image, &X_WC, current_id_, opt, options_.timeout_s)
-                  : client_->PlanSecondSight(image, &X_WC, current_id_, opt, options_.timeout_s);
+                  ? client_->PlanOverview(image, &X_WC, current_id_, opt, options_.timeout_s, &why)
+                  : client_->PlanSecondSight(image, &X_WC, current_id_, opt, options_.timeout_s,
+                                             &why);
     } catch (const InputError&) {
       throw;
     } catch (const std::runtime_error& e) {  // the bus failed
@@ -58,8 +60,8 @@ class LcmBackend : public PlannerBackend {
     }
     GADS_THROW_UNLESS(reply.has_value(),
                       "no plan from gadsd on " << client_->plan_channel() << " within "
-                          << options_.timeout_s << " s (request " << current_id_ << ", "
-                          << StageName(stage) << "): is gadsd running on the same LCM URL?");
+                          << options_.timeout_s << " s (--timeout; request " << current_id_
+                          << ", " << StageName(stage) << "): " << why);
     const plan_t& msg = reply->plan;
     if (!IsPlannerStatus(msg.status)) {
       // dropped / invalid / internal error: an attempt without a grasp.

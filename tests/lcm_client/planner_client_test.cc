@@ -18,6 +18,7 @@
 #include "gads/core/check.h"
 #include "gads/lcm_client/lcm_convert.h"
 #include "gads/lcm_client/planner_client.h"
+#include "gads/status_t.hpp"
 
 namespace gads {
 namespace {
@@ -387,6 +388,102 @@ TEST_F(PlannerClientMemq, TargetMaskIsSentInTheFrame) {
   const DecodedFrame back = DepthFrameToImage(f, FrameLimits{});
   EXPECT_EQ(cv::countNonZero(back.options.target_mask != target), 0);
   EXPECT_EQ(client.MakeFrame(image_, nullptr, 1, 0).mask_size, 0);  // none: 0
+}
+
+// Publishes gadsd-like heartbeats on GADS_STATUS every `period_s` while
+// beating, as the daemon instance `start_utime`.
+class FakeHeartbeat {
+ public:
+  FakeHeartbeat(::lcm::LCM* lcm, double period_s) : lcm_(lcm), period_s_(period_s) {
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~FakeHeartbeat() {
+    stop_ = true;
+    thread_.join();
+  }
+  void Beat(std::int64_t start_utime) {
+    start_utime_ = start_utime;
+    beating_ = true;
+  }
+  void Silence() { beating_ = false; }
+
+ private:
+  void Loop() {
+    const auto t0 = Clock::now();
+    while (!stop_) {
+      if (beating_) {
+        status_t s{};
+        s.utime = NowUtime();
+        s.start_utime = start_utime_;
+        s.uptime_s = std::chrono::duration<double>(Clock::now() - t0).count();
+        s.queue_depth = 1;
+        s.in_flight = 1;
+        lcm_->publish("GADS_STATUS", &s);
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(period_s_));
+    }
+  }
+  ::lcm::LCM* lcm_;
+  const double period_s_;
+  std::atomic<bool> stop_{false}, beating_{false};
+  std::atomic<std::int64_t> start_utime_{0};
+  std::thread thread_;
+};
+
+// Without an answer, the heartbeats tell why: no daemon, a daemon that
+// stopped beating (died), one that restarted, one alive but busy.
+TEST_F(PlannerClientMemq, ATimeoutSaysWhatTheHeartbeatsShow) {
+  PlannerClient client(lcm_.get(), options_);
+  std::string why;
+  ASSERT_FALSE(client.PlanOverview(image_, nullptr, 1, {}, 0.3, &why));
+  EXPECT_NE(why.find("no gadsd heartbeat on GADS_STATUS"), std::string::npos) << why;
+  EXPECT_NE(why.find("start gadsd"), std::string::npos) << why;
+
+  FakeHeartbeat heartbeat(lcm_.get(), 0.05);
+  heartbeat.Beat(1000);
+  // Alive but silent: says so, with the queue it reports.
+  ASSERT_FALSE(client.PlanOverview(image_, nullptr, 2, {}, 0.5, &why));
+  ASSERT_TRUE(client.last_status().has_value());
+  EXPECT_EQ(client.last_status()->start_utime, 1000);
+  EXPECT_NE(why.find("gadsd is running"), std::string::npos) << why;
+  EXPECT_NE(why.find("queue 1, in flight 1"), std::string::npos) << why;
+
+  // A new instance while the frame waits: restarted, the frame was lost.
+  client.Send(client.MakeFrame(image_, nullptr, 3, depth_frame_t::STAGE_OVERVIEW));
+  heartbeat.Beat(2000);
+  client.Poll(0.5);
+  std::vector<Unanswered> lost = client.GiveUp(0);
+  ASSERT_EQ(lost.size(), 1u);
+  EXPECT_EQ(lost[0].request_id, 3);
+  EXPECT_NE(lost[0].reason.find("gadsd restarted while the frame was pending"), std::string::npos)
+      << lost[0].reason;
+
+  // Heartbeats stop (killed): after three missed periods, and at least 1 s.
+  heartbeat.Silence();
+  ASSERT_FALSE(client.PlanOverview(image_, nullptr, 4, {}, 1.5, &why));
+  EXPECT_NE(why.find("heartbeat on GADS_STATUS stopped"), std::string::npos) << why;
+  EXPECT_NE(why.find("died or was killed"), std::string::npos) << why;
+  EXPECT_NE(why.find("restart gadsd"), std::string::npos) << why;
+}
+
+TEST_F(PlannerClientMemq, GiveUpReturnsOnlyTheFramesOlderThanTheTimeout) {
+  FakePlanner planner(lcm_.get(), [](const depth_frame_t&) { return std::vector<FakePlanner::Message>{}; });
+  PlannerClient client(lcm_.get(), options_);
+  client.Send(client.MakeFrame(image_, nullptr, 1, depth_frame_t::STAGE_OVERVIEW));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  client.Send(client.MakeFrame(image_, nullptr, 2, depth_frame_t::STAGE_OVERVIEW));
+  EXPECT_TRUE(client.GiveUp(10).empty());
+  const std::vector<Unanswered> old = client.GiveUp(0.2);
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_EQ(old[0].request_id, 1);
+  EXPECT_GE(old[0].waited_s, 0.2);
+  EXPECT_FALSE(old[0].reason.empty());
+  EXPECT_TRUE(client.IsPending(2, depth_frame_t::STAGE_OVERVIEW));
+  const std::vector<Unanswered> rest = client.GiveUp(0);
+  ASSERT_EQ(rest.size(), 1u);
+  EXPECT_EQ(rest[0].request_id, 2);
+  EXPECT_EQ(client.num_pending(), 0u);
+  EXPECT_THROW(client.GiveUp(-1), InputError);
 }
 
 }  // namespace

@@ -15,6 +15,11 @@
 /// Both can be mixed: answers to other pending frames that arrive while
 /// Exchange() waits are kept for Poll().
 ///
+/// The client also listens to gadsd's heartbeat (status_t on GADS_STATUS):
+/// when an answer does not come, ExplainSilence() says why — no daemon on
+/// the bus, a daemon that died or was killed, one that restarted and lost
+/// the frame, or one alive but busy — and what to do.
+///
 /// Threading: a PlannerClient is used from one thread, and that thread must
 /// be the only one handling the bus (lcm::LCM::handle*) while the client
 /// waits; the client's LCM callback runs inside those handle calls and never
@@ -35,6 +40,7 @@
 #include "gads/depth_frame_t.hpp"
 #include "gads/lcm_client/lcm_convert.h"
 #include "gads/plan_t.hpp"
+#include "gads/status_t.hpp"
 
 namespace lcm {
 class LCM;
@@ -55,12 +61,21 @@ struct PlannerClientOptions {
   std::string robot;       ///< robot name written into frames; answers to other robots are ignored
   std::string camera;      ///< camera name written into frames built by MakeFrame()
   FrameEncoding encoding;  ///< pixel encoding of frames built by MakeFrame()
+  std::string status_channel = kStatusChannel;  ///< gadsd's heartbeat (no prefix)
 };
 
 /// One answer of the daemon to a frame this client sent.
 struct PlanReply {
   plan_t plan;               ///< the message as received (any status)
   double round_trip_ms = 0;  ///< frame published -> answer received [ms]
+};
+
+/// A frame the client stopped waiting for (PlannerClient::GiveUp()).
+struct Unanswered {
+  std::int64_t request_id = 0;
+  std::int8_t stage = 0;
+  double waited_s = 0;  ///< since it was sent
+  std::string reason;   ///< ExplainSilence(): what happened, what to do
 };
 
 /// Builds a frame as PlannerClient::MakeFrame() does, without a bus (so that
@@ -119,42 +134,72 @@ class PlannerClient {
 
   /// Send(frame), then handles the bus until its answer arrives (returned)
   /// or `timeout_s` (> 0) passes (std::nullopt; the request is then no
-  /// longer pending and a late answer is ignored). Answers to other pending
-  /// frames that arrive meanwhile stay queued for Poll().
-  std::optional<PlanReply> Exchange(const depth_frame_t& frame, double timeout_s);
+  /// longer pending and a late answer is ignored; `*why`, when given, gets
+  /// ExplainSilence()). Answers to other pending frames that arrive
+  /// meanwhile stay queued for Poll().
+  std::optional<PlanReply> Exchange(const depth_frame_t& frame, double timeout_s,
+                                    std::string* why = nullptr);
+
+  /// Stops waiting for the frames sent more than `timeout_s` (>= 0) ago and
+  /// returns them, oldest first, each with ExplainSilence(); a late answer
+  /// is ignored. For pipelined clients (Send() + Poll()).
+  std::vector<Unanswered> GiveUp(double timeout_s);
+
+  /// Why a frame sent `waited_s` ago has no answer, from gadsd's heartbeats
+  /// (one sentence: what happened and what to do). `instance`: the
+  /// start_utime of the daemon heard when the frame was sent (0: none heard
+  /// yet).
+  std::string ExplainSilence(double waited_s, std::int64_t instance = 0) const;
 
   /// Phase one: MakeFrame(STAGE_OVERVIEW) + Exchange(). `X_WC`: the camera
   /// pose (nullptr: unknown; not owned).
   std::optional<PlanReply> PlanOverview(const DepthImage& image, const Pose* X_WC,
                                         std::int64_t request_id, const PlanOptions& overrides,
-                                        double timeout_s);
+                                        double timeout_s, std::string* why = nullptr);
   /// Phase two: the frame taken at the overview answer's viewpoint X_WV,
   /// under the overview's `request_id` (see AcceptsSecondSight()).
   /// `X_WC`: where the camera really was (nullptr: at X_WV; not owned).
   std::optional<PlanReply> PlanSecondSight(const DepthImage& image, const Pose* X_WC,
                                            std::int64_t request_id,
-                                           const PlanOptions& overrides, double timeout_s);
+                                           const PlanOptions& overrides, double timeout_s,
+                                           std::string* why = nullptr);
 
   /// Frames sent whose answer has not arrived yet.
   std::size_t num_pending() const { return pending_.size(); }
   /// True while the frame (request_id, stage) awaits its answer.
   bool IsPending(std::int64_t request_id, std::int8_t stage) const;
 
+  /// The latest heartbeat heard (std::nullopt: none yet).
+  const std::optional<status_t>& last_status() const { return last_status_; }
+
  private:
   using Clock = std::chrono::steady_clock;
   using Key = std::pair<std::int64_t, std::int8_t>;  // request_id, stage
+  struct Pending {
+    Clock::time_point sent;
+    std::int64_t instance = 0;  // start_utime of the daemon heard at sending (0: none)
+  };
 
   // LCM callback on plan_channel(): decodes, matches, queues. Never throws.
   void OnPlan(const ::lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  // LCM callback on the status channel: remembers the heartbeat. Never throws.
+  void OnStatus(const ::lcm::ReceiveBuffer* rbuf, const std::string& channel);
   // One bounded handle call; EINTR is not an error.
   void HandleFor(int timeout_ms);
 
   ::lcm::LCM* bus_;  // not owned
   PlannerClientOptions options_;
   std::string depth_channel_, plan_channel_;
-  ::lcm::Subscription* subscription_ = nullptr;  // owned by bus_
-  std::map<Key, Clock::time_point> pending_;     // sent, not answered
+  ::lcm::Subscription* subscription_ = nullptr;         // owned by bus_
+  ::lcm::Subscription* status_subscription_ = nullptr;  // owned by bus_
+  std::map<Key, Pending> pending_;               // sent, not answered
   std::deque<std::pair<Key, PlanReply>> ready_;  // answered, not yet returned
+  // Heartbeats: the latest, when it came, the first instance heard and the
+  // heartbeat period estimated from consecutive heartbeats of one instance.
+  std::optional<status_t> last_status_;
+  Clock::time_point last_status_time_{};
+  std::int64_t first_instance_ = 0;
+  double heartbeat_period_s_ = 0;  // 0: not known yet
 };
 
 }  // namespace gads
