@@ -1,5 +1,6 @@
 // Offline subcommands of `gads`: synth, view, seeds, plan, config.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -284,6 +285,10 @@ Command AddPlan(CLI::App* app) {
             const std::optional<Pose> X_WC = in->LoadPose();
             const Planner planner(config);
             const PlanResult result = planner.Plan(image, X_WC ? &*X_WC : nullptr, options);
+            // Both outputs or neither: the figure is drawn before anything
+            // is written, and the JSON removed again if the PNG fails.
+            cv::Mat figure;
+            if (!vis->empty()) figure = RenderPlanFigure(result, image, result.X_WC, config);
             if (!json->empty()) WriteJson(PlanResultToJson(result), *json);
             if (*json != "-") {
               std::printf("status: %s (%s)\nmethod: %s, k=%d, seed=%llu, %zu directions evaluated\n",
@@ -309,7 +314,12 @@ Command AddPlan(CLI::App* app) {
                           result.timing_ms.total);
             }
             if (!vis->empty()) {
-              WritePng(*vis, RenderPlanFigure(result, image, result.X_WC, config));
+              try {
+                WritePng(*vis, figure);
+              } catch (...) {
+                if (!json->empty() && *json != "-") std::remove(json->c_str());
+                throw;
+              }
               if (*json != "-") std::cout << "wrote " << *vis << "\n";
             }
             if (!json->empty() && *json != "-") std::cout << "wrote " << *json << "\n";

@@ -1,7 +1,10 @@
 #include "plan_json.h"
 
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <system_error>
 
 #include "gads/core/check.h"
 #include "gads/json/pose_json.h"
@@ -66,10 +69,25 @@ void WriteJson(const nlohmann::json& json, const std::string& path) {
     std::cout << text << std::flush;
     return;
   }
-  std::ofstream out(path);
-  GADS_THROW_UNLESS(out.good(), path << ": cannot open for writing");
-  out << text;
-  GADS_THROW_UNLESS(out.good(), path << ": write failed");
+  // A temp file beside it, renamed over it once complete: a failed write
+  // leaves no partial JSON (and an older file stays as it was).
+  const std::string tmp = path + ".partial";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    GADS_THROW_UNLESS(out.good(), path << ": cannot open for writing");
+    out << text;
+    out.close();
+    if (out.fail()) {
+      std::remove(tmp.c_str());
+      GADS_THROW(path << ": write failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    GADS_THROW(path << ": cannot write (" << ec.message() << ")");
+  }
 }
 
 }  // namespace gads

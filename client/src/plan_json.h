@@ -28,7 +28,8 @@ nlohmann::json AlternativeToJson(const AlternativeGrasp& alternative);
 nlohmann::json PlanResultToJson(const PlanResult& result,
                                 const std::string& stage = "overview");
 
-/// Writes JSON text to `path`, or to stdout when path is "-".
+/// Writes JSON text to `path` (a temp file renamed into place: never a
+/// partial file), or to stdout when path is "-".
 void WriteJson(const nlohmann::json& json, const std::string& path);
 
 }  // namespace gads

@@ -1,10 +1,21 @@
 // gads-sim: grasp attempts in the MuJoCo clutter world, planned in process
 // or by a running gadsd over LCM (--lcm-url). Writes one picture per
 // attempt and attempts.json. docs/simulation.md.
+//
+// Outputs: every input (config, objects, scene file, planner backend) is
+// read before --out is touched; a run that fails later removes the files it
+// wrote (and the folders it created), so a failed run leaves nothing
+// behind; attempts.json is written last (temp file + rename), so its
+// presence marks a complete run even after a kill -9.
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <system_error>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -59,6 +70,65 @@ void AddOptions(CLI::App* app, SimOptions* o) {
   app->add_flag("--dump-config", o->dump_config, "print the effective planner: and sim: YAML and exit");
 }
 
+/// The files and folders a run writes under --out. Unless Commit() is
+/// called, the destructor removes them again (files first, then the folders
+/// this run created, only when empty): on an error the stack unwinds
+/// through it.
+class RunOutputs {
+ public:
+  explicit RunOutputs(fs::path dir) : dir_(std::move(dir)) {}
+  RunOutputs(const RunOutputs&) = delete;
+  RunOutputs& operator=(const RunOutputs&) = delete;
+  ~RunOutputs() {
+    if (committed_) return;
+    std::error_code ec;
+    for (auto it = files_.rbegin(); it != files_.rend(); ++it) fs::remove(*it, ec);
+    for (auto it = created_dirs_.rbegin(); it != created_dirs_.rend(); ++it) fs::remove(*it, ec);
+  }
+
+  /// Creates --out (and missing parents), remembering which were new.
+  void CreateFolder() {
+    std::vector<fs::path> missing;
+    for (fs::path p = fs::absolute(dir_); !p.empty() && !fs::exists(p); p = p.parent_path()) {
+      missing.push_back(p);
+      if (p == p.parent_path()) break;
+    }
+    std::error_code ec;
+    fs::create_directories(dir_, ec);
+    GADS_THROW_UNLESS(!ec && fs::is_directory(dir_),
+                      "--out " << dir_.string() << ": cannot create the folder ("
+                               << (ec ? ec.message() : "not a directory") << ")");
+    created_dirs_.assign(missing.rbegin(), missing.rend());
+  }
+  /// The path of output `name`, removed again on failure.
+  std::string File(const std::string& name) {
+    files_.push_back(dir_ / name);
+    return files_.back().string();
+  }
+  /// Writes `text` to output `name` atomically: a temp file, then rename.
+  void WriteAtomically(const std::string& name, const std::string& text) {
+    const std::string path = File(name);
+    const std::string tmp = File(name + ".partial");
+    {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      GADS_THROW_UNLESS(out.good(), tmp << ": cannot open for writing");
+      out << text;
+      out.close();
+      GADS_THROW_UNLESS(!out.fail(), tmp << ": write error");
+    }
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    GADS_THROW_UNLESS(!ec, tmp << ": cannot rename to " << path << " (" << ec.message() << ")");
+  }
+  /// The run succeeded: keep everything.
+  void Commit() { committed_ = true; }
+
+ private:
+  fs::path dir_;
+  std::vector<fs::path> files_, created_dirs_;
+  bool committed_ = false;
+};
+
 /// The planner backend: in process (the planner goes to `*planner`, owned by
 /// the caller) or a running gadsd over LCM.
 std::unique_ptr<PlannerBackend> MakeBackend(const SimOptions& o, const SimFileConfig& config,
@@ -79,11 +149,14 @@ std::unique_ptr<PlannerBackend> MakeBackend(const SimOptions& o, const SimFileCo
 #endif
 }
 
-/// Scene `s` of the run: the --scene-file, or generated from the seed.
+/// Scene `s` of the run: `scene_file` (the --scene-file, loaded), or
+/// generated from the seed.
 std::unique_ptr<World> MakeScene(const SimOptions& o, const SimFileConfig& config,
-                                 const std::vector<ObjectSpec>& objects, int s, SceneSpec* spec) {
-  if (!o.scene_file.empty()) {
-    *spec = LoadSceneFile(o.scene_file);
+                                 const std::vector<ObjectSpec>& objects,
+                                 const std::optional<SceneSpec>& scene_file, int s,
+                                 SceneSpec* spec) {
+  if (scene_file) {
+    *spec = *scene_file;
     return LoadScene(config.sim, config.planner.gripper, objects, *spec);
   }
   SceneRequest req;
@@ -129,15 +202,16 @@ nlohmann::json AttemptJson(const AttemptRecord& r, const World& world, const std
   return j;
 }
 
-/// Runs the attempts of scene `s` (pictures into out_dir); appends them to
+/// Runs the attempts of scene `s` (pictures into `outputs`); appends them to
 /// `log` and counts them.
 void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vector<ObjectSpec>& objects,
-              int s, PlannerBackend* backend, nlohmann::json* log, int* total, int* successes) {
+              const std::optional<SceneSpec>& scene_file, int s, PlannerBackend* backend,
+              RunOutputs* outputs, nlohmann::json* log, int* total, int* successes) {
   SceneSpec spec;
-  const std::unique_ptr<World> world = MakeScene(o, config, objects, s, &spec);
+  const std::unique_ptr<World> world = MakeScene(o, config, objects, scene_file, s, &spec);
   const std::string name =
       std::string(ToString(spec.request.clutter)) + "_" + std::to_string(spec.request.index);
-  SaveSceneFile(spec, (fs::path(o.out_dir) / (name + ".yaml")).string());
+  SaveSceneFile(spec, outputs->File(name + ".yaml"));
   Renderer renderer(world.get());
   const int budget = o.attempts > 0 ? o.attempts
                      : spec.request.clutter == Clutter::kLight ? 6
@@ -152,7 +226,8 @@ void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vecto
     ao.picture = true;
     const AttemptRecord r = RunAttempt(world.get(), &renderer, backend, ao);
     const std::string picture = name + "_attempt" + std::to_string(a) + ".png";
-    cv::imwrite((fs::path(o.out_dir) / picture).string(), r.picture);
+    const std::string picture_path = outputs->File(picture);
+    GADS_THROW_UNLESS(cv::imwrite(picture_path, r.picture), picture_path << ": cannot write PNG");
     ++*total;
     if (r.outcome == Outcome::kSuccess) ++*successes;
     const nlohmann::json j = AttemptJson(r, *world, name, a, picture);
@@ -172,14 +247,19 @@ int Run(const SimOptions& o) {
   std::vector<ObjectSpec> objects = BuiltinObjects();
   if (!o.objects_dir.empty())
     objects = LoadObjectSets(o.objects_dir, {config.sim.object_density, config.sim.object_rescale_to});
+  std::optional<SceneSpec> scene_file;
+  if (!o.scene_file.empty()) scene_file = LoadSceneFile(o.scene_file);
   std::unique_ptr<gads::Planner> planner;
   const std::unique_ptr<PlannerBackend> backend = MakeBackend(o, config, &planner);
-  fs::create_directories(o.out_dir);
+  // Every input read: now the outputs (removed again if the run fails).
+  RunOutputs outputs(o.out_dir);
+  outputs.CreateFolder();
   nlohmann::json log = nlohmann::json::array();
   int total = 0, successes = 0;
-  for (int s = 0; s < (o.scene_file.empty() ? o.scenes : 1); ++s)
-    RunScene(o, config, objects, s, backend.get(), &log, &total, &successes);
-  std::ofstream(fs::path(o.out_dir) / "attempts.json") << log.dump(1) << "\n";
+  for (int s = 0; s < (scene_file ? 1 : o.scenes); ++s)
+    RunScene(o, config, objects, scene_file, s, backend.get(), &outputs, &log, &total, &successes);
+  outputs.WriteAtomically("attempts.json", log.dump(1) + "\n");
+  outputs.Commit();
   std::cout << "gads-sim: " << successes << "/" << total << " successful attempts ("
             << (o.lcm_url.empty() ? "in-process planner" : "gadsd over LCM") << "); pictures and "
             << "attempts.json in " << o.out_dir << "\n";
@@ -194,5 +274,12 @@ int main(int argc, char** argv) {
   AddOptions(&app, &options);
   CLI11_PARSE(app, argc, argv);
   gads::QuietPclConsole();  // process-wide: set here, never in the libraries
-  return gads::RunWithExitCodes("gads-sim", [&] { return Run(options); });
+  try {
+    return gads::RunWithExitCodes("gads-sim", [&] { return Run(options); });
+  } catch (const std::exception& e) {
+    // Not an InputError or InvariantError (the bus failed, the disk is
+    // full, ...): one line and exit 1; the outputs were removed on the way.
+    std::cerr << "gads-sim: " << e.what() << "\n";
+    return 1;
+  }
 }

@@ -1,6 +1,7 @@
 #include "gads/sim/objects.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -260,8 +261,10 @@ MeshData ReadStl(const std::string& path, std::ifstream& in) {
 
 /// An OBJ or binary STL file; >= 4 finite vertices.
 MeshData ReadMesh(const std::string& path) {
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  GADS_THROW_UNLESS(in, path << ": cannot open mesh");
+  GADS_THROW_UNLESS(in, path << ": cannot open mesh ("
+                              << (errno ? std::strerror(errno) : "unreadable") << ")");
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
   MeshData m = ext == ".obj" ? ReadObj(path, in) : ReadStl(path, in);

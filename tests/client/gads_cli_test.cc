@@ -2,6 +2,7 @@
 // its bad-input contract (exit 2, one line naming file, field, expectation).
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -191,6 +192,36 @@ TEST_F(GadsCli, BadInputExitsTwoWithOneLineNamingTheProblem) {
     EXPECT_EQ(Lines(r.out), 1) << c.args << "\n" << r.out;
     EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
   }
+}
+
+// A failing `gads plan` leaves no output file: nothing is written before
+// the inputs are read and the plan is made, the JSON goes through a temp
+// file renamed into place, and it is removed again when the --vis PNG that
+// belongs with it cannot be written. A good run leaves no temp file.
+TEST_F(GadsCli, FailuresLeaveNoPartialOutputs) {
+  const std::string out = *dir_ + "/outputs";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  std::ofstream(out + "/malformed.yaml") << "gads_cem:\n  m: [1,\n";
+  const std::string json = " --json " + out + "/plan.json";
+  const std::vector<std::string> failing = {
+      "plan " + In() + " --config " + out + "/malformed.yaml" + json,
+      "plan " + In() + " --config " + out + "/missing.yaml" + json,
+      "plan --depth " + out + "/missing.npy --intrinsics " + *dir_ + "/intrinsics.json" + json,
+      "plan " + In() + json + " --vis /proc/no/such/dir/plan.png",
+  };
+  for (const std::string& args : failing) {
+    const CliRun r = Gads(args);
+    EXPECT_NE(r.code, 0) << args << "\n" << r.out;
+    EXPECT_FALSE(std::filesystem::exists(out + "/plan.json")) << args << "\n" << r.out;
+    EXPECT_FALSE(std::filesystem::exists(out + "/plan.json.partial")) << args;
+  }
+  const CliRun ok = Gads("plan " + In() + json + " --vis " + out + "/plan.png");
+  ASSERT_EQ(ok.code, 0) << ok.out;
+  EXPECT_TRUE(std::filesystem::exists(out + "/plan.json"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/plan.png"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/plan.json.partial"));
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(out + "/plan.json"))["status"], "ok");
 }
 
 // --mask: the synthetic object ids of `gads synth` as a target mask plan on

@@ -13,6 +13,19 @@ gads_add_test(sim_physics_test sim_physics_test.cc LIBS gads::sim)
 gads_add_test(sim_bench_test sim_bench_test.cc LIBS gads::sim nlohmann_json::nlohmann_json)
 gads_add_test(sim_stats_test sim_stats_test.cc LIBS gads::sim)
 
+# gads-sim on bad inputs and failures: exit 2 naming the file, no outputs left.
+if(TARGET gads-sim)
+  gads_add_test(sim_outputs_test sim_outputs_test.cc)
+  add_dependencies(sim_outputs_test gads-sim)
+  if(TARGET gads::lcm_client)
+    set(sim_has_lcm 1)
+  else()
+    set(sim_has_lcm 0)
+  endif()
+  target_compile_definitions(sim_outputs_test PRIVATE
+    GADS_SIM_BIN="$<TARGET_FILE:gads-sim>" GADS_SIM_HAS_LCM=${sim_has_lcm})
+endif()
+
 # The LCM mode end to end: gadsd + gads-sim as separate processes over
 # udpm:// in a private network namespace (skipped without `unshare -n`).
 if(TARGET gadsd AND TARGET gads-sim)

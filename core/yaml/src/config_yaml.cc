@@ -1,5 +1,7 @@
 #include "gads/yaml/config_yaml.h"
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -58,8 +60,10 @@ void Reader::Finish() const {
 }
 
 YAML::Node LoadFile(const std::string& path) {
+  errno = 0;
   std::ifstream in(path);
-  GADS_THROW_UNLESS(in.good(), path << ": cannot open file");
+  GADS_THROW_UNLESS(in.good(), path << ": cannot open file ("
+                                    << (errno ? std::strerror(errno) : "unreadable") << ")");
   try {
     return YAML::Load(in);
   } catch (const YAML::Exception& e) {

@@ -1,0 +1,150 @@
+// gads-sim end to end on bad inputs and failures (issue 14): a malformed or
+// missing config, a missing object folder or scene file, a corrupt or
+// unreadable mesh, an --out that cannot be made, a daemon that never
+// answers. Each exits nonzero with one line naming the file (or flag) and
+// leaves no output behind: --out is not created, or is removed again. A
+// good run leaves its pictures, scene and attempts.json and no temp file.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+namespace gads {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimRun {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+
+// Runs `prefix` gads-sim `args` in `dir` (prefix: e.g. a setpriv command).
+SimRun Sim(const std::string& dir, const std::string& args, const std::string& prefix = "") {
+  const std::string command = "cd '" + dir + "' && " + prefix + " '" + GADS_SIM_BIN + "' " +
+                              args + " 2>&1";
+  SimRun r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buffer;
+  size_t n = 0;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// A closed tetrahedron as OBJ text.
+const char kTetrahedron[] =
+    "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
+class SimOutputs : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::TempDir();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ + "/malformed.yaml") << "sim:\n  object_density: [1,\n";
+    fs::create_directories(dir_ + "/corrupt");
+    std::ofstream(dir_ + "/corrupt/box.obj") << "v 0 0 0\nv 1 0\nf 1 2 3\n";
+    fs::create_directories(dir_ + "/truncated");
+    std::ofstream(dir_ + "/truncated/part.stl", std::ios::binary) << std::string(90, '\0');
+    fs::create_directories(dir_ + "/locked");
+    std::ofstream(dir_ + "/locked/tet.obj") << kTetrahedron;
+    fs::permissions(dir_ + "/locked/tet.obj", fs::perms::none);
+  }
+  // Expects exit 2, one line containing `expect`, and no `out` folder.
+  void ExpectCleanFailure(const std::string& args, const std::string& expect,
+                          const std::string& prefix = "") {
+    const SimRun r = Sim(dir_, args + " --out out --scenes 1 --attempts 1 --quiet", prefix);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+    EXPECT_EQ(Lines(r.out), 1) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(expect), std::string::npos) << args << "\n" << r.out;
+    EXPECT_FALSE(fs::exists(dir_ + "/out")) << args << ": left " << dir_ << "/out behind";
+    fs::remove_all(dir_ + "/out");
+  }
+  std::string dir_;
+};
+
+TEST_F(SimOutputs, BadConfigsAndMissingFilesExitTwoNamingThemAndWriteNothing) {
+  ExpectCleanFailure("--config malformed.yaml", "malformed.yaml: YAML syntax error at line 3");
+  ExpectCleanFailure("--config missing.yaml", "missing.yaml: cannot open file (No such file");
+  ExpectCleanFailure("--objects no_such_folder", "--objects no_such_folder: not a directory");
+  // The scene file is read before --out is touched (it was read after).
+  ExpectCleanFailure("--scene-file missing_scene.yaml", "missing_scene.yaml");
+}
+
+TEST_F(SimOutputs, CorruptOrUnreadableMeshesExitTwoNamingTheFileAndWriteNothing) {
+  ExpectCleanFailure("--objects corrupt", "corrupt/box.obj:2: malformed vertex line 'v 1 0'");
+  ExpectCleanFailure("--objects truncated", "truncated/part.stl");
+  // Permissions do not stop root: drop to nobody for this case when root.
+  std::string prefix;
+  if (geteuid() == 0) {
+    if (std::system("command -v setpriv >/dev/null 2>&1") != 0) {
+      GTEST_SKIP() << "running as root without setpriv: the unreadable-mesh case needs a "
+                      "user that permissions apply to";
+    }
+    prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups";
+    fs::permissions(dir_, fs::perms::all);  // nobody may create out/ here
+  }
+  ExpectCleanFailure("--objects locked", "locked/tet.obj: cannot open mesh (Permission denied)",
+                     prefix);
+}
+
+TEST_F(SimOutputs, FailuresAfterTheStartRemoveWhatTheRunWrote) {
+  // --out cannot be made: an InputError (it was an uncaught filesystem_error,
+  // abort, exit 134).
+  const SimRun bad_out = Sim(dir_, "--out /proc/no/such/dir --scenes 1 --attempts 1 --quiet");
+  EXPECT_EQ(bad_out.code, 2) << bad_out.out;
+  EXPECT_NE(bad_out.out.find("--out /proc/no/such/dir: cannot create the folder"),
+            std::string::npos)
+      << bad_out.out;
+#if GADS_SIM_HAS_LCM
+  // No daemon on the bus: the first plan times out after the scene file and
+  // folders were written; they are removed again (memq:// reaches no one
+  // and needs no network).
+  const SimRun no_daemon =
+      Sim(dir_, "--lcm-url memq:// --timeout 0.3 --out nested/out --scenes 1 --attempts 1 --quiet");
+  EXPECT_EQ(no_daemon.code, 2) << no_daemon.out;
+  EXPECT_NE(no_daemon.out.find("no plan from gadsd on GADS_PLAN within 0.3 s"), std::string::npos)
+      << no_daemon.out;
+  EXPECT_NE(no_daemon.out.find("no gadsd heartbeat"), std::string::npos) << no_daemon.out;
+  EXPECT_FALSE(fs::exists(dir_ + "/nested")) << "the failed run left its folders behind";
+#endif
+  // An --out that existed before keeps what was there, and only that.
+  fs::create_directories(dir_ + "/kept");
+  std::ofstream(dir_ + "/kept/mine.txt") << "not gads-sim's\n";
+  const SimRun bad_mesh = Sim(dir_, "--objects corrupt --out kept --scenes 1 --attempts 1");
+  EXPECT_EQ(bad_mesh.code, 2) << bad_mesh.out;
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir_ + "/kept")) left.push_back(e.path().filename());
+  EXPECT_EQ(left, std::vector<std::string>{"mine.txt"});
+}
+
+TEST_F(SimOutputs, AGoodRunLeavesItsOutputsAndNoTempFile) {
+  const SimRun r = Sim(dir_, "--out good --scenes 1 --attempts 1 --seed 3 --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir_ + "/good")) files.push_back(e.path().filename());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"attempts.json", "light_0.yaml",
+                                             "light_0_attempt0.png"}));
+}
+
+}  // namespace
+}  // namespace gads
