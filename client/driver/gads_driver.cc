@@ -282,7 +282,9 @@ int Run(const Options& o) {
     for (const Unanswered& u : client.GiveUp(timeout_s)) {
       std::cout << "unanswered robot=" << o.robot << " id=" << u.request_id
                 << " stage=" << StageName(u.stage) << " after " << u.waited_s << " s: "
-                << u.reason << std::endl;
+                << (g_interrupted ? "the driver was interrupted before the answer came"
+                                  : u.reason)
+                << std::endl;
       if (u.stage == depth_frame_t::STAGE_SECOND_SIGHT) pending_alternatives.erase(u.request_id);
       ++timed_out;
     }

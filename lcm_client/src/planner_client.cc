@@ -92,7 +92,8 @@ void PlannerClient::Send(const depth_frame_t& frame) {
                                                    << options_.robot << "'");
   const Key key{frame.request_id, frame.stage};
   // Expected before publishing: over memq:// the answer may come at once.
-  pending_[key] = Pending{Clock::now(), last_status_ ? last_status_->start_utime : 0};
+  pending_[key] = Pending{Clock::now(), last_status_ ? last_status_->start_utime : 0,
+                          last_status_ && HeartbeatStale()};
   if (bus_->publish(depth_channel_, &frame) != 0) {
     pending_.erase(key);
     throw std::runtime_error("publishing on " + depth_channel_ + " failed");
@@ -135,7 +136,7 @@ std::optional<PlanReply> PlannerClient::Exchange(const depth_frame_t& frame, dou
       if (why && it != pending_.end()) {
         *why = ExplainSilence(
             std::chrono::duration<double>(Clock::now() - it->second.sent).count(),
-            it->second.instance);
+            it->second.instance, it->second.silent_at_send);
       }
       if (it != pending_.end()) pending_.erase(it);  // a late answer is ignored
       return std::nullopt;
@@ -174,7 +175,7 @@ std::vector<Unanswered> PlannerClient::GiveUp(double timeout_s) {
       continue;
     }
     out.push_back({it->first.first, it->first.second, waited,
-                   ExplainSilence(waited, it->second.instance)});
+                   ExplainSilence(waited, it->second.instance, it->second.silent_at_send)});
     it = pending_.erase(it);
   }
   std::sort(out.begin(), out.end(),
@@ -182,7 +183,17 @@ std::vector<Unanswered> PlannerClient::GiveUp(double timeout_s) {
   return out;
 }
 
-std::string PlannerClient::ExplainSilence(double waited_s, std::int64_t instance) const {
+double PlannerClient::SinceLastHeartbeat() const {
+  return std::chrono::duration<double>(Clock::now() - last_status_time_).count();
+}
+
+bool PlannerClient::HeartbeatStale() const {
+  const double period = heartbeat_period_s_ > 0 ? heartbeat_period_s_ : 1.0;
+  return SinceLastHeartbeat() > std::max(3 * period, 1.0);
+}
+
+std::string PlannerClient::ExplainSilence(double waited_s, std::int64_t instance,
+                                          bool silent_at_send) const {
   std::ostringstream s;
   s << std::fixed << std::setprecision(1);
   const std::string& channel = options_.status_channel;
@@ -193,11 +204,8 @@ std::string PlannerClient::ExplainSilence(double waited_s, std::int64_t instance
     return s.str();
   }
   const status_t& st = *last_status_;
-  const double since = std::chrono::duration<double>(Clock::now() - last_status_time_).count();
-  // Stale after three missed heartbeats (1 s period assumed until two were
-  // heard), and never sooner than after 1 s.
-  const double period = heartbeat_period_s_ > 0 ? heartbeat_period_s_ : 1.0;
-  if (since > std::max(3 * period, 1.0)) {
+  const double since = SinceLastHeartbeat();
+  if (HeartbeatStale()) {
     s << "gadsd's heartbeat on " << channel << " stopped " << since
       << " s ago (the last one came at uptime " << st.uptime_s
       << " s): gadsd died or was killed before answering; restart gadsd (`gads status` then "
@@ -206,8 +214,14 @@ std::string PlannerClient::ExplainSilence(double waited_s, std::int64_t instance
   }
   const std::int64_t before = instance != 0 ? instance : first_instance_;
   if (before != 0 && st.start_utime != before) {
-    s << "gadsd restarted while the frame was pending (the running instance has been up "
-      << st.uptime_s << " s): the frame was lost with the old instance; send it again";
+    if (silent_at_send) {
+      s << "the frame was sent while gadsd was down (its heartbeat had stopped), and the "
+           "gadsd running now (restarted, up "
+        << st.uptime_s << " s) never got it; send it again";
+    } else {
+      s << "gadsd restarted while the frame was pending (the running instance has been up "
+        << st.uptime_s << " s): the frame was lost with the old instance; send it again";
+    }
     return s.str();
   }
   s << "gadsd is running (heartbeat " << since << " s ago; queue " << st.queue_depth

@@ -27,6 +27,22 @@ target_compile_definitions(daemon_process_test PRIVATE
   GADS_LUA_DIR="${GADS_LCM_LUA_DIR}"
   GADS_LUA_EXAMPLE="${GADS_LUA_EXAMPLE}")
 
+# Process faults (kill -9 of a client, of gads-sim, of gadsd mid-plan) and
+# gadsd's bad-config exits; the same namespace harness (daemon_process_util.h).
+gads_add_test(daemon_fault_test daemon_fault_test.cc
+  LIBS gads::daemon gads::lcm_client nlohmann_json::nlohmann_json)
+add_dependencies(daemon_fault_test gadsd gads gads-driver)
+set(fault_sim_bin "")
+if(TARGET gads-sim)
+  add_dependencies(daemon_fault_test gads-sim)
+  set(fault_sim_bin "$<TARGET_FILE:gads-sim>")
+endif()
+target_compile_definitions(daemon_fault_test PRIVATE
+  GADS_GADSD_BIN="$<TARGET_FILE:gadsd>"
+  GADS_CLI_BIN="$<TARGET_FILE:gads>"
+  GADS_DRIVER_BIN="$<TARGET_FILE:gads-driver>"
+  GADS_SIM_BIN="${fault_sim_bin}")
+
 gads_add_test(python_bindings_test python_bindings_test.cc LIBS gads::lcm_client)
 add_dependencies(python_bindings_test gads_proto_lcm_bindings)
 target_compile_definitions(python_bindings_test PRIVATE

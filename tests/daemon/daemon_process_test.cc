@@ -14,6 +14,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
+#include "daemon_process_util.h"
 #include "daemon_test_util.h"
 #include "gads/core/depth_io.h"
 #include "gads/grasp_command_t.hpp"
@@ -21,95 +22,9 @@
 namespace gads {
 namespace {
 
-using testing::TempDir;
-
-bool NamespacesAvailable() {
-  static const bool ok = std::system("unshare -n true >/dev/null 2>&1") == 0;
-  return ok;
-}
-
-#define REQUIRE_NETNS()                                                                \
-  if (!NamespacesAvailable()) {                                                        \
-    GTEST_SKIP() << "`unshare -n` is not permitted here: skipping the udpm:// "        \
-                    "multi-process test (it never multicasts outside a namespace)";    \
-  }
-
-std::string Read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs `body` with sh inside a new network namespace whose loopback carries
-// multicast; $URL, $GADSD, $GADS, $DRIVER and $DIR are set. Output goes to
-// DIR/<name>.out. Returns the script's exit status.
-int RunInNamespace(const std::string& dir, const std::string& name, const std::string& body,
-                   int timeout_s = 120) {
-  const std::string script = dir + "/" + name + ".sh";
-  std::ofstream(script) << "set -u\n"
-                        << "ip link set lo up\n"
-                        << "ip link set lo multicast on\n"
-                        << "ip route add 224.0.0.0/4 dev lo\n"
-                        << "URL='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304'\n"
-                        << "GADSD='" << GADS_GADSD_BIN << "'\n"
-                        << "GADS='" << GADS_CLI_BIN << "'\n"
-                        << "DRIVER='" << GADS_DRIVER_BIN << "'\n"
-                        << "DIR='" << dir << "'\n"
-                        << "cd \"$DIR\"\n"
-                        << "start_gadsd() {\n"
-                        << "  \"$GADSD\" --config \"$DIR/gadsd.yaml\" --lcm-url \"$URL\" \"$@\" "
-                           "> \"$DIR/gadsd.log\" 2>&1 &\n"
-                        << "  GADSD_PID=$!\n"
-                        << "  \"$GADS\" status --lcm-url \"$URL\" --timeout 10 > \"$DIR/status.txt\" "
-                           "|| { echo 'gadsd did not come up'; cat \"$DIR/gadsd.log\"; exit 90; }\n"
-                        << "}\n"
-                        << "wait_file() {  # until $1 is not empty (a subscriber got a message)\n"
-                        << "  i=0; until [ -s \"$1\" ]; do i=$((i + 1)); [ $i -lt 200 ] || "
-                           "{ echo \"$1 stayed empty\"; return 1; }; sleep 0.05; done\n"
-                        << "}\n"
-                        << "wait_planned() {  # until the daemon has planned $1 frames\n"
-                        << "  i=0; until \"$GADS\" status --lcm-url \"$URL\" --timeout 2 --json | "
-                           "grep -q \"\\\"frames_planned\\\": $1,\"; do i=$((i + 1)); "
-                           "[ $i -lt 100 ] || { echo \"never planned $1\"; return 1; }; done\n"
-                        << "}\n"
-                        << "stop_gadsd() {\n"
-                        << "  kill -TERM $GADSD_PID; wait $GADSD_PID; echo \"gadsd_rc=$?\"\n"
-                        << "}\n"
-                        << body << "\n";
-  const std::string out = dir + "/" + name + ".out";
-  const std::string cmd = "timeout -k 5 " + std::to_string(timeout_s) + " unshare -n sh '" +
-                          script + "' > '" + out + "' 2>&1";
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-// Test data: a synthetic frame (depth .npy float32, intrinsics, pose) and a
-// fast gadsd config.
-class DaemonProcess : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = TempDir();
-    // Start clean: scripts wait for files to become non-empty.
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-    frame_ = testing::TestFrame();
-    WriteDepthMap(dir_ + "/depth.npy", frame_.image.depth);
-    WriteIntrinsics(dir_ + "/intrinsics.json", frame_.image.intrinsics);
-    WritePose(dir_ + "/pose.json", frame_.X_WC);
-    GadsdConfig config = testing::TestConfig();
-    config.daemon.log_level = "info";
-    config.daemon.heartbeat_period = 0.2;
-    WriteConfig(config);
-  }
-  void WriteConfig(const GadsdConfig& config) {
-    std::ofstream(dir_ + "/gadsd.yaml") << yaml::DumpGadsdConfig(config);
-  }
-  std::string Out(const std::string& name) const { return Read(dir_ + "/" + name + ".out"); }
-
-  std::string dir_;
-  testing::SyntheticFrame frame_;
-};
+using testing::DaemonProcess;
+using testing::Read;
+using testing::RunInNamespace;
 
 // JSON equality up to floating-point rounding (poses travel as quaternions).
 ::testing::AssertionResult JsonNear(const nlohmann::json& a, const nlohmann::json& b,
@@ -251,18 +166,10 @@ stop_gadsd
 TEST_F(DaemonProcess, SigtermDuringAPlanAnswersItAndExitsWithinASecond) {
   REQUIRE_NETNS();
   // A full-size frame and a slow planner: the plan takes seconds.
-  const auto big = testing::TestFrame(DefaultSyntheticIntrinsics());
-  WriteDepthMap(dir_ + "/big.npy", big.image.depth);
-  WriteIntrinsics(dir_ + "/big_intrinsics.json", big.image.intrinsics);
-  GadsdConfig config = testing::TestConfig();
-  config.planner.num_workers = 1;
-  config.planner.reprojection.width = 640;
-  config.planner.reprojection.height = 480;
-  config.planner.gads_cem = CemConfig{48, 16, 2, 4, 0.5};
-  config.planner.smoothed_normals.m = 48;
-  config.planner.model.layout.stride = 1;
+  WriteBigFrame();
+  GadsdConfig config = testing::SlowPlannerConfig();
+  config.daemon.heartbeat_period = 0.05;  // as TestConfig(): in_flight shows at once
   config.daemon.shutdown_grace = 0.3;
-  config.daemon.log_level = "info";
   WriteConfig(config);
   const int rc = RunInNamespace(dir_, "sigterm", R"SH(
 start_gadsd

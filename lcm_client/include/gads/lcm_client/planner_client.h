@@ -148,8 +148,9 @@ class PlannerClient {
   /// Why a frame sent `waited_s` ago has no answer, from gadsd's heartbeats
   /// (one sentence: what happened and what to do). `instance`: the
   /// start_utime of the daemon heard when the frame was sent (0: none heard
-  /// yet).
-  std::string ExplainSilence(double waited_s, std::int64_t instance = 0) const;
+  /// yet); `silent_at_send`: its heartbeat had already stopped then.
+  std::string ExplainSilence(double waited_s, std::int64_t instance = 0,
+                             bool silent_at_send = false) const;
 
   /// Phase one: MakeFrame(STAGE_OVERVIEW) + Exchange(). `X_WC`: the camera
   /// pose (nullptr: unknown; not owned).
@@ -177,7 +178,8 @@ class PlannerClient {
   using Key = std::pair<std::int64_t, std::int8_t>;  // request_id, stage
   struct Pending {
     Clock::time_point sent;
-    std::int64_t instance = 0;  // start_utime of the daemon heard at sending (0: none)
+    std::int64_t instance = 0;    // start_utime of the daemon heard at sending (0: none)
+    bool silent_at_send = false;  // its heartbeat had stopped by then
   };
 
   // LCM callback on plan_channel(): decodes, matches, queues. Never throws.
@@ -186,6 +188,10 @@ class PlannerClient {
   void OnStatus(const ::lcm::ReceiveBuffer* rbuf, const std::string& channel);
   // One bounded handle call; EINTR is not an error.
   void HandleFor(int timeout_ms);
+  // Seconds since the last heartbeat, and whether that is more than three
+  // missed periods (1 s assumed until two were heard), and at least 1 s.
+  double SinceLastHeartbeat() const;
+  bool HeartbeatStale() const;
 
   ::lcm::LCM* bus_;  // not owned
   PlannerClientOptions options_;
