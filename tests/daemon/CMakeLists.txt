@@ -54,3 +54,27 @@ target_compile_definitions(python_bindings_test PRIVATE
 add_executable(gads_bench_daemon daemon_bench.cc)
 gads_target_defaults(gads_bench_daemon)
 target_link_libraries(gads_bench_daemon PRIVATE gads::daemon gads::lcm_client Threads::Threads)
+
+# The soak benchmark (issue 14): gadsd as a process in a private network
+# namespace, two robots at 10 Hz, RSS sampled every second (not a unit test;
+# needs root or CAP_SYS_ADMIN for unshare(2), exits 77 = skipped without):
+#   build/tests/daemon/gads_bench_soak [--seconds 600] [--rate 10] [--robots 2] [--json F]
+#   cmake --build --preset release --target soak   # the 10-minute run, soak.json in build/
+add_executable(gads_bench_soak daemon_soak_bench.cc)
+gads_target_defaults(gads_bench_soak)
+target_link_libraries(gads_bench_soak PRIVATE gads::daemon gads::lcm_client
+  nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(gads_bench_soak PRIVATE GADS_GADSD_BIN="$<TARGET_FILE:gadsd>")
+add_dependencies(gads_bench_soak gadsd)
+add_custom_target(soak
+  COMMAND gads_bench_soak --seconds 600 --json ${CMAKE_BINARY_DIR}/soak.json
+          --dir ${CMAKE_BINARY_DIR}/soak
+  DEPENDS gads_bench_soak gadsd USES_TERMINAL
+  COMMENT "gads_bench_soak: gadsd for 10 minutes, two robots at 10 Hz")
+# Its 60 s variant runs in CI (label soak): one planner worker so that it
+# leaves a core to the tests beside it; warm-up 15 s, growth fitted over the
+# 45 samples after it.
+add_test(NAME daemon.soak_60s
+  COMMAND gads_bench_soak --seconds 60 --warmup 15 --workers 1
+          --json ${CMAKE_CURRENT_BINARY_DIR}/soak_60s.json --dir ${CMAKE_CURRENT_BINARY_DIR}/soak_60s)
+set_tests_properties(daemon.soak_60s PROPERTIES LABELS soak SKIP_RETURN_CODE 77 TIMEOUT 300)
