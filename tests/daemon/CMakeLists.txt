@@ -73,8 +73,10 @@ add_custom_target(soak
   COMMENT "gads_bench_soak: gadsd for 10 minutes, two robots at 10 Hz")
 # Its 60 s variant runs in CI (label soak): one planner worker so that it
 # leaves a core to the tests beside it; warm-up 15 s, growth fitted over the
-# 45 samples after it.
+# 45 samples after it; sessions expire after 5 s so that the session store is
+# full before the warm-up ends (with the default 60 s it fills for the whole
+# run: measured +1.4 MB/min Theil-Sen on a loaded machine).
 add_test(NAME daemon.soak_60s
-  COMMAND gads_bench_soak --seconds 60 --warmup 15 --workers 1
+  COMMAND gads_bench_soak --seconds 60 --warmup 15 --workers 1 --session-timeout 5
           --json ${CMAKE_CURRENT_BINARY_DIR}/soak_60s.json --dir ${CMAKE_CURRENT_BINARY_DIR}/soak_60s)
 set_tests_properties(daemon.soak_60s PROPERTIES LABELS soak SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -24,7 +24,8 @@
 // a steady leak exactly as least squares does.
 //
 //   gads_bench_soak [--seconds 600] [--rate 10] [--robots 2] [--warmup S]
-//                   [--workers 0] [--max-growth 1.0] [--json FILE] [--dir DIR]
+//                   [--workers 0] [--max-growth 1.0] [--session-timeout S]
+//                   [--json FILE] [--dir DIR]
 #include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -70,6 +71,11 @@ struct Options {
   int robots = 2;
   double warmup = -1;  // < 0: 10 % of the run, at least 15 s, at most 60 s
   int workers = 0;     // planner.num_workers (0: every hardware thread)
+  // daemon.session_timeout [s] (< 0: gadsd's default). Every planned
+  // overview opens a session, so the session store fills for this long (or
+  // up to session_capacity) before memory can be flat: a short run needs a
+  // timeout well inside its warm-up.
+  double session_timeout = -1;
   double max_growth = 1.0;     // MB/min
   double frame_timeout = 30;   // s: an answer later than this counts as unanswered
   double drain = 60;           // s: the most to wait for the last answers
@@ -254,6 +260,7 @@ int Main(int argc, char** argv) {
       else if (a == "--robots") o.robots = std::stoi(value());
       else if (a == "--warmup") o.warmup = std::stod(value());
       else if (a == "--workers") o.workers = std::stoi(value());
+      else if (a == "--session-timeout") o.session_timeout = std::stod(value());
       else if (a == "--max-growth") o.max_growth = std::stod(value());
       else if (a == "--frame-timeout") o.frame_timeout = std::stod(value());
       else if (a == "--json") o.json = value();
@@ -264,7 +271,7 @@ int Main(int argc, char** argv) {
       std::fprintf(stderr,
                    "gads_bench_soak: %s\nusage: gads_bench_soak [--seconds 600] [--rate 10] "
                    "[--robots 2] [--warmup S] [--workers 0] [--max-growth 1.0] "
-                   "[--frame-timeout 30] [--json FILE] [--dir DIR] [--no-netns]\n",
+                   "[--session-timeout S] [--frame-timeout 30] [--json FILE] [--dir DIR] [--no-netns]\n",
                    e.what());
       return 2;
     }
@@ -303,6 +310,7 @@ int Main(int argc, char** argv) {
   // gadsd: the default planner on every worker (or --workers), warn log.
   GadsdConfig config;
   config.planner.num_workers = o.workers;
+  if (o.session_timeout >= 0) config.daemon.session_timeout = o.session_timeout;
   config.daemon.lcm_url = kUrl;
   config.daemon.log_level = "warn";
   const std::string config_path = o.dir + "/gadsd.yaml";
