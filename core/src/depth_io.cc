@@ -252,8 +252,8 @@ std::string ShapeString(const std::vector<std::uint64_t>& shape) {
 
 // --------------------------------------------------------------- JSON read --
 
-cv::FileStorage OpenJson(const std::string& path) {
-  const std::string text = ReadWholeFile(path);
+// `text`: the file's bytes; `path` names it in messages.
+cv::FileStorage OpenJson(const std::string& text, const std::string& path) {
   std::size_t first = 0;
   while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
   GADS_THROW_UNLESS(first < text.size(), path << ": file is empty; expected a JSON object");
@@ -368,8 +368,7 @@ std::vector<double> ParseNumbersLine(const std::string& line, const std::string&
 
 // Berkeley (autolab_core RigidTransform) .tf text: from-frame, to-frame,
 // translation, three rotation rows. It stores T_to_from: p_to = R p_from + t.
-Pose ReadBerkeleyTf(const std::string& path) {
-  const std::string text = ReadWholeFile(path);
+Pose ParseBerkeleyTf(const std::string& text, const std::string& path) {
   std::vector<std::string> lines;
   std::vector<int> line_numbers;
   std::istringstream in(text);
@@ -411,9 +410,9 @@ Pose ReadBerkeleyTf(const std::string& path) {
   return X_to_from;
 }
 
-Pose ReadJsonPose(const std::string& path) {
+Pose ParseJsonPose(const std::string& text, const std::string& path) {
   try {
-    cv::FileStorage fs = OpenJson(path);
+    cv::FileStorage fs = OpenJson(text, path);
     const cv::FileNode matrix = fs["matrix"];
     const cv::FileNode translation = fs["translation"];
     const cv::FileNode quaternion = fs["quaternion_wxyz"];
@@ -666,9 +665,13 @@ void WriteDepthMap(const std::string& path, const cv::Mat& depth_m) {
 // ------------------------------------------------------------- intrinsics --
 
 CameraIntrinsics ReadIntrinsics(const std::string& path) {
+  return ParseIntrinsics(ReadWholeFile(path), path);
+}
+
+CameraIntrinsics ParseIntrinsics(const std::string& text, const std::string& path) {
   CameraIntrinsics k;
   try {
-    cv::FileStorage fs = OpenJson(path);
+    cv::FileStorage fs = OpenJson(text, path);
     const cv::FileNode berkeley = fs["_fx"];
     const std::string prefix = (!berkeley.empty() && !berkeley.isNone()) ? "_" : "";
     const cv::FileNode plain = fs["fx"];
@@ -707,9 +710,11 @@ void WriteIntrinsics(const std::string& path, const CameraIntrinsics& k) {
 
 // ------------------------------------------------------------------ poses --
 
-Pose ReadPose(const std::string& path) {
-  if (LowerExtension(path) == ".tf") return ReadBerkeleyTf(path);
-  return ReadJsonPose(path);
+Pose ReadPose(const std::string& path) { return ParsePose(ReadWholeFile(path), path); }
+
+Pose ParsePose(const std::string& text, const std::string& path) {
+  if (LowerExtension(path) == ".tf") return ParseBerkeleyTf(text, path);
+  return ParseJsonPose(text, path);
 }
 
 void WritePose(const std::string& path, const Pose& X_WC) {

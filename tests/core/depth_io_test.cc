@@ -694,6 +694,30 @@ TEST(DepthIoPoseTest, RejectsMalformedTf) {
 
 // --------------------------------------------------------- DepthImage --
 
+// ParseIntrinsics / ParsePose: the in-memory halves of the file readers
+// (tests/fuzz feeds them): the same result, errors naming `name`, and the
+// name's extension picking the pose format.
+TEST(DepthIoParseTest, InMemoryReadersMatchTheFileReaders) {
+  const std::string dir = testing::TempDir();
+  const std::string intr = R"({"_fx": 525, "_fy": 526, "_cx": 319.5, "_cy": 239.5, )"
+                           R"("_width": 640, "_height": 480})";
+  WriteBytes(dir + "/k.intr", intr);
+  EXPECT_TRUE(ParseIntrinsics(intr, "mem.intr") == ReadIntrinsics(dir + "/k.intr"));
+  ExpectInputError([] { ParseIntrinsics("{\"fx\": 1}", "mem.json"); },
+                   {"mem.json", "missing key 'fy'"});
+
+  const std::string tq =
+      R"({"translation": [1, 2, 3], "quaternion_wxyz": [0.70710678, 0, 0, 0.70710678]})";
+  WriteBytes(dir + "/tq.json", tq);
+  EXPECT_EQ(ParsePose(tq, "mem.json").matrix(), ReadPose(dir + "/tq.json").matrix());
+  const std::string tf = "cam\nworld\n1 2 3\n0 -1 0\n1 0 0\n0 0 1\n";
+  WriteBytes(dir + "/x.tf", tf);
+  EXPECT_EQ(ParsePose(tf, "mem.TF").matrix(), ReadPose(dir + "/x.tf").matrix());
+  // The extension decides: .tf text is not JSON, JSON is not .tf text.
+  ExpectInputError([&] { ParsePose(tf, "mem.json"); }, {"mem.json", "JSON"});
+  ExpectInputError([&] { ParsePose(tq, "mem.tf"); }, {"mem.tf", "6 non-empty lines"});
+}
+
 TEST(DepthIoDepthImageTest, ReadsMatchingPairAndRejectsSizeMismatch) {
   const std::string dir = testing::TempDir();
   CameraIntrinsics k;

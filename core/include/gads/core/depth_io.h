@@ -46,6 +46,10 @@ void WriteDepthMap(const std::string& path, const cv::Mat& depth_m);
 /// "_height"); validates them.
 CameraIntrinsics ReadIntrinsics(const std::string& path);
 
+/// Parses in-memory intrinsics (the bytes of a file ReadIntrinsics accepts,
+/// same rules); `name` is used in error messages.
+CameraIntrinsics ParseIntrinsics(const std::string& text, const std::string& name);
+
 /// Writes intrinsics as the plain JSON form ReadIntrinsics accepts.
 void WriteIntrinsics(const std::string& path, const CameraIntrinsics& k);
 
@@ -54,6 +58,11 @@ void WriteIntrinsics(const std::string& path, const CameraIntrinsics& k);
 /// or the Berkeley .tf text format (from-frame line, to-frame line,
 /// translation line, three rotation rows).
 Pose ReadPose(const std::string& path);
+
+/// Parses an in-memory camera pose (same rules as ReadPose): `name` is used
+/// in error messages, and its extension picks the format as the path's does
+/// for ReadPose (.tf: Berkeley text; anything else: JSON).
+Pose ParsePose(const std::string& text, const std::string& name);
 
 /// Writes X_WC in the JSON translation + quaternion form.
 void WritePose(const std::string& path, const Pose& X_WC);
