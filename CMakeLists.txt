@@ -10,6 +10,7 @@ option(GADS_BUILD_SIM "Build the MuJoCo simulator" ON)
 set(GADS_SANITIZE "" CACHE STRING
     "Sanitizers for every GADS target: empty, 'address,undefined' (preset asan) or 'thread' (preset tsan)")
 set_property(CACHE GADS_SANITIZE PROPERTY STRINGS "" "address,undefined" "thread")
+option(GADS_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang; preset fuzz)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -24,6 +25,20 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GadsCompileOptions)
 gads_enable_sanitizers("${GADS_SANITIZE}")
 include(GNUInstallDirs)
+
+# Fuzzing (tests/fuzz/README.md): the one exception to target-based
+# settings. Every GADS target is instrumented for libFuzzer's coverage
+# feedback, AddressSanitizer and UndefinedBehaviorSanitizer (UB aborts, so
+# the fuzzer sees it as a crash); the fuzz binaries add the libFuzzer runtime.
+if(GADS_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "gads: GADS_BUILD_FUZZERS needs clang (libFuzzer): "
+                        "cmake --preset fuzz, or -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -63,4 +78,9 @@ endif()
 if(GADS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# The fuzz binaries without the unit tests (preset fuzz); with the tests,
+# tests/ adds tests/fuzz itself (its corpus-replay ctests).
+if(GADS_BUILD_FUZZERS AND NOT GADS_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
 endif()

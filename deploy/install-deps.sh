@@ -14,6 +14,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   default-jdk-headless iproute2 util-linux python3
   slurm-wlm munge   # deploy/slurm/ + tests/sim/slurm_array_test.sh (Slurm job arrays)
+  clang libclang-rt-14-dev   # tests/fuzz/: libFuzzer + ASan/UBSan runtimes (cmake --preset fuzz)
 )
 
 missing=()

@@ -55,3 +55,6 @@ endif()
 if(GADS_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)
 endif()
+# Fuzz targets: corpus-replay ctests here, libFuzzer binaries with
+# GADS_BUILD_FUZZERS (tests/fuzz/README.md).
+add_subdirectory(fuzz)
