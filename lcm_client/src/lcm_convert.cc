@@ -66,6 +66,17 @@ class WireReader {
       return std::string("payload: field '") + field + "' declares " + std::to_string(len) +
              " bytes, only " + std::to_string(left()) + " left (truncated message)";
     }
+    // A C string: NUL-terminated (lcm-gen's decoder drops the last byte
+    // unread) and no NUL before the end (its encoder writes strlen() bytes
+    // but sizes the message by size(): echoing such a name in the answer
+    // would publish a corrupt plan_t).
+    if (data_[pos_ + len - 1] != 0) {
+      return std::string("payload: field '") + field + "' is not NUL-terminated (its last "
+             "byte is " + std::to_string(data_[pos_ + len - 1]) + ")";
+    }
+    if (std::memchr(data_ + pos_, 0, static_cast<size_t>(len - 1)) != nullptr) {
+      return std::string("payload: field '") + field + "' contains a NUL byte before its end";
+    }
     if (out) out->assign(reinterpret_cast<const char*>(data_ + pos_), len - 1);
     pos_ += len;
     return "";

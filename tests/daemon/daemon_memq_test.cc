@@ -1,7 +1,9 @@
 // In-process tests of the daemon over memq:// (one LCM instance shared by
 // the daemon and the test client).
+#include <array>
 #include <atomic>
 #include <fstream>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -472,6 +474,56 @@ TEST_F(DaemonMemq, GarbageTruncatedAndOversizedPayloads) {
   PublishBytes(corrupt);  // answered or counted, never a crash
   Publish(Frame(503));
   EXPECT_EQ(Answer(503).status, plan_t::STATUS_OK);
+}
+
+// Found by tests/fuzz (lcm_frame): a camera name with a NUL byte inside is
+// well-formed LCM, and the daemon echoes the name in its answer, but
+// lcm-gen's encoder writes a string only up to its first NUL while sizing
+// the message by its full length: the answer went out with the name cut,
+// and with uninitialised heap bytes at its end, which PlannerClient (gads
+// send, gads-driver, gads-sim --lcm-url) rejects for not decoding to its
+// size, so the robot timed out. Such a payload is malformed now, answered
+// INVALID_FRAME with an answer that decodes exactly.
+TEST_F(DaemonMemq, ANameWithANulByteIsAnsweredInvalid) {
+  Start();
+  // Each answer's datagram size and the bytes plan_t decodes from it.
+  struct Raw {
+    std::mutex mutex;
+    std::vector<std::array<std::int64_t, 3>> answers;  // request_id, size, decoded
+    static void On(const ::lcm::ReceiveBuffer* rbuf, const std::string&, Raw* self) {
+      plan_t p;
+      const int n = p.decode(rbuf->data, 0, rbuf->data_size);
+      std::lock_guard<std::mutex> lock(self->mutex);
+      self->answers.push_back({p.request_id, rbuf->data_size, n});
+    }
+  } raw;
+  ::lcm::Subscription* sub = lcm_->subscribeFunction("GADS_PLAN", &Raw::On, &raw);
+
+  depth_frame_t f = Frame(600);
+  f.camera = "cam_X_1";
+  std::vector<std::uint8_t> bytes = Encode(f);
+  // fingerprint, utime, request_id (24), robot "r1" (4 + 3), camera length (4).
+  const size_t x_at = 24 + 4 + 3 + 4 + 4;
+  EXPECT_EQ(bytes[x_at], 'X');
+  bytes[x_at] = 0;
+  PublishBytes(bytes);
+  const plan_t p = Answer(600, 10);
+  EXPECT_EQ(p.status, plan_t::STATUS_INVALID_FRAME);
+  EXPECT_NE(p.message.find("'camera' contains a NUL byte"), std::string::npos) << p.message;
+  EXPECT_EQ(p.robot, "r1");
+  const auto deadline = Clock::now() + std::chrono::seconds(5);
+  std::vector<std::array<std::int64_t, 3>> answers;
+  while (answers.empty() && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::lock_guard<std::mutex> lock(raw.mutex);
+    answers = raw.answers;
+  }
+  lcm_->unsubscribe(sub);
+  ASSERT_EQ(answers.size(), 1u);
+  EXPECT_EQ(answers[0][0], 600);
+  EXPECT_EQ(answers[0][2], answers[0][1]) << "the answer does not decode to its size";
+  Publish(Frame(601));
+  EXPECT_EQ(Answer(601).status, plan_t::STATUS_OK);
 }
 
 TEST_F(DaemonMemq, OverloadTwoRobotsAnswersEveryFrameAndPlansTheNewest) {

@@ -2,6 +2,8 @@
 // decoding, validation of untrusted payloads, plan and pose conversions.
 #include <cmath>
 #include <random>
+#include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -185,6 +187,44 @@ TEST(DecodeDepthFrame, TrailingBytesAndBadLengthsAreMalformed) {
   const DecodeResult r = DecodeDepthFrame(pb.data(), pb.size(), FrameLimits{}, &out);
   EXPECT_FALSE(r.peek.fingerprint_ok);
   EXPECT_NE(r.message.find("fingerprint"), std::string::npos);
+}
+
+// Found by tests/fuzz (lcm_frame), both: lcm-gen's decoder never reads a
+// string's terminator, so a string ending in another byte decoded; and a
+// string with a NUL inside decoded whole, but lcm-gen's encoder writes it
+// only up to that NUL while sizing the message by the full length, so the
+// daemon's answer echoing the camera name went out corrupt, its last bytes
+// uninitialised. The walk now rejects both, naming the field.
+TEST(DecodeDepthFrame, StringsMustBeNulTerminatedWithoutInnerNul) {
+  depth_frame_t f = MakeDepthFrame(TestImage(), nullptr, FrameEncoding{}, 77, "rob");
+  const auto bytes = Encode(f);
+  depth_frame_t out;
+  ASSERT_EQ(DecodeDepthFrame(bytes.data(), bytes.size(), FrameLimits{}, &out).kind,
+            DecodeResult::Kind::kOk);
+  // robot = "rob": length 4 at bytes 24..27, "rob\0" at 28..31; camera = "":
+  // length 1 at 32..35, its NUL at 36.
+  ASSERT_EQ(bytes[31], 0);
+  ASSERT_EQ(bytes[36], 0);
+  for (const auto& [at, field] : {std::pair<size_t, std::string>{31, "robot"}, {36, "camera"}}) {
+    auto b = bytes;
+    b[at] = 'x';
+    const DecodeResult r = DecodeDepthFrame(b.data(), b.size(), FrameLimits{}, &out);
+    EXPECT_EQ(r.kind, DecodeResult::Kind::kMalformed) << field;
+    EXPECT_NE(r.message.find("'" + field + "' is not NUL-terminated"), std::string::npos)
+        << r.message;
+    EXPECT_TRUE(r.peek.has_request_id);  // still answered with its id
+    EXPECT_EQ(r.peek.request_id, 77);
+  }
+  // robot = "r\0b": the payload is well-formed LCM, but not a C string.
+  depth_frame_t g = MakeDepthFrame(TestImage(), nullptr, FrameEncoding{}, 78, "rob");
+  const auto named = Encode(g);
+  auto b = named;
+  b[29] = 0;
+  const DecodeResult r = DecodeDepthFrame(b.data(), b.size(), FrameLimits{}, &out);
+  EXPECT_EQ(r.kind, DecodeResult::Kind::kMalformed);
+  EXPECT_NE(r.message.find("'robot' contains a NUL byte"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.peek.has_request_id);
+  EXPECT_FALSE(r.peek.has_robot);
 }
 
 TEST(DecodeDepthFrame, OversizedPayloadIsTooLargeWithTheIdRecovered) {
