@@ -425,7 +425,10 @@ DecodedFrame DepthFrameToImage(const depth_frame_t& f, const FrameLimits& limits
       const std::uint8_t* p = raw + 2 * i;
       const std::uint16_t v = swap ? static_cast<std::uint16_t>((p[0] << 8) | p[1])
                                    : static_cast<std::uint16_t>(p[0] | (p[1] << 8));
-      dst[i] = v * scale;
+      // A depth_scale beyond float range (or v * scale overflowing) is a
+      // non-finite depth: missing, like the float path's.
+      const float z = v * scale;
+      dst[i] = std::isfinite(z) ? z : 0.0f;
     }
   } else {
     for (size_t i = 0; i < n; ++i) {

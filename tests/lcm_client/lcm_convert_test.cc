@@ -121,6 +121,31 @@ TEST(FrameConvert, Uint16ScaleIsApplied) {
   EXPECT_NEAR(out.image.depth.at<float>(1, 1), image.depth.at<float>(1, 1), 0.0001 + 1e-7);
 }
 
+// Found by tests/fuzz (lcm_frame): a finite depth_scale too large for a
+// float (1e300) made every uint16 pixel +inf, or NaN for a 0 pixel; one that
+// overflows only for large values (5e35: above 680 units) made those +inf.
+// They are missing.
+TEST(FrameConvert, Uint16ScaleOverflowGivesMissingDepthsNotInfinities) {
+  DepthImage image = TestImage(8, 4);
+  const depth_frame_t mm = MakeDepthFrame(image, nullptr, FrameEncoding{}, 1, "r");
+  ASSERT_EQ(mm.data[0] | mm.data[1], 0);  // pixel (0, 0) is 0 units
+  for (double scale : {1e300, 5e35}) {
+    depth_frame_t f = mm;
+    f.depth_scale = scale;
+    ASSERT_EQ(CheckDepthFrame(f, FrameLimits{}).kind, FrameCheck::Kind::kOk);
+    const DecodedFrame out = DepthFrameToImage(f, FrameLimits{});
+    for (int r = 0; r < out.image.depth.rows; ++r) {
+      for (int c = 0; c < out.image.depth.cols; ++c) {
+        const float z = out.image.depth.at<float>(r, c);
+        const std::uint16_t units = static_cast<std::uint16_t>(
+            f.data[2 * (r * 8 + c)] | (f.data[2 * (r * 8 + c) + 1] << 8));
+        const float expected = static_cast<float>(scale) * units;
+        EXPECT_EQ(z, std::isfinite(expected) ? expected : 0.0f) << scale << " at " << r << ", " << c;
+      }
+    }
+  }
+}
+
 TEST(FrameConvert, MakeDepthFrameRejectsMismatchedImages) {
   DepthImage image = TestImage();
   image.intrinsics.width = 41;
