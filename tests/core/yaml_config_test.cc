@@ -48,6 +48,21 @@ TEST(PlannerYaml, UnknownKeysAreErrorsNamingTheKey) {
   EXPECT_NE(ErrorOf("gads_cem: {q: 1}\n").find("'gads_cem.q'"), std::string::npos);
 }
 
+// A list, mapping or null key threw YAML::BadConversion, which is no
+// InputError: `gadsd --config` and `gads plan --config` aborted
+// (std::terminate) instead of naming the problem. Found while writing the
+// tests/fuzz yaml_config target; its reproducers are in
+// tests/fuzz/regressions/yaml_config/.
+TEST(PlannerYaml, NonScalarKeysAreInputErrors) {
+  EXPECT_NE(ErrorOf("? [a, b]\n: 1\n").find("config: every key must be a name; got a list as a key"),
+            std::string::npos) << ErrorOf("? [a, b]\n: 1\n");
+  EXPECT_NE(ErrorOf("gads_cem:\n  ? {c: 1}\n  : 2\n")
+                .find("gads_cem: every key must be a name; got a mapping as a key"),
+            std::string::npos) << ErrorOf("gads_cem:\n  ? {c: 1}\n  : 2\n");
+  EXPECT_NE(ErrorOf("planner:\n  ~: 1\n").find("planner: every key must be a name; got null"),
+            std::string::npos) << ErrorOf("planner:\n  ~: 1\n");
+}
+
 TEST(PlannerYaml, OutOfRangeAndBadTypesNameTheKey) {
   EXPECT_NE(ErrorOf("k: 0\n").find("k = 0"), std::string::npos) << ErrorOf("k: 0\n");
   EXPECT_NE(ErrorOf("gads_cem: {p: 1.5}\n").find("gads_cem.p = 1.5"), std::string::npos)

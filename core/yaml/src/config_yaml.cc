@@ -52,6 +52,16 @@ Reader::Reader(const YAML::Node& node, std::string path)
 void Reader::Finish() const {
   if (!node_ || !node_.IsMap()) return;
   for (const auto& item : node_) {
+    // A list, mapping or null key ("? [a, b]", "{[1]: 2}", "~: 1") names no
+    // field; as<std::string> would throw YAML::BadConversion, which is no
+    // InputError: gadsd and gads aborted on it.
+    GADS_THROW_UNLESS(item.first.IsScalar(),
+                      (path_.empty() ? std::string("config") : path_)
+                          << ": every key must be a name; got "
+                          << (item.first.IsSequence() ? "a list"
+                              : item.first.IsMap()    ? "a mapping"
+                                                      : "null")
+                          << " as a key");
     const std::string key = item.first.as<std::string>();
     if (!visited_.count(key)) {
       GADS_THROW("unknown key '" << (path_.empty() ? key : path_ + "." + key) << "'");
