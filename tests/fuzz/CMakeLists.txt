@@ -36,8 +36,10 @@ function(gads_add_fuzzer name)
 endfunction()
 
 gads_add_fuzzer(depth_npy)
-gads_add_fuzzer(depth_png)
-gads_add_fuzzer(depth_tiff_exr)
+find_package(ZLIB REQUIRED)
+gads_add_fuzzer(depth_png LIBS ZLIB::ZLIB)  # the harness recomputes PNG chunk CRCs
+gads_add_fuzzer(depth_tiff)
+gads_add_fuzzer(depth_exr)
 gads_add_fuzzer(intrinsics)
 gads_add_fuzzer(pose_json)
 gads_add_fuzzer(pose_tf)

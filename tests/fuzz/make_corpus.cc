@@ -172,8 +172,8 @@ int Main(int argc, char** argv) {
   const fs::path fuzz_dir(argv[1]);
   const fs::path out = fuzz_dir / "corpus";
   const fs::path real(argc == 3 ? argv[2] : "");
-  for (const char* t : {"depth_npy", "depth_png", "depth_tiff_exr", "intrinsics", "pose_json",
-                        "pose_tf", "lcm_frame", "yaml_config"}) {
+  for (const char* t : {"depth_npy", "depth_png", "depth_tiff", "depth_exr", "intrinsics",
+                        "pose_json", "pose_tf", "lcm_frame", "yaml_config"}) {
     fs::create_directories(out / t);
   }
   const cv::Mat depth = SeedDepth(real);
@@ -187,7 +187,8 @@ int Main(int argc, char** argv) {
     WriteDepthMap(file.string(), depth);
     const std::string dir = std::string(ext) == ".npy"   ? "depth_npy"
                             : std::string(ext) == ".png" ? "depth_png"
-                                                         : "depth_tiff_exr";
+                            : std::string(ext) == ".tif" ? "depth_tiff"
+                                                         : "depth_exr";
     WriteFile(out / dir / (std::string("crop") + ext), ReadFile(file));
   }
   // .npy variants WriteDepthMap does not write: uint16, float64, (H, W, 1),

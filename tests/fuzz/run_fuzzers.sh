@@ -25,7 +25,8 @@ shift 2
 here=$(cd "$(dirname "$0")" && pwd)
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(lcm_frame yaml_config depth_npy depth_png depth_tiff_exr intrinsics pose_json pose_tf)
+  targets=(lcm_frame yaml_config depth_npy depth_png depth_tiff depth_exr intrinsics pose_json
+           pose_tf)
 fi
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/gads-fuzz.XXXXXX")

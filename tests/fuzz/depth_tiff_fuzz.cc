@@ -1,8 +1,6 @@
-// Fuzz target: the float depth readers (ReadDepthMap on a .tif/.exr file:
-// imread, the 32-bit float single-channel check). The path ends in .exr
-// (which also makes ReadDepthMap enable OpenCV's EXR codec); imread picks
-// the decoder by signature, so the TIFF and EXR seeds of the corpus reach
-// libtiff and OpenEXR both, through the same production code as .tif.
+// Fuzz target: the 32-bit float TIFF depth reader (ReadDepthMap on a .tif file: the
+// signature check, imread through libtiff, the 32-bit float single-channel
+// check).
 #include <cstddef>
 #include <cstdint>
 
@@ -11,7 +9,7 @@
 #include "gads/core/depth_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static gads::fuzz::TempFile file(".exr");
+  static gads::fuzz::TempFile file(".tif");
   const gads::DepthReadOptions options;
   try {
     const cv::Mat depth = gads::ReadDepthMap(file.Write(data, size), options);
