@@ -388,6 +388,81 @@ TEST(DepthIoPngTest, RejectsMissingAndCorruptFiles) {
   ExpectInputError([&] { ReadDepthMap(bad, {}); }, {bad, "cannot decode"});
 }
 
+// cv::imread picks a decoder by content: a file named .png with "DICM" at
+// offset 128 went to GDCM's DICOM decoder, which aborted the process on an
+// assertion (found by tests/fuzz, depth_png; the reproducer is
+// tests/fuzz/regressions/depth_png/). Files are now decoded only by the
+// codec their extension names, and only when they start with its signature.
+TEST(DepthIoImageSignatureTest, ContentMustMatchTheExtension) {
+  const std::string dir = testing::TempDir();
+  const std::string dicom = dir + "/dicom.png";
+  WriteBytes(dicom, std::string(128, '\0') + "DICM" + std::string(16, '\0'));
+  ExpectInputError([&] { ReadDepthMap(dicom, {}); },
+                   {dicom, "cannot decode image: not a PNG file"});
+  // Valid images under another format's name.
+  const std::string tif = dir + "/sig.tif", png = dir + "/sig.png", exr = dir + "/sig.exr";
+  WriteDepthMap(tif, GradientDepth(3, 4));
+  WriteDepthMap(png, GradientDepth(3, 4));
+  WriteDepthMap(exr, GradientDepth(3, 4));
+  const std::string tif_as_png = dir + "/tif_named.png", png_as_tif = dir + "/png_named.tif",
+                    tif_as_exr = dir + "/tif_named.exr", exr_as_tiff = dir + "/exr_named.tiff";
+  WriteBytes(tif_as_png, ReadBytes(tif));
+  WriteBytes(png_as_tif, ReadBytes(png));
+  WriteBytes(tif_as_exr, ReadBytes(tif));
+  WriteBytes(exr_as_tiff, ReadBytes(exr));
+  ExpectInputError([&] { ReadDepthMap(tif_as_png, {}); }, {tif_as_png, "not a PNG file"});
+  ExpectInputError([&] { ReadDepthMap(png_as_tif, {}); }, {png_as_tif, "not a TIFF file"});
+  ExpectInputError([&] { ReadDepthMap(tif_as_exr, {}); }, {tif_as_exr, "not an OpenEXR file"});
+  ExpectInputError([&] { ReadDepthMap(exr_as_tiff, {}); }, {exr_as_tiff, "not a TIFF file"});
+  // Shorter than any signature.
+  const std::string tiny = dir + "/tiny.exr";
+  WriteBytes(tiny, "v/");
+  ExpectInputError([&] { ReadDepthMap(tiny, {}); }, {tiny, "not an OpenEXR file"});
+  // The files under their own names still read.
+  EXPECT_EQ(ReadDepthMap(tif, {}).size(), cv::Size(4, 3));
+  EXPECT_EQ(ReadDepthMap(png, {}).size(), cv::Size(4, 3));
+  EXPECT_EQ(ReadDepthMap(exr, {}).size(), cv::Size(4, 3));
+}
+
+// libpng allocates what a chunk's length declares before reading it: a
+// 50-byte PNG whose tEXt chunk declared 1.9 GB allocated 1.9 GB (found by
+// tests/fuzz, depth_png). Every chunk length must fit in the file now.
+TEST(DepthIoPngTest, ChunkLengthsMustFitTheFile) {
+  const std::string dir = testing::TempDir();
+  const std::string good = dir + "/chunks.png";
+  WriteDepthMap(good, GradientDepth(3, 4));
+  const std::string bytes = ReadBytes(good);
+  ASSERT_EQ(bytes.substr(12, 4), "IHDR");
+  // IHDR's length (bytes 8..11, 13) declaring 0x7265_65d6 bytes.
+  std::string huge = bytes;
+  huge.replace(8, 4, "\x72\x65\x65\xd6");
+  const std::string huge_path = dir + "/huge_chunk.png";
+  WriteBytes(huge_path, huge);
+  ExpectInputError([&] { ReadDepthMap(huge_path, {}); },
+                   {huge_path, "corrupt PNG: chunk 'IHDR' at byte 8 declares 1919247830 data bytes"});
+  // Truncated inside a chunk.
+  const std::string cut_path = dir + "/cut.png";
+  WriteBytes(cut_path, bytes.substr(0, bytes.size() - 20));
+  ExpectInputError([&] { ReadDepthMap(cut_path, {}); }, {cut_path, "corrupt PNG: chunk"});
+  // IHDR declaring more pixels than GADS reads (libpng and OpenCV would
+  // allocate by it), or none.
+  std::string wide = bytes;
+  wide.replace(16, 8, std::string("\0\0\x20\x01\0\0\x20\0", 8));  // 8193 x 8192
+  const std::string wide_path = dir + "/wide.png";
+  WriteBytes(wide_path, wide);
+  ExpectInputError([&] { ReadDepthMap(wide_path, {}); },
+                   {wide_path, "8193 x 8192 pixels is more than the 67108864 (8192 x 8192)"});
+  std::string empty = bytes;
+  empty.replace(16, 4, std::string(4, '\0'));
+  const std::string empty_path = dir + "/empty.png";
+  WriteBytes(empty_path, empty);
+  ExpectInputError([&] { ReadDepthMap(empty_path, {}); }, {empty_path, "size 0 x 3"});
+  // Bytes after IEND are not chunks.
+  const std::string tail_path = dir + "/tail.png";
+  WriteBytes(tail_path, bytes + "\xff\xff\xff\xffjunk");
+  EXPECT_EQ(ReadDepthMap(tail_path, {}).size(), cv::Size(4, 3));
+}
+
 // ----------------------------------------------------------- TIFF / EXR --
 
 TEST(DepthIoFloatImageTest, TiffAndExrRoundTripExactly) {
@@ -402,6 +477,51 @@ TEST(DepthIoFloatImageTest, TiffAndExrRoundTripExactly) {
     ASSERT_EQ(back.size(), d.size());
     EXPECT_EQ(MaxAbsDiff(back, d), 0.0);
   }
+}
+
+// OpenEXR allocates what an attribute's size declares (a 1 KB file made it
+// allocate 1.6 GB) and reads the standard types by their layout whatever
+// size they declare (found by tests/fuzz, depth_exr). The header is walked
+// first: sizes must fit the file and match their type.
+TEST(DepthIoFloatImageTest, ExrAttributeSizesMustBeTruthful) {
+  const std::string dir = testing::TempDir();
+  const std::string good = dir + "/attrs.exr";
+  WriteDepthMap(good, GradientDepth(3, 4));
+  const std::string bytes = ReadBytes(good);
+  const auto size_at = [&](const std::string& name_and_type) {
+    const std::size_t at = bytes.find(name_and_type);
+    EXPECT_NE(at, std::string::npos) << name_and_type;
+    return at + name_and_type.size();
+  };
+  const std::size_t window = size_at(std::string("dataWindow\0box2i\0", 17));
+  const std::size_t channels = size_at(std::string("channels\0chlist\0", 16));
+  struct Case {
+    std::size_t at;
+    std::string size_le;
+    std::string expect;
+  };
+  for (const Case& c : {
+           Case{window, std::string("\x0e\0\0\0", 4),
+                "'dataWindow' (box2i) declares 14 bytes; the type has 16"},
+           Case{channels, std::string("\xff\xff\xff\x7f", 4),
+                "'channels' (chlist) declares 2147483647 bytes, only"},
+           Case{channels, std::string("\x12\0\0\0", 4),
+                "'channels' (chlist) declares 18 bytes that its channels overrun"},
+       }) {
+    std::string bad = bytes;
+    bad.replace(c.at, 4, c.size_le);
+    const std::string path = dir + "/bad_attr.exr";
+    WriteBytes(path, bad);
+    ExpectInputError([&] { ReadDepthMap(path, {}); }, {path, "corrupt OpenEXR header", c.expect});
+  }
+  // A dataWindow of 9000 x 9000 pixels (xMax, yMax = 8999).
+  std::string big = bytes;
+  big.replace(window + 4 + 8, 8, std::string("\x27\x23\0\0\x27\x23\0\0", 8));
+  const std::string big_path = dir + "/big_window.exr";
+  WriteBytes(big_path, big);
+  ExpectInputError([&] { ReadDepthMap(big_path, {}); },
+                   {big_path, "9000 x 9000 pixels is more than the 67108864"});
+  EXPECT_EQ(ReadDepthMap(good, {}).size(), cv::Size(4, 3));
 }
 
 TEST(DepthIoFloatImageTest, SanitizesInvalidDepths) {
