@@ -255,7 +255,8 @@ TEST_F(GadsCli, PlanRoiTargetsARectangleAndRejectsBadOnes) {
   for (const auto& g : j["grasps"]) EXPECT_LT(g["input_pixel"][0].get<double>(), 320.0 + 8.0) << g;
   const CliRun right = Gads("plan " + In() + pose + " --roi 320,0,320,480 --json -");
   ASSERT_EQ(right.code, 0) << right.out;
-  for (const auto& g : nlohmann::json::parse(right.out)["grasps"]) {
+  const auto right_json = nlohmann::json::parse(right.out);  // outlives the loop
+  for (const auto& g : right_json["grasps"]) {
     EXPECT_GT(g["input_pixel"][0].get<double>(), 320.0 - 8.0) << g;
   }
   const struct { std::string args, expect; } cases[] = {

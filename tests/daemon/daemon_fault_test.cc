@@ -46,7 +46,9 @@ using DaemonFault = DaemonProcess;
 TEST_F(DaemonFault, ClientKilledBetweenOverviewAndSecondSightExpiresItsSession) {
   REQUIRE_NETNS();
   GadsdConfig config = testing::FewSecondsPlannerConfig();  // the overview takes seconds
-  config.daemon.session_timeout = 1.0;
+  // Long enough that `gads status`, polled every few tenths of a second,
+  // sees the session active also in the slow sanitizer builds.
+  config.daemon.session_timeout = 4.0;
   WriteConfig(config);
   const int rc = RunInNamespace(dir_, "client_kill", R"SH(
 start_gadsd
@@ -161,13 +163,15 @@ TEST_F(DaemonFault, DaemonKilledMidPlanClientsSaySoAndARestartedDaemonServesThem
 start_gadsd
 "$GADS" status --lcm-url "$URL" --json > before.json
 # A robot streams frames (one in flight for seconds, the next waiting) and
-# `gads send` waits behind it: two frames queued while a plan runs.
+# `gads send` waits behind it: two frames queued while a plan runs. Its
+# timeout leaves gadsd silent for well over 3 heartbeat periods (3 s) after the
+# kill however slow the build (sanitizers), so the client can tell "died".
 "$DRIVER" --lcm-url "$URL" --folder frames --loop --rate 2 --timeout 1.5 --robot drv \
   > driver.txt 2>&1 &
 D=$!
 wait_status '"in_flight": 1' || exit 1
 "$GADS" send --lcm-url "$URL" --depth depth.npy --intrinsics intrinsics.json \
-  --camera-pose pose.json --timeout 3 > lost.json 2> lost.err &
+  --camera-pose pose.json --timeout 8 > lost.json 2> lost.err &
 S=$!
 wait_status '"queue_depth": 2,' || exit 1
 kill -9 $GADSD_PID; wait $GADSD_PID; echo "gadsd_killed_rc=$?"
@@ -203,7 +207,7 @@ stop_gadsd
   // The blocked `gads send`: exit 1, one line saying what happened and what to do.
   EXPECT_NE(out.find("lost_rc=1"), std::string::npos) << out;
   const std::string lost = Read(dir_ + "/lost.err");
-  EXPECT_NE(lost.find("gads send: no answer on GADS_PLAN within 3 s (--timeout): gadsd's "
+  EXPECT_NE(lost.find("gads send: no answer on GADS_PLAN within 8 s (--timeout): gadsd's "
                       "heartbeat on GADS_STATUS stopped"),
             std::string::npos)
       << lost;

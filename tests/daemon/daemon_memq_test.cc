@@ -298,16 +298,25 @@ TEST_F(DaemonMemq, UnusedSessionsExpireAndAreCounted) {
   const plan_t late = Answer(8);
   EXPECT_EQ(late.status, plan_t::STATUS_INVALID_FRAME);
   EXPECT_NE(late.message.find("daemon.session_timeout = 0.5 s"), std::string::npos) << late.message;
+  EXPECT_EQ(daemon_->Status().rejected_unknown_request, 1);
+}
+
+// A timeout far beyond the test, so that only the capacity forgets sessions
+// however slow the plans are (sanitizer builds).
+TEST_F(DaemonMemq, AFullSessionStoreEvictsTheOldestAndCountsIt) {
+  GadsdConfig config = TestConfig();
+  config.daemon.session_timeout = 600;
+  config.daemon.session_capacity = 2;
+  Start(config);
   // Three overviews into a store of two: the oldest, unused, is evicted.
   for (std::int64_t id : {10, 11, 12}) {
     Publish(Frame(id));
     ASSERT_EQ(Answer(id).status, plan_t::STATUS_OK);
   }
-  s = daemon_->Status();
+  const status_t s = daemon_->Status();
   EXPECT_EQ(s.sessions_evicted, 1);
-  EXPECT_EQ(s.sessions_expired, 1);
-  EXPECT_LE(s.sessions_active, 2);
-  EXPECT_EQ(s.rejected_unknown_request, 1);
+  EXPECT_EQ(s.sessions_expired, 0);
+  EXPECT_EQ(s.sessions_active, 2);
 }
 
 TEST_F(DaemonMemq, PerRequestOverrides) {
@@ -607,6 +616,10 @@ TEST_F(DaemonMemq, StopAbandonsAPlanInFlightAndAnswersEverything) {
 
 TEST_F(DaemonMemq, StopLetsAQuickPlanFinish) {
   auto hold = std::make_shared<std::atomic<bool>>(true);
+  if (testing::kThreadSanitizer) {
+    GTEST_SKIP() << "a timing promise (the rest of a plan within shutdown_grace <= 0.9 s): "
+                    "ThreadSanitizer slows the plan beyond it; checked by the release and asan runs";
+  }
   GadsdConfig config = TestConfig();
   config.daemon.shutdown_grace = 0.9;
   Start(config, std::make_unique<HeldModel>(config.planner, hold));

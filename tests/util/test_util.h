@@ -30,6 +30,20 @@ inline constexpr bool kAddressSanitizer = false;
 inline constexpr bool kAddressSanitizer = false;
 #endif
 
+/// True in a build with ThreadSanitizer (preset `tsan`), which runs code
+/// 5-15 times slower: tests of timing promises skip saying so.
+#if defined(__SANITIZE_THREAD__)
+inline constexpr bool kThreadSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+inline constexpr bool kThreadSanitizer = true;
+#else
+inline constexpr bool kThreadSanitizer = false;
+#endif
+#else
+inline constexpr bool kThreadSanitizer = false;
+#endif
+
 /// The real-depth data folder (../shared/data/real-depth beside the source
 /// tree, or $GADS_SHARED_DATA/real-depth), if it exists.
 std::optional<std::string> RealDepthDir();
