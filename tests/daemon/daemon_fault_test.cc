@@ -253,22 +253,11 @@ stop_gadsd
 
 // ------------------------------------------------------------ bad configs
 
-struct ShellRun {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
+using ShellRun = testing::CommandRun;
 
 // Runs `command` with sh in `dir`, stdout and stderr together.
 ShellRun Shell(const std::string& dir, const std::string& command) {
-  ShellRun r;
-  FILE* pipe = popen(("cd '" + dir + "' && " + command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer;
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return testing::RunCommand("cd '" + dir + "' && " + command);
 }
 
 int FilesIn(const std::string& dir) {

@@ -23,24 +23,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct SimRun {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
+using SimRun = testing::CommandRun;
 
 // Runs `prefix` gads-sim `args` in `dir` (prefix: e.g. a setpriv command).
 SimRun Sim(const std::string& dir, const std::string& args, const std::string& prefix = "") {
-  const std::string command = "cd '" + dir + "' && " + prefix + " '" + GADS_SIM_BIN + "' " +
-                              args + " 2>&1";
-  SimRun r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer;
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return testing::RunCommand("cd '" + dir + "' && " + prefix + " '" + GADS_SIM_BIN + "' " + args);
 }
 
 int Lines(const std::string& s) {

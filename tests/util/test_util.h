@@ -44,6 +44,15 @@ inline constexpr bool kThreadSanitizer = false;
 inline constexpr bool kThreadSanitizer = false;
 #endif
 
+/// What a shell command printed and how it exited.
+struct CommandRun {
+  int code = -1;    ///< exit status; -1 if it could not start or did not exit normally
+  std::string out;  ///< stdout and stderr together
+};
+
+/// Runs `command` with /bin/sh (stderr appended to stdout) and waits for it.
+CommandRun RunCommand(const std::string& command);
+
 /// The real-depth data folder (../shared/data/real-depth beside the source
 /// tree, or $GADS_SHARED_DATA/real-depth), if it exists.
 std::optional<std::string> RealDepthDir();
