@@ -83,6 +83,18 @@ std::string MeshName(char kind, int i, size_t k) {
   return kind + std::to_string(i) + "_" + std::to_string(k);
 }
 
+/// MuJoCo's renderer clips at vis.map.znear/zfar times stat.extent, and
+/// mj_setConst recomputes stat.extent from the model (the XML's
+/// <statistic extent="1"> does not survive it: 7.1 m for a dense ycb-dev
+/// scene, which put the near plane 0.36 m from the camera and cut the tops of
+/// objects taller than 0.19 m off the depth image). Sets both so that the
+/// planes lie at the configured distances in metres.
+void SetClipPlanes(const CameraConfig& camera, mjModel* m) {
+  const double extent = m->stat.extent > 0 ? m->stat.extent : 1.0;
+  m->vis.map.znear = static_cast<float>(camera.z_near / extent);
+  m->vis.map.zfar = static_cast<float>(camera.z_far / extent);
+}
+
 int IntegratorOf(const std::string& name) {
   return name == "implicit" ? mjINT_IMPLICIT : name == "RK4" ? mjINT_RK4 : mjINT_EULER;
 }
@@ -318,6 +330,7 @@ World::World(const SimConfig& config, const GripperConfig& gripper, std::vector<
   data_ = mj_makeData(model_);
   mj_setConst(model_, data_);
   mj_resetData(model_, data_);
+  SetClipPlanes(config_.camera, model_);
 
   auto body = [&](const std::string& name) {
     const int id = mj_name2id(model_, mjOBJ_BODY, name.c_str());

@@ -498,5 +498,33 @@ TEST(SimObjects, DepthRenderSeesTheVisualMeshNotTheCollisionPieces) {
   EXPECT_NEAR(slab.second, h, 2e-3) << "mj_ray skips the collision slab";
 }
 
+TEST(SimObjects, TallObjectsAreNotClippedByTheNearPlaneInLargeWorlds) {
+  // A 30 cm post among 20 other objects: the drop table of a large world
+  // makes MuJoCo's stat.extent several metres, and the renderer's near plane
+  // (vis.map.znear x extent) used to lie 0.36 m from the camera, cutting the
+  // post's top off the depth image at 0.19 m above the table.
+  const std::string dir = FreshDir("tall");
+  WriteBoxObj(dir + "/post/collision/post.obj", {-0.03, -0.03, 0}, {0.03, 0.03, 0.30});
+  auto objects = LoadMeshObjects(dir, MeshObjectOptions{});
+  ASSERT_EQ(objects.size(), 1u);
+  for (int i = 0; i < 20; ++i) objects.push_back(BuiltinObjects()[i % BuiltinObjects().size()]);
+  SimConfig config;
+  World world(config, GripperConfig{}, objects);
+  EXPECT_GT(world.model()->stat.extent, 2.0) << "the case this test is about: a large world";
+  EXPECT_NEAR(world.model()->vis.map.znear * world.model()->stat.extent, config.camera.z_near, 1e-6);
+  EXPECT_NEAR(world.model()->vis.map.zfar * world.model()->stat.extent, config.camera.z_far, 1e-5);
+  world.SetObjectPose(0, MakePose({0, 0, 0.15}, Eigen::Quaterniond::Identity()));
+  world.Forward();
+  Renderer renderer(&world);
+  Pose X_WC;
+  const DepthImage image = Capture(&world, &renderer, TopViewCameraPose(config.attempt), nullptr, &X_WC);
+  const auto& K = config.camera.intrinsics;
+  const int u = static_cast<int>(std::lround(K.cx)), v = static_cast<int>(std::lround(K.cy));
+  const double top = 0.30;  // body at the box centre 0.15, half height 0.15
+  ASSERT_GT(X_WC.translation().z() - top, config.camera.min_depth);
+  EXPECT_NEAR(image.depth.at<float>(v, u), X_WC.translation().z() - top, 2e-3) << "the post's top";
+  EXPECT_NEAR(RayDepth(world, u, v), X_WC.translation().z() - top, 2e-3);
+}
+
 }  // namespace
 }  // namespace gads::sim
