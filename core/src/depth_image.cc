@@ -51,4 +51,26 @@ void CheckDepthMatchesIntrinsics(const cv::Mat& depth,
                          << intrinsics.width << "x" << intrinsics.height);
 }
 
+DepthImage HalfResolution(const DepthImage& image) {
+  CheckDepthMatchesIntrinsics(image.depth, image.intrinsics, "HalfResolution: depth");
+  const int w = (image.depth.cols + 1) / 2, h = (image.depth.rows + 1) / 2;
+  DepthImage half;
+  half.depth.create(h, w, CV_32FC1);
+  for (int v = 0; v < h; ++v) {
+    const float* in = image.depth.ptr<float>(2 * v);
+    float* out = half.depth.ptr<float>(v);
+    for (int u = 0; u < w; ++u) out[u] = in[2 * u];
+  }
+  // Pixel u of the half grid is pixel 2u of the full one: u' = u / 2.
+  const CameraIntrinsics& k = image.intrinsics;
+  half.intrinsics = k;
+  half.intrinsics.fx = k.fx / 2.0;
+  half.intrinsics.fy = k.fy / 2.0;
+  half.intrinsics.cx = k.cx / 2.0;
+  half.intrinsics.cy = k.cy / 2.0;
+  half.intrinsics.width = w;
+  half.intrinsics.height = h;
+  return half;
+}
+
 }  // namespace gads

@@ -247,4 +247,27 @@ CollisionResult GraspCollisionChecker::Check(const Pose& X_CG, double width) con
   return r;
 }
 
+FusedCollisionChecker::FusedCollisionChecker(const Scene& primary,
+                                             const std::vector<const Scene*>& earlier,
+                                             const GripperConfig& gripper, const CollisionConfig& config) {
+  checkers_.emplace_back(primary, gripper, config);
+  X_CkC0_.push_back(Pose::Identity());
+  for (const Scene* scene : earlier) {
+    GADS_INVARIANT(scene != nullptr, "FusedCollisionChecker: null earlier scene");
+    if (scene->status == SceneStatus::kNoTable) continue;
+    checkers_.emplace_back(*scene, gripper, config);
+    X_CkC0_.push_back(scene->X_WC.inverse() * primary.X_WC);
+  }
+}
+
+CollisionResult FusedCollisionChecker::Check(const Pose& X_C0G, double width) const {
+  CollisionResult first = checkers_.front().Check(X_C0G, width);
+  if (first.collides) return first;
+  for (std::size_t k = 1; k < checkers_.size(); ++k) {
+    CollisionResult r = checkers_[k].Check(X_CkC0_[k] * X_C0G, width);
+    if (r.collides) return r;
+  }
+  return first;
+}
+
 }  // namespace gads

@@ -264,12 +264,10 @@ std::vector<Grasp4> TopDistinctGrasps(const QualityTensor& tensor, const CameraI
 
 // True when the point p_T (table frame) is an object point: higher than
 // object_margin above the table, below max_object_height, inside the
-// workspace box when there is one.
-bool IsObjectPoint(const Eigen::Vector3d& p_T, const TableConfig& table) {
+// workspace box when there is one (X_BT: T in the box's frame B).
+bool IsObjectPoint(const Eigen::Vector3d& p_T, const TableConfig& table, const Pose& X_BT) {
   if (!(p_T.z() > table.object_margin && p_T.z() < table.max_object_height)) return false;
-  if (!table.workspace) return true;
-  return (p_T.array() >= table.workspace->min_T.array()).all() &&
-         (p_T.array() <= table.workspace->max_T.array()).all();
+  return !table.workspace || table.workspace->Contains(X_BT * p_T);
 }
 
 // Marks the grasp centres that see an object point of the scene: grasps go
@@ -278,7 +276,9 @@ bool IsObjectPoint(const Eigen::Vector3d& p_T, const TableConfig& table) {
 // otherwise): the view's object labels (RenderLabelled); a centre must then
 // also show a target point.
 void ObjectCentreMask(const cv::Mat& view, const cv::Mat* labels, const CameraIntrinsics& k,
-                      const Pose& X_TV, const TableConfig& table, int stride, cv::Mat* mask) {
+                      const Pose& X_TV, const Pose& X_WT, const TableConfig& table, int stride,
+                      cv::Mat* mask) {
+  const Pose X_BT = table.workspace ? table.workspace->X_BT(X_WT) : Pose::Identity();
   const int rows = view.rows / stride, cols = view.cols / stride;
   mask->create(rows, cols, CV_8UC1);
   for (int r = 0; r < rows; ++r) {
@@ -289,7 +289,7 @@ void ObjectCentreMask(const cv::Mat& view, const cv::Mat* labels, const CameraIn
       const int u = c * stride + stride / 2;
       const float z = view.at<float>(v, u);
       const bool on_target = target == nullptr || target[u] != 0;
-      out[c] = on_target && z > 0 && IsObjectPoint(X_TV * k.Backproject(u, v, z), table) ? 255 : 0;
+      out[c] = on_target && z > 0 && IsObjectPoint(X_TV * k.Backproject(u, v, z), table, X_BT) ? 255 : 0;
     }
   }
 }
@@ -630,14 +630,17 @@ struct ViewGrasps {
 // approach from the pre-grasp pose included, does not collide with the
 // frame's cloud into result->grasps; counts the colliding ones checked on
 // the way. Without the check: all of them (there are top_n at most).
-void AddCollisionFreeGrasps(const Scene& scene, const PlannerConfig& config, std::vector<Grasp6> candidates,
+// `earlier`: other frames of the scene whose clouds join the check
+// (FusedCollisionChecker; empty: this frame's only).
+void AddCollisionFreeGrasps(const Scene& scene, const std::vector<const Scene*>& earlier,
+                            const PlannerConfig& config, std::vector<Grasp6> candidates,
                             PlanResult* result) {
   if (!config.collision.enabled) {
     for (auto& g : candidates) result->grasps.push_back(std::move(g));
     return;
   }
   const auto start = Clock::now();
-  const GraspCollisionChecker checker(scene, config.gripper, config.collision);
+  const FusedCollisionChecker checker(scene, earlier, config.gripper, config.collision);
   for (auto& g : candidates) {
     if (static_cast<int>(result->grasps.size()) >= config.top_n) break;
     if (checker.Check(g.X_CG, g.width).collides) {
@@ -699,7 +702,7 @@ struct Planner::Impl {
     }
     const auto t1 = Clock::now();
     ObjectCentreMask(s->view, reprojector.labelled() ? &s->labels : nullptr, view_k, X_TV,
-                     config.scene.table, model.layout().stride, &s->object_centres);
+                     reprojector.X_WT(), config.scene.table, model.layout().stride, &s->object_centres);
     model.Evaluate(s->view, view_k, s->quality.get(), &s->tensor, &s->object_centres);
     ViewScore score;
     score.quality = config.direction_score == DirectionScore::kCentres
@@ -772,7 +775,8 @@ struct Planner::Impl {
   // the stage's timing. Returns its score.
   ViewScore AddGraspsOfView(const Scene& scene, const Reprojector& reprojector, const Pose& X_TV,
                             const ApproachDirection& direction, const std::string& stage,
-                            const KeptViews* kept, PlanResult* result) {
+                            const KeptViews* kept, PlanResult* result,
+                            const std::vector<const Scene*>& earlier = {}) {
     const auto start = Clock::now();
     ViewGrasps view = GraspsOfView(reprojector, X_TV, result->k, kept);
     if (!view.from_selection) ++result->evaluated_views;
@@ -784,7 +788,7 @@ struct Planner::Impl {
     for (const auto& g : view.grasps) {
       candidates.push_back(ToGrasp6(g, reprojector.intrinsics(), X_TV, scene, direction));
     }
-    AddCollisionFreeGrasps(scene, config, std::move(candidates), result);
+    AddCollisionFreeGrasps(scene, earlier, config, std::move(candidates), result);
     SetGraspStatus(config.min_quality, stage, result);
     result->direction_quality = view.score.quality;
     result->timing_ms.reprojection += view.score.reprojection_ms;
@@ -990,9 +994,21 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   }
   // The real view itself, resampled to the virtual-view size (same scale the
   // quality model saw during selection), holes filled as for virtual views.
+  // The earlier frames' clouds for the collision check (analysed with the
+  // same scratch, one after the other: a Scene does not point into it).
+  std::vector<Scene> earlier_scenes;
+  if (config_.collision.enabled && config_.collision.fuse_frames) {
+    const auto fuse_start = Clock::now();
+    for (const ObservedFrame& frame : options.earlier_frames) {
+      earlier_scenes.push_back(AnalyzeScene(frame.image, &frame.X_WC, config_.scene, scratch.get()));
+    }
+    result.timing_ms.collision += MillisecondsSince(fuse_start);
+  }
+  std::vector<const Scene*> earlier;
+  for (const Scene& s : earlier_scenes) earlier.push_back(&s);
   const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted);
-  const ViewScore score =
-      impl_->AddGraspsOfView(scene, reprojector, scene.X_TC(), direction, kSecondSight, nullptr, &result);
+  const ViewScore score = impl_->AddGraspsOfView(scene, reprojector, scene.X_TC(), direction, kSecondSight,
+                                                 nullptr, &result, earlier);
   result.directions.push_back({direction, score.quality, 0});
   result.timing_ms.total = MillisecondsSince(start);
   return result;

@@ -22,7 +22,7 @@ bool ReprojectionConfig::IsValid(std::string* error) const {
 
 Reprojector::Reprojector(const Scene& scene, const ReprojectionConfig& config,
                          const CameraIntrinsics* virtual_intrinsics, bool label_objects)
-    : config_(config), labelled_(label_objects) {
+    : config_(config), X_WT_(scene.X_WT()), labelled_(label_objects) {
   ThrowIfInvalid(config, "reprojection");
   // Callers check the scene status first (a frame without a table is a
   // planner status, not an error).

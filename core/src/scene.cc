@@ -188,14 +188,16 @@ bool TableConfig::IsValid(std::string* error) const {
   c.Require(height_ok, "max_object_height", max_object_height, height_what.c_str());
   c.Require(min_object_points >= 1, "min_object_points", min_object_points, "must be >= 1");
   if (workspace) {
-    c.Nested("workspace: ", IsFinite(workspace->min_T) && IsFinite(workspace->max_T),
-             "min_T and max_T must be finite");
-    const bool ordered = (workspace->min_T.array() < workspace->max_T.array()).all();
+    c.Nested("workspace: ", workspace->frame == WorkspaceFrame::kTable || workspace->frame == WorkspaceFrame::kWorld,
+             "frame must be table or world");
+    c.Nested("workspace: ", IsFinite(workspace->min_B) && IsFinite(workspace->max_B),
+             "min_B and max_B must be finite");
+    const bool ordered = (workspace->min_B.array() < workspace->max_B.array()).all();
     std::string order_why;
     if (!ordered) {
       std::ostringstream s;
-      s << "min_T = (" << workspace->min_T.transpose() << ") must be < max_T = ("
-        << workspace->max_T.transpose() << ") in every axis";
+      s << "min_B = (" << workspace->min_B.transpose() << ") must be < max_B = ("
+        << workspace->max_B.transpose() << ") in every axis";
       order_why = s.str();
     }
     c.Nested("workspace: ", ordered, order_why);
@@ -216,6 +218,16 @@ bool SceneConfig::IsValid(std::string* error) const {
   c.Nested("table.", table);
   c.Nested("normals.", normals);
   return c.ok();
+}
+
+const char* ToString(WorkspaceFrame frame) {
+  return frame == WorkspaceFrame::kWorld ? "world" : "table";
+}
+
+WorkspaceFrame ParseWorkspaceFrame(const std::string& name) {
+  if (name == "table") return WorkspaceFrame::kTable;
+  if (name == "world") return WorkspaceFrame::kWorld;
+  GADS_THROW("workspace frame '" << name << "' is unknown; expected one of: table, world");
 }
 
 const char* ToString(SceneStatus status) {
@@ -473,34 +485,35 @@ void SetTable(const TableFit& table, const Pose* X_WC, Scene* scene) {
 // The optional workspace box as a test on points in C (everything passes without a box).
 class WorkspaceTest {
  public:
-  WorkspaceTest(const std::optional<WorkspaceBox>& box, const Pose& X_TC)
+  // X_BC: the camera in the box's frame B.
+  WorkspaceTest(const std::optional<WorkspaceBox>& box, const Pose& X_BC)
       : active_(box.has_value()),
-        R_TC_(X_TC.linear().cast<float>()),
-        p_TC_(X_TC.translation().cast<float>()),
-        min_T_(box ? Eigen::Vector3f(box->min_T.cast<float>()) : Eigen::Vector3f::Zero()),
-        max_T_(box ? Eigen::Vector3f(box->max_T.cast<float>()) : Eigen::Vector3f::Zero()) {}
+        R_BC_(X_BC.linear().cast<float>()),
+        p_BC_(X_BC.translation().cast<float>()),
+        min_B_(box ? Eigen::Vector3f(box->min_B.cast<float>()) : Eigen::Vector3f::Zero()),
+        max_B_(box ? Eigen::Vector3f(box->max_B.cast<float>()) : Eigen::Vector3f::Zero()) {}
 
   // True when there is no box or p_C lies inside it (bounds included).
   bool Contains(const Eigen::Vector3f& p_C) const {
     if (!active_) return true;
-    const Eigen::Vector3f p_T = R_TC_ * p_C + p_TC_;
-    return (p_T.array() >= min_T_.array()).all() && (p_T.array() <= max_T_.array()).all();
+    const Eigen::Vector3f p_B = R_BC_ * p_C + p_BC_;
+    return (p_B.array() >= min_B_.array()).all() && (p_B.array() <= max_B_.array()).all();
   }
 
  private:
   bool active_;
-  Eigen::Matrix3f R_TC_;
-  Eigen::Vector3f p_TC_;
-  Eigen::Vector3f min_T_;
-  Eigen::Vector3f max_T_;
+  Eigen::Matrix3f R_BC_;
+  Eigen::Vector3f p_BC_;
+  Eigen::Vector3f min_B_;
+  Eigen::Vector3f max_B_;
 };
 
 // Object points: valid pixels between object_margin and max_object_height above the table and
 // inside the workspace box, into `object_indices` and (255) `object_mask` (continuous, zeroed).
 void SelectObjectPoints(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& valid,
                         const Plane& table, const Pose& X_TC, const TableConfig& tc,
-                        std::vector<int>* object_indices, cv::Mat* object_mask) {
-  const WorkspaceTest workspace(tc.workspace, X_TC);
+                        const Pose& X_WT, std::vector<int>* object_indices, cv::Mat* object_mask) {
+  const WorkspaceTest workspace(tc.workspace, tc.workspace ? tc.workspace->X_BT(X_WT) * X_TC : X_TC);
   object_indices->clear();
   for (int i : valid) {
     const double h = table.Distance(points[i]);
@@ -722,7 +735,7 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
   }
   SetTable(*table, X_WC, &scene);
 
-  SelectObjectPoints(points, valid, table->plane, scene.X_TC(), tc, &scene.object_indices,
+  SelectObjectPoints(points, valid, table->plane, scene.X_TC(), tc, scene.X_WT(), &scene.object_indices,
                      &scene.object_mask);
   scene.timing_ms.objects = clock.Lap();
   if (!EnoughObjectPoints(tc.min_object_points, &scene)) return clock.Finish(&scene);

@@ -27,6 +27,14 @@ PlanResult JobPlanner::PlanOverview(const Job& job, const DecodedFrame& frame) {
     session.options.seed = result.seed;
     // A mask is in the pixels of its own frame: the second sight brings its own.
     session.options.target_mask = cv::Mat();
+    // The overview's cloud joins the second sight's collision check
+    // (collision.fuse_frames), kept at half resolution (a copy: a quarter of
+    // the frame's memory per session).
+    session.options.earlier_frames.clear();
+    if (config_.collision.enabled && config_.collision.fuse_frames) {
+      session.options.earlier_frames.push_back(
+          {HalfResolution(frame.image), result.X_WC});
+    }
     sessions_->Put(SessionStore::Key(job.key, job.frame.request_id), session, Clock::now());
   }
   return result;

@@ -377,7 +377,11 @@ AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backe
     const DepthImage second = Capture(world, renderer, first.X_WV, &rng, &X_WV);
     rec.phase_ms.render += NowMs() - t0;
     t0 = NowMs();
-    const PlanResult r2 = backend->PlanSecondSight(second, X_WV, first.direction, options.plan);
+    // The overview joins the collision check of the second sight's grasps
+    // (collision.fuse_frames): it saw sides the second camera does not.
+    PlanOptions second_options = options.plan;
+    second_options.earlier_frames.push_back({HalfResolution(image), X_WC});
+    const PlanResult r2 = backend->PlanSecondSight(second, X_WV, first.direction, second_options);
     rec.phase_ms.plan += NowMs() - t0;
     rec.second_status = ToString(r2.status);
     rec.second_ms = r2.timing_ms.total;

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -95,6 +96,43 @@ TEST(DepthImage, SizeMismatchIsAnError) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("641x480"), std::string::npos) << e.what();
   }
+}
+
+TEST(DepthImage, HalfResolutionKeepsEveryOtherPixelOnTheSameRays) {
+  DepthImage full;
+  full.intrinsics = CameraIntrinsics{500.0, 510.0, 319.5, 239.5, 640, 480};
+  full.depth.create(480, 640, CV_32FC1);
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) full.depth.at<float>(v, u) = 0.5f + 0.001f * u + 0.0001f * v;
+  }
+  const DepthImage half = HalfResolution(full);
+  ASSERT_EQ(half.depth.cols, 320);
+  ASSERT_EQ(half.depth.rows, 240);
+  EXPECT_EQ(half.intrinsics.width, 320);
+  EXPECT_EQ(half.intrinsics.height, 240);
+  std::string error;
+  EXPECT_TRUE(half.intrinsics.IsValid(&error)) << error;
+  for (int v : {0, 17, 239}) {
+    for (int u : {0, 101, 319}) {
+      const float z = half.depth.at<float>(v, u);
+      EXPECT_EQ(z, full.depth.at<float>(2 * v, 2 * u));
+      // The same 3-D point as the full image's pixel (2u, 2v).
+      const Eigen::Vector3d a = half.intrinsics.Backproject(u, v, z);
+      const Eigen::Vector3d b = full.intrinsics.Backproject(2 * u, 2 * v, z);
+      EXPECT_LT((a - b).norm(), 1e-12) << u << "," << v;
+    }
+  }
+  // Odd sizes keep the last row and column.
+  DepthImage odd;
+  odd.intrinsics = CameraIntrinsics{10.0, 10.0, 2.0, 1.0, 5, 3};
+  odd.depth = cv::Mat(3, 5, CV_32FC1, cv::Scalar(1.0f));
+  const DepthImage h = HalfResolution(odd);
+  EXPECT_EQ(h.depth.cols, 3);
+  EXPECT_EQ(h.depth.rows, 2);
+  EXPECT_EQ(h.intrinsics.width, 3);
+  // A depth that does not match its intrinsics is an input error.
+  odd.intrinsics.width = 6;
+  EXPECT_THROW(HalfResolution(odd), InputError);
 }
 
 TEST(Direction, UnitVectorRoundTripAndWrap) {

@@ -327,5 +327,97 @@ TEST(PlannerCollision, EveryCandidateCollidingIsNoGraspSayingSo) {
   EXPECT_NE(r.message.find("candidate grasps collide"), std::string::npos) << r.message;
 }
 
+// Fused frames (second sight + overview): a neighbour only the earlier
+// frame saw still vetoes the grasp, through the world frame and at half
+// resolution too.
+TEST(FusedCollision, NeighbourSeenOnlyByTheEarlierFrameVetoes) {
+  const SyntheticScene seen_now{{MakeBox(kTarget)}};
+  const SyntheticScene seen_before{{MakeBox(kTarget), MakeBox({0.04, 0.04, 0.12}, 0.075, 0)}};
+  // The second sight from an inclined camera (another camera frame than the
+  // overview's), which "did not see" the neighbour.
+  auto now = std::make_unique<Frame>();
+  now->frame = RenderFrame(seen_now, LookAtCamera({-0.25, 0.05, 0.55}, Eigen::Vector3d::Zero()));
+  now->scene = AnalyzeScene(now->frame.image, &now->frame.X_WC, SceneConfig{});
+  ASSERT_EQ(now->scene.status, SceneStatus::kOk) << now->scene.message;
+  const auto before = Observe(seen_before);
+  ASSERT_EQ(before->scene.status, SceneStatus::kOk) << before->scene.message;
+  const Pose X_WC0 = now->frame.X_WC;
+  const Pose X_C0G = X_WC0.inverse() * TopDown(0, 0, 0.03);
+  const GripperConfig gripper;
+  const CollisionConfig config;
+
+  const FusedCollisionChecker alone(now->scene, {}, gripper, config);
+  EXPECT_EQ(alone.frames(), 1);
+  EXPECT_FALSE(alone.Check(X_C0G, kWidth).collides) << Describe(alone.Check(X_C0G, kWidth));
+
+  const FusedCollisionChecker fused(now->scene, {&before->scene}, gripper, config);
+  EXPECT_EQ(fused.frames(), 2);
+  const CollisionResult r = fused.Check(X_C0G, kWidth);
+  EXPECT_TRUE(r.collides);
+  EXPECT_EQ(r.part, CollisionPart::kPalm) << Describe(r);
+
+  const Scene half = AnalyzeScene(HalfResolution(before->frame.image), &before->frame.X_WC, SceneConfig{});
+  ASSERT_NE(half.status, SceneStatus::kNoTable) << half.message;
+  const FusedCollisionChecker fused_half(now->scene, {&half}, gripper, config);
+  const CollisionResult rh = fused_half.Check(X_C0G, kWidth);
+  EXPECT_TRUE(rh.collides);
+  EXPECT_EQ(rh.part, CollisionPart::kPalm) << Describe(rh);
+
+  // Without the neighbour in either frame the fused check keeps the grasp.
+  const auto empty_before = Observe(seen_now);
+  const FusedCollisionChecker clear(now->scene, {&empty_before->scene}, gripper, config);
+  EXPECT_FALSE(clear.Check(X_C0G, kWidth).collides) << Describe(clear.Check(X_C0G, kWidth));
+}
+
+TEST(FusedCollision, EarlierFrameWithoutTableIsSkipped) {
+  const auto now = Observe(SyntheticScene{{MakeBox(kTarget)}});
+  DepthImage nothing = now->frame.image;
+  nothing.depth = cv::Mat::zeros(nothing.depth.size(), CV_32FC1);
+  const Scene no_table = AnalyzeScene(nothing, &now->frame.X_WC, SceneConfig{});
+  ASSERT_EQ(no_table.status, SceneStatus::kNoTable);
+  const FusedCollisionChecker fused(now->scene, {&no_table}, GripperConfig{}, CollisionConfig{});
+  EXPECT_EQ(fused.frames(), 1);
+}
+
+// The planner's second sight with the overview frame in
+// PlanOptions::earlier_frames: its grasps are collision-free in both
+// frames; fuse_frames false ignores the earlier frames.
+TEST(PlannerCollision, SecondSightChecksAgainstTheOverviewToo) {
+  PlannerConfig config;
+  config.num_workers = 2;
+  int checked = 0, rejected_more = 0;
+  for (std::uint64_t seed : {3u, 5u, 8u}) {
+    const SyntheticScene world = MakeClutterScene(14, 0.10, seed);
+    const SyntheticFrame overview = RenderFrame(world, StraightDownCamera(kCameraHeight));
+    const Planner planner(config);
+    const PlanResult first = planner.Plan(overview.image, &overview.X_WC);
+    if (first.status != PlanStatus::kOk) continue;
+    const SyntheticFrame second = RenderFrame(world, first.X_WV);
+    PlanOptions options;
+    options.earlier_frames.push_back({HalfResolution(overview.image), overview.X_WC});
+    const PlanResult fused = planner.PlanSecondSight(second.image, first.X_WV, first.direction, options);
+    const PlanResult alone = planner.PlanSecondSight(second.image, first.X_WV, first.direction);
+    EXPECT_GE(fused.grasps_in_collision, alone.grasps_in_collision) << "seed " << seed;
+    rejected_more += fused.grasps_in_collision > alone.grasps_in_collision;
+    const Scene s0 = AnalyzeScene(second.image, &first.X_WV, config.scene);
+    const Scene s1 = AnalyzeScene(options.earlier_frames[0].image, &overview.X_WC, config.scene);
+    const FusedCollisionChecker both(s0, {&s1}, config.gripper, config.collision);
+    for (const Grasp6& g : fused.grasps) {
+      EXPECT_FALSE(both.Check(g.X_CG, g.width).collides) << "seed " << seed;
+      ++checked;
+    }
+    PlannerConfig off = config;
+    off.collision.fuse_frames = false;
+    const PlanResult ignored = Planner(off).PlanSecondSight(second.image, first.X_WV, first.direction, options);
+    ASSERT_EQ(ignored.grasps.size(), alone.grasps.size());
+    for (std::size_t i = 0; i < alone.grasps.size(); ++i) {
+      EXPECT_TRUE(ignored.grasps[i].X_WG.isApprox(alone.grasps[i].X_WG)) << "seed " << seed;
+    }
+  }
+  EXPECT_GT(checked, 0);
+  std::cout << checked << " fused second-sight grasps checked; " << rejected_more
+            << " of 3 second sights rejected more candidates with the overview\n";
+}
+
 }  // namespace
 }  // namespace gads

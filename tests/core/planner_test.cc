@@ -26,8 +26,8 @@ PlannerConfig FastConfig(int workers = 2) {
 PlannerConfig PrimesenseConfig() {
   PlannerConfig config = FastConfig();
   WorkspaceBox box;
-  box.min_T = {-0.24, -0.145, -0.01};
-  box.max_T = {0.24, 0.22, 0.30};
+  box.min_B = {-0.24, -0.145, -0.01};
+  box.max_B = {0.24, 0.22, 0.30};
   config.scene.table.workspace = box;
   return config;
 }

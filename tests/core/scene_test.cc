@@ -152,12 +152,12 @@ TEST(SceneConfigTest, InvalidFieldsAreNamed) {
       {[](SceneConfig* c) { c->table.min_object_points = 0; }, "table.min_object_points"},
       {[](SceneConfig* c) {
          c->table.workspace = WorkspaceBox{};
-         c->table.workspace->max_T.x() = -2.0;
+         c->table.workspace->max_B.x() = -2.0;
        },
        "table.workspace"},
       {[](SceneConfig* c) {
          c->table.workspace = WorkspaceBox{};
-         c->table.workspace->min_T.y() = INFINITY;
+         c->table.workspace->min_B.y() = INFINITY;
        },
        "table.workspace"},
       {[](SceneConfig* c) { c->normals.max_depth_change_factor = 0.0; },
@@ -431,7 +431,7 @@ TEST(AnalyzeSceneTest, WorkspaceBoxExcludesOutsideObjects) {
       SyntheticScene{{MakeBox({0.06, 0.06, 0.05}, -0.15, 0.0), MakeBox({0.06, 0.06, 0.05}, 0.15, 0.0)}},
       StraightDownCamera(0.7));
   SceneConfig config;
-  config.table.workspace = WorkspaceBox{{0.0, -0.3, -0.05}, {0.3, 0.3, 0.5}};
+  config.table.workspace = WorkspaceBox{WorkspaceFrame::kTable, {0.0, -0.3, -0.05}, {0.3, 0.3, 0.5}};
   const Scene scene = Analyze(frame, config);
   ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
   EXPECT_GT(Compare(scene.object_mask, TruthMask(frame, 2)).IoU(), 0.95);
@@ -439,6 +439,34 @@ TEST(AnalyzeSceneTest, WorkspaceBoxExcludesOutsideObjects) {
   // Without the box both objects are found.
   const Scene all = Analyze(frame);
   EXPECT_GT(Compare(all.object_mask, TruthMask(frame)).IoU(), 0.95);
+}
+
+// A box in the world frame stays on the same object from any camera; the
+// same numbers in the table frame move with the camera's T (origin where
+// the optical axis meets the table).
+TEST(AnalyzeSceneTest, WorkspaceBoxInTheWorldFrameIsFixedAcrossCameras) {
+  const SyntheticScene world{{MakeBox({0.06, 0.06, 0.05}, -0.15, 0.0), MakeBox({0.06, 0.06, 0.05}, 0.15, 0.0)}};
+  const SyntheticFrame overview = RenderFrame(world, StraightDownCamera(0.7));
+  // Straight down from 0.3 m along +x_W: T's origin (and x_T = x_W) lies there.
+  Pose X_WC_aside = StraightDownCamera(0.7);
+  X_WC_aside.translation().x() += 0.3;
+  const SyntheticFrame aside = RenderFrame(world, X_WC_aside);
+  SceneConfig config;
+  config.table.workspace = WorkspaceBox{WorkspaceFrame::kWorld, {0.0, -0.3, -0.05}, {0.3, 0.3, 0.5}};
+  for (const SyntheticFrame* frame : {&overview, &aside}) {
+    const Scene scene = Analyze(*frame, config);
+    ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+    EXPECT_GT(Compare(scene.object_mask, TruthMask(*frame, 2)).IoU(), 0.9);
+    EXPECT_EQ(Compare(scene.object_mask, TruthMask(*frame, 1)).intersection, 0);
+  }
+  // The same box in T: from the second camera it lies 0.3 m further along
+  // x_W, past both objects.
+  config.table.workspace->frame = WorkspaceFrame::kTable;
+  EXPECT_EQ(Analyze(aside, config).status, SceneStatus::kNoObjects);
+  // Frame names parse and print.
+  EXPECT_EQ(ParseWorkspaceFrame("world"), WorkspaceFrame::kWorld);
+  EXPECT_STREQ(ToString(WorkspaceFrame::kTable), "table");
+  EXPECT_THROW(ParseWorkspaceFrame("camera"), InputError);
 }
 
 TEST(AnalyzeSceneTest, HeightLimitsAndDepthRange) {

@@ -35,7 +35,7 @@ TEST(PlannerYaml, ReadsNestedValuesOverDefaults) {
   EXPECT_EQ(config.gads_cem.m, 12);  // default kept
   EXPECT_DOUBLE_EQ(config.gripper.max_opening, 0.1);
   ASSERT_TRUE(config.scene.table.workspace.has_value());
-  EXPECT_DOUBLE_EQ(config.scene.table.workspace->max_T.z(), 0.4);
+  EXPECT_DOUBLE_EQ(config.scene.table.workspace->max_B.z(), 0.4);
 }
 
 TEST(PlannerYaml, AcceptsAPlannerSection) {
@@ -151,7 +151,7 @@ namespace {
 TEST(PlannerYaml, ShippedDeployConfigsAreValid) {
   const auto config = yaml::ReadPlannerConfigFile(std::string(GADS_SOURCE_DIR) + "/deploy/primesense.yaml");
   ASSERT_TRUE(config.scene.table.workspace.has_value());
-  EXPECT_LT(config.scene.table.workspace->min_T.y(), 0.0);
+  EXPECT_LT(config.scene.table.workspace->min_B.y(), 0.0);
 }
 
 }  // namespace

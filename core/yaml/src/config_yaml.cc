@@ -28,6 +28,12 @@ Method EnumFromYaml(const std::string& name, Method*, const std::string& path) {
   return ParseAt(name, path, ParseMethod);
 }
 
+std::string EnumToYaml(WorkspaceFrame value) { return ToString(value); }
+
+WorkspaceFrame EnumFromYaml(const std::string& name, WorkspaceFrame*, const std::string& path) {
+  return ParseAt(name, path, ParseWorkspaceFrame);
+}
+
 std::string EnumToYaml(DirectionScore value) { return ToString(value); }
 
 DirectionScore EnumFromYaml(const std::string& name, DirectionScore*, const std::string& path) {

@@ -31,6 +31,14 @@ struct DepthImage {
 /// (else InputError). Returns the number of valid pixels.
 int SanitizeDepth(const DepthRange& range, cv::Mat* depth);
 
+/// Every second pixel of every second row of `image` (CV_32FC1 matching its
+/// intrinsics, else InputError), with the intrinsics of that grid: a quarter
+/// of the memory for a cloud kept to check collisions against later (the
+/// overview of a second sight). Depths are copied, not averaged, so no
+/// mixed depth appears at object edges. Images of 1 pixel in a direction
+/// keep that pixel.
+DepthImage HalfResolution(const DepthImage& image);
+
 /// Throws InputError naming `what` unless `depth` is CV_32FC1 and its size
 /// equals the intrinsics' width x height.
 void CheckDepthMatchesIntrinsics(const cv::Mat& depth,

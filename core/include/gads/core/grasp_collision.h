@@ -54,6 +54,7 @@
 /// cannot.
 
 #include <string>
+#include <vector>
 
 #include "gads/core/gripper.h"
 #include "gads/core/pose.h"
@@ -101,6 +102,11 @@ struct CollisionConfig {
   /// The planner checks up to candidate_factor * top_n distinct grasps of a
   /// view, best first, and keeps the top_n collision-free ones, in [1, 100].
   int candidate_factor = 4;
+  /// Second sight: the clouds of the frames seen before it (the overview,
+  /// PlanOptions::earlier_frames) join the check in the world frame, so a
+  /// side the second camera cannot see but the first one saw still counts
+  /// (FusedCollisionChecker). false: the second sight's own cloud only.
+  bool fuse_frames = true;
 
   /// Checks every bound above (gads::Checker); names the violated field.
   bool IsValid(std::string* error) const;
@@ -168,6 +174,38 @@ class GraspCollisionChecker {
   const Scene& scene_;     // borrowed; outlives the checker
   GripperConfig gripper_;  // copied
   CollisionConfig config_; // copied
+};
+
+/// The gripper checked against several frames of one scene (the second
+/// sight and the overview before it): a grasp collides when it collides in
+/// any frame. Each frame is tested by its own GraspCollisionChecker in its
+/// own camera, the grasp carried there through the world frame
+/// (X_CkG = X_WCk^-1 * X_WC0 * X_C0G), so each frame keeps its own table
+/// plane and, with unknown_space occupied, its own shadows (the union of the
+/// frames' unseen space: conservative where one frame saw what the other
+/// did not). Immutable after construction; Check() may be called from
+/// several threads at once.
+class FusedCollisionChecker {
+ public:
+  /// `primary`: the frame the grasps are expressed in (X_C0G); `earlier`:
+  /// other frames of the same scene, their X_WC in the same world frame as
+  /// primary's. Frames without a table (status kNoTable) are skipped. All
+  /// scenes are borrowed and must outlive the checker; `earlier` itself
+  /// (the vector) may go away. Throws InputError as GraspCollisionChecker.
+  FusedCollisionChecker(const Scene& primary, const std::vector<const Scene*>& earlier,
+                        const GripperConfig& gripper, const CollisionConfig& config);
+
+  /// The check of the first frame (primary first) in which the gripper at
+  /// X_C0G (in the primary camera) with opening `width` collides, or the
+  /// primary frame's collision-free result.
+  CollisionResult Check(const Pose& X_C0G, double width) const;
+
+  /// Frames checked (1 + the earlier frames with a table).
+  int frames() const { return static_cast<int>(checkers_.size()); }
+
+ private:
+  std::vector<GraspCollisionChecker> checkers_;  // primary first
+  std::vector<Pose> X_CkC0_;                     // from the primary camera into frame k's
 };
 
 }  // namespace gads

@@ -124,6 +124,12 @@ struct PlannerConfig {
 };
 
 /// Per-request overrides (the daemon's frames may carry them).
+/// A depth frame seen earlier, with the pose of its camera.
+struct ObservedFrame {
+  DepthImage image;              ///< depth and intrinsics (cv::Mat shares the pixels)
+  Pose X_WC = Pose::Identity();  ///< its camera C in world W
+};
+
 struct PlanOptions {
   std::optional<Method> method;       ///< method instead of config.method
   std::optional<int> k;               ///< k instead of config.k
@@ -135,6 +141,13 @@ struct PlanOptions {
   /// collision check). Shared, not copied; the caller keeps it unchanged
   /// during the call.
   cv::Mat target_mask;
+  /// Second sight only (Plan() ignores it): frames of the same scene seen
+  /// before this one, typically the overview with the X_WC its plan
+  /// returned, in the world frame of the second sight's X_WV. With
+  /// collision.fuse_frames their clouds join the collision check of the
+  /// second sight's grasps (FusedCollisionChecker). Pixels shared, not
+  /// copied; the caller keeps them unchanged during the call.
+  std::vector<ObservedFrame> earlier_frames;
 };
 
 /// Expected outcomes of planning.

@@ -78,12 +78,15 @@ class Reprojector {
 
   /// Intrinsics of the virtual camera.
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
+  /// Pose of the scene's table frame T in the world (scene.X_WT()).
+  const Pose& X_WT() const { return X_WT_; }
   /// Number of points re-projected per view.
   int num_points() const { return static_cast<int>(points_T_.size() / 3); }
 
  private:
   ReprojectionConfig config_;
   CameraIntrinsics intrinsics_;
+  Pose X_WT_ = Pose::Identity();  // the scene's table in the world
   // Render and RenderLabelled (labels null: depth only), arguments checked.
   void RenderInto(const Pose& X_TV, ReprojectionScratch* scratch, cv::Mat* out,
                   cv::Mat* labels) const;

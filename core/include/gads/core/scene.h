@@ -20,10 +20,36 @@
 
 namespace gads {
 
-/// Axis-aligned box in the table frame T [m] restricting object points.
+/// The frame a WorkspaceBox is fixed in.
+enum class WorkspaceFrame {
+  /// T of each frame: the table plane under the camera, origin where the
+  /// optical axis meets it. T moves with the camera, so a box set on the
+  /// overview is elsewhere for the second sight.
+  kTable,
+  /// The world W of the frame's camera pose X_WC: fixed to the robot, the
+  /// same box for the overview and the second sight. A frame without a
+  /// camera pose has W = T.
+  kWorld,
+};
+
+/// "table", "world".
+const char* ToString(WorkspaceFrame frame);
+/// Parses "table" or "world"; throws InputError listing the choices.
+WorkspaceFrame ParseWorkspaceFrame(const std::string& name);
+
+/// Axis-aligned box in its frame B (T or W) [m] restricting object points.
 struct WorkspaceBox {
-  Eigen::Vector3d min_T{-1.0, -1.0, -0.05};  ///< lower corner in T [m]
-  Eigen::Vector3d max_T{1.0, 1.0, 1.0};      ///< upper corner in T [m]
+  WorkspaceFrame frame = WorkspaceFrame::kTable;  ///< B: table (T) or world (W)
+  Eigen::Vector3d min_B{-1.0, -1.0, -0.05};       ///< lower corner in B [m]
+  Eigen::Vector3d max_B{1.0, 1.0, 1.0};           ///< upper corner in B [m]
+
+  /// True when p_B (a point in B) lies inside the box, bounds included.
+  bool Contains(const Eigen::Vector3d& p_B) const {
+    return (p_B.array() >= min_B.array()).all() && (p_B.array() <= max_B.array()).all();
+  }
+  /// The pose X_BT of T in the box's frame B for a frame whose table lies at
+  /// X_WT in the world: identity for kTable, X_WT for kWorld.
+  Pose X_BT(const Pose& X_WT) const { return frame == WorkspaceFrame::kWorld ? X_WT : Pose::Identity(); }
 };
 
 /// Table fit and object extraction parameters.

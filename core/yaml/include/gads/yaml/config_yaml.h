@@ -16,9 +16,15 @@ template <class A> void Serialize(A* a, DepthRange* c) {
   a->Visit("z_min", &c->z_min);
   a->Visit("z_max", &c->z_max);
 }
+/// "table", "world" (names of ToString(WorkspaceFrame)).
+std::string EnumToYaml(WorkspaceFrame value);
+/// Parses "table" or "world"; throws InputError naming `path` and the choices.
+WorkspaceFrame EnumFromYaml(const std::string& name, WorkspaceFrame*, const std::string& path);
+
 template <class A> void Serialize(A* a, WorkspaceBox* c) {
-  a->Visit("min", &c->min_T);
-  a->Visit("max", &c->max_T);
+  a->Visit("frame", &c->frame);
+  a->Visit("min", &c->min_B);
+  a->Visit("max", &c->max_B);
 }
 template <class A> void Serialize(A* a, TableConfig* c) {
   a->Visit("ransac_distance", &c->ransac_distance);
@@ -109,6 +115,7 @@ template <class A> void Serialize(A* a, CollisionConfig* c) {
   a->Visit("shadow_margin", &c->shadow_margin);
   a->Visit("min_points", &c->min_points);
   a->Visit("candidate_factor", &c->candidate_factor);
+  a->Visit("fuse_frames", &c->fuse_frames);
 }
 
 template <class A> void Serialize(A* a, AlternativesConfig* c) {
