@@ -25,6 +25,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GadsCompileOptions)
 gads_enable_sanitizers("${GADS_SANITIZE}")
 include(GNUInstallDirs)
+include(GadsInstall)
 
 # Fuzzing (tests/fuzz/README.md): the one exception to target-based
 # settings. Every GADS target is instrumented for libFuzzer's coverage
@@ -74,6 +75,31 @@ add_subdirectory(client)
 if(GADS_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)
 endif()
+
+# The installed package (cmake/GadsInstall.cmake): lib/cmake/gads
+# (find_package(gads) -> gads::core, ...), lib/pkgconfig/gads.pc.
+gads_install_package()
+# Config examples, docs, the license and the systemd unit.
+install(FILES deploy/gadsd.example.yaml deploy/primesense.yaml deploy/sim-legacy-physics.yaml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/gads)
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+if(GADS_BUILD_DAEMON)
+  gads_install_systemd_unit(${CMAKE_CURRENT_SOURCE_DIR}/deploy/gadsd.service)
+endif()
+# `cpack -G DEB` in the build folder: a .deb of what `cmake --install`
+# installs, under the configured prefix (configure with
+# -DCMAKE_INSTALL_PREFIX=/usr for a package in /usr), with the run-time
+# library dependencies of the programs computed by dpkg-shlibdeps.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_VENDOR "The GADS authors")
+set(CPACK_PACKAGE_CONTACT "The GADS authors")
+set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
+set(CPACK_RESOURCE_FILE_LICENSE ${CMAKE_CURRENT_SOURCE_DIR}/LICENSE)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+include(CPack)
 
 if(GADS_BUILD_TESTS)
   enable_testing()

@@ -7,8 +7,12 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(gads_plan_json src/plan_json.cc)
 add_library(gads::plan_json ALIAS gads_plan_json)
 gads_target_defaults(gads_plan_json)
-target_include_directories(gads_plan_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(gads_plan_json PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gads_plan_json PUBLIC gads::core gads::json nlohmann_json::nlohmann_json)
+gads_install_library(gads_plan_json)
+install(DIRECTORY include/gads DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # The `gads` command-line program: offline tools (view, seeds, plan, config)
 # and LCM clients (send, watch, status; gads::lcm_client's PlannerClient).

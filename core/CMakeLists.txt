@@ -50,7 +50,8 @@ add_library(gads_yaml yaml/src/config_yaml.cc)
 add_library(gads::yaml ALIAS gads_yaml)
 gads_target_defaults(gads_yaml)
 target_include_directories(gads_yaml PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/yaml/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/yaml/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gads_yaml PUBLIC gads::core yaml-cpp)
 
 # gads::json — the JSON form of vectors, rotations and poses (one convention:
@@ -65,7 +66,9 @@ target_include_directories(gads_json PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gads_json PUBLIC gads::core nlohmann_json::nlohmann_json)
 
-install(TARGETS gads_core gads_yaml gads_json EXPORT gadsTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# Exported as gads::core, gads::yaml, gads::json (cmake/GadsInstall.cmake).
+gads_install_library(gads_core)
+gads_install_library(gads_yaml)
+gads_install_library(gads_json)
 install(DIRECTORY include/gads yaml/include/gads json/include/gads
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

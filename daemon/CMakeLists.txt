@@ -20,5 +20,5 @@ gads_target_defaults(gadsd)
 target_link_libraries(gadsd PRIVATE gads::daemon CLI11::CLI11 spdlog::spdlog Threads::Threads)
 
 install(TARGETS gadsd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS gads_daemon ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+gads_install_library(gads_daemon)
 install(DIRECTORY include/gads DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

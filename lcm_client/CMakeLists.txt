@@ -16,5 +16,5 @@ target_include_directories(gads_lcm_client PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gads_lcm_client PUBLIC gads::core gads::proto_lcm PRIVATE ZLIB::ZLIB)
 
-install(TARGETS gads_lcm_client ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+gads_install_library(gads_lcm_client)
 install(DIRECTORY include/gads DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -41,7 +41,10 @@ target_include_directories(gads_proto_lcm INTERFACE
   $<BUILD_INTERFACE:${gen}/cpp>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gads_proto_lcm INTERFACE PkgConfig::LCM)
+# Installed beside the other gads headers: `#include "gads/plan_t.hpp"` works
+# against the build tree and the install tree alike.
 install(FILES ${cpp_out} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gads)
+gads_install_library(gads_proto_lcm)
 
 # --- Python (encode/decode only: Debian ships no Python LCM runtime) -------
 set(py_out ${gen}/python/gads/__init__.py)
@@ -71,7 +74,29 @@ add_custom_command(
 add_custom_target(gads_proto_lcm_bindings ALL DEPENDS ${py_out} ${lua_out})
 set(GADS_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "generated Python gads package")
 set(GADS_LCM_LUA_DIR ${gen}/lua CACHE INTERNAL "generated Lua gads package")
-install(FILES ${py_out} DESTINATION ${CMAKE_INSTALL_DATADIR}/gads/python/gads)
+# Installed where Debian's /usr/bin/python3 looks (`import gads` works after
+# `cmake --install` without PYTHONPATH): prefix /usr -> lib/python3/dist-packages,
+# any other prefix (/usr/local) -> lib/python3.X/dist-packages, X of that
+# interpreter. GADS_INSTALL_PYTHONDIR overrides it (e.g. for a venv).
+find_program(GADS_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(GADS_PYTHON3 NAMES python3)
+set(python_dir_default "")
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  set(python_dir_default lib/python3/dist-packages)
+elseif(GADS_PYTHON3)
+  execute_process(COMMAND ${GADS_PYTHON3} -c "import sys; print('%d.%d' % sys.version_info[:2])"
+                  OUTPUT_VARIABLE python_version OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE python_rc)
+  if(python_rc EQUAL 0 AND python_version MATCHES "^3\\.[0-9]+$")
+    set(python_dir_default lib/python${python_version}/dist-packages)
+  endif()
+endif()
+if(python_dir_default STREQUAL "")
+  set(python_dir_default lib/python3/dist-packages)
+endif()
+set(GADS_INSTALL_PYTHONDIR ${python_dir_default} CACHE STRING
+    "Where the Python package gads is installed (relative to the prefix, or absolute)")
+install(FILES ${py_out} DESTINATION ${GADS_INSTALL_PYTHONDIR}/gads)
 install(FILES ${lua_out} DESTINATION ${CMAKE_INSTALL_DATADIR}/lua/5.2/gads)
 
 # --- Java: gads_lcm.jar -----------------------------------------------------

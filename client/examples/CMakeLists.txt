@@ -1,6 +1,11 @@
 # Example clients in other languages: Java (against gads_lcm.jar and
 # Debian's lcm.jar) and Lua 5.2 (Debian's liblcm-lua + the generated gads
 # Lua package). Built here, run by tests/daemon (docs/protocol.md).
+# Python: encode/decode with the generated package (no LCM runtime on
+# Debian), run from the install tree by tests/package (package.python).
+if(TARGET gads_proto_lcm)
+  install(PROGRAMS python/gads_message_example.py DESTINATION ${CMAKE_INSTALL_DATADIR}/gads/examples)
+endif()
 if(NOT GADS_BUILD_DAEMON)
   return()
 endif()

@@ -27,7 +27,7 @@
 #include "gads/lcm_client/planner_client.h"
 #include "gads/plan_t.hpp"
 #include "gads/status_t.hpp"
-#include "plan_json.h"
+#include "gads/plan_json/plan_json.h"
 #include "target_mask.h"
 
 namespace gads::cli {

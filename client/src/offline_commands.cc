@@ -22,7 +22,7 @@
 #include "gads/core/seeds.h"
 #include "gads/core/synthetic_scene.h"
 #include "gads/yaml/config_yaml.h"
-#include "plan_json.h"
+#include "gads/plan_json/plan_json.h"
 #include "target_mask.h"
 #include "visualize.h"
 

@@ -1,4 +1,4 @@
-#include "plan_json.h"
+#include "gads/plan_json/plan_json.h"
 
 #include <cstdio>
 #include <filesystem>
