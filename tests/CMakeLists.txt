@@ -55,6 +55,9 @@ endif()
 if(GADS_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)
 endif()
+# The installed package: cmake --install into a temporary prefix, then
+# find_package(gads), pkg-config and Python against it (label `package`).
+add_subdirectory(package)
 # Fuzz targets: corpus-replay ctests here, libFuzzer binaries with
 # GADS_BUILD_FUZZERS (tests/fuzz/README.md).
 add_subdirectory(fuzz)
