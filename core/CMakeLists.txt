@@ -8,6 +8,7 @@ add_library(gads_core
   src/pose.cc
   src/depth_io.cc
   src/direction.cc
+  src/containers.cc
   src/scene.cc
   src/seeds.cc
   src/hemisphere.cc

@@ -957,7 +957,9 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC, const PlanOp
     return result;
   }
   const Hemisphere hemisphere(scene.X_TC(), config_.hemisphere);
-  const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted);
+  // Labelled views (centres must show an object point) when some observed
+  // points are not grasp targets: a target mask or a container's walls.
+  const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted || scene.containers > 0);
   const std::optional<Reprojector> small_views = SelectionReprojector(scene, reprojector, config_);
   // Full-size selection views are kept (one per worker), so the chosen one is not evaluated twice.
   const LeasePool<KeptViews>::Lease kept = impl_->kept_views.Borrow();
@@ -1006,7 +1008,9 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   }
   std::vector<const Scene*> earlier;
   for (const Scene& s : earlier_scenes) earlier.push_back(&s);
-  const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted);
+  // Labelled views (centres must show an object point) when some observed
+  // points are not grasp targets: a target mask or a container's walls.
+  const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted || scene.containers > 0);
   const ViewScore score = impl_->AddGraspsOfView(scene, reprojector, scene.X_TC(), direction, kSecondSight,
                                                  nullptr, &result, earlier);
   result.directions.push_back({direction, score.quality, 0});

@@ -217,6 +217,7 @@ bool SceneConfig::IsValid(std::string* error) const {
   c.Nested("range.", range);
   c.Nested("table.", table);
   c.Nested("normals.", normals);
+  c.Nested("containers.", containers);
   return c.ok();
 }
 
@@ -737,6 +738,11 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
 
   SelectObjectPoints(points, valid, table->plane, scene.X_TC(), tc, scene.X_WT(), &scene.object_indices,
                      &scene.object_mask);
+  const ContainerResult containers =
+      RemoveContainers(points, image.depth.cols, image.depth.rows, scene.X_TC(), config.containers,
+                       &scene.object_indices, &scene.object_mask);
+  scene.containers = containers.containers;
+  scene.container_points = containers.container_points;
   scene.timing_ms.objects = clock.Lap();
   if (!EnoughObjectPoints(tc.min_object_points, &scene)) return clock.Finish(&scene);
 
@@ -745,8 +751,12 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
                         &scratch.normals);
   StoreObjectNormals(scratch.normals, scene.object_indices, points, &scene.normals_C);
   scene.timing_ms.normals = clock.Lap();
-  SetOutcome(SceneStatus::kOk,
-             OkMessage(table->counts.inliers, valid.size(), scene.object_indices.size()), &scene);
+  std::string message = OkMessage(table->counts.inliers, valid.size(), scene.object_indices.size());
+  if (scene.containers > 0) {
+    message += " (" + std::to_string(scene.containers) + " container(s) of " +
+               std::to_string(scene.container_points) + " points excluded: obstacles, not targets)";
+  }
+  SetOutcome(SceneStatus::kOk, message, &scene);
   return clock.Finish(&scene);
 }
 

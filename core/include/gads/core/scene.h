@@ -15,6 +15,7 @@
 #include <opencv2/core.hpp>
 
 #include "gads/core/camera.h"
+#include "gads/core/containers.h"
 #include "gads/core/depth_image.h"
 #include "gads/core/pose.h"
 
@@ -86,6 +87,9 @@ struct SceneConfig {
   DepthRange range;     ///< valid depth range
   TableConfig table;    ///< table plane and object extraction
   NormalConfig normals; ///< normal estimation
+  /// Bins and trays among the object points: obstacles, not targets
+  /// (containers.h).
+  ContainerConfig containers;
 
   /// Checks all members.
   bool IsValid(std::string* error) const;
@@ -136,6 +140,8 @@ struct Scene {
   cv::Mat object_mask;               ///< CV_8UC1, 255 on object points
   int table_inliers = 0;             ///< RANSAC inliers
   int valid_points = 0;              ///< pixels with valid depth
+  int containers = 0;                ///< containers found (their points are not object points)
+  int container_points = 0;          ///< points of those containers
   SceneTiming timing_ms;             ///< where the call's time went
 
   /// Pose of T in the world.

@@ -41,10 +41,20 @@ template <class A> void Serialize(A* a, NormalConfig* c) {
   a->Visit("max_depth_change_factor", &c->max_depth_change_factor);
   a->Visit("smoothing_size", &c->smoothing_size);
 }
+template <class A> void Serialize(A* a, ContainerConfig* c) {
+  a->Visit("enabled", &c->enabled);
+  a->Visit("depth_jump", &c->depth_jump);
+  a->Visit("min_area", &c->min_area);
+  a->Visit("rim_width", &c->rim_width);
+  a->Visit("min_wall_height", &c->min_wall_height);
+  a->Visit("min_rim_coverage", &c->min_rim_coverage);
+  a->Visit("min_points", &c->min_points);
+}
 template <class A> void Serialize(A* a, SceneConfig* c) {
   a->Visit("range", &c->range);
   a->Visit("table", &c->table);
   a->Visit("normals", &c->normals);
+  a->Visit("containers", &c->containers);
 }
 template <class A> void Serialize(A* a, HemisphereConfig* c) {
   a->Visit("center_height", &c->center_height);

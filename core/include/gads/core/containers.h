@@ -1,0 +1,68 @@
+#pragma once
+/// @file
+/// Containers (bins, trays) among the object points of a frame: their walls
+/// and floor are obstacles, never grasp targets (docs/configuration.md,
+/// `scene.containers`).
+///
+/// Rule. The object points are split into surfaces: 4-connected pixels
+/// whose depths differ by less than `depth_jump` (objects in a bin are cut
+/// from its floor by the depth step at their edges, and so are the tops of
+/// its walls when the camera cannot see their inner faces). A surface is a
+/// container's floor when its floor part (the points at its 10th percentile
+/// height, +- depth_jump: in an inclined view the objects' visible sides
+/// join them to the floor, but they rise above it), in the table plane
+/// (x_T, y_T):
+///   * has a convex hull that covers at least `min_area` (a bin, not a mug or a
+///     lying box: the largest ycb-dev face, the cracker box's, is 0.034 m^2),
+///   * and a rim surrounds it: object points (its own or other surfaces')
+///     within `rim_width` of the hull's boundary and at least
+///     `min_wall_height` above the floor's median height, in at least
+///     `min_rim_coverage` of 36 angular sectors around the hull's centre.
+/// The floor part, its surface's points within rim_width of the floor's
+/// boundary (the walls' inner faces, at any height) and every surface with >= 80 %
+/// of its points within rim_width of the floor's boundary (the walls) are
+/// the container. Limits: a bin
+/// without a visible floor (full to the brim) is not found; an object that
+/// leans on a wall without a depth step to it joins the wall; a tray or
+/// large bowl is a container.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "gads/core/pose.h"
+
+namespace gads {
+
+/// Parameters of the container test (SI units).
+struct ContainerConfig {
+  bool enabled = true;           ///< false: every object point may be a grasp target
+  double depth_jump = 0.01;      ///< neighbours this much apart in depth split surfaces [m], > 0
+  double min_area = 0.05;        ///< floor's convex hull area in the table plane [m^2], > 0
+  double rim_width = 0.02;       ///< band either side of the floor's hull boundary holding the rim [m], > 0
+  double min_wall_height = 0.02; ///< rim points rise this far above the floor's median [m], > 0
+  double min_rim_coverage = 0.6; ///< fraction of the 36 sectors around the floor with rim points, (0, 1]
+  int min_points = 200;          ///< surfaces with fewer points are not tested, >= 1
+
+  /// Checks every bound above (gads::Checker); names the violated field.
+  bool IsValid(std::string* error) const;
+};
+
+/// What FindContainers found.
+struct ContainerResult {
+  int containers = 0;        ///< surfaces judged containers
+  int container_points = 0;  ///< object points they held (now removed)
+};
+
+/// Finds containers among the object points and removes their points from
+/// `object_indices` and `object_mask` (both borrowed, not null; the mask is
+/// CV_8UC1 of the cloud's width x height, 255 on object points). `points_C`:
+/// the organized cloud (row-major, width x height; borrowed), `X_TC` the
+/// camera in the table frame. Does nothing when config.enabled is false.
+ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, int width, int height,
+                                 const Pose& X_TC, const ContainerConfig& config,
+                                 std::vector<int>* object_indices, cv::Mat* object_mask);
+
+}  // namespace gads

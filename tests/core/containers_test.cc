@@ -1,0 +1,165 @@
+// Tests of the container test (core/src/containers.cc) on synthetic bins,
+// trays and look-alikes, and of the planner's use of it: grasps go to the
+// objects in a bin, never to its walls or floor.
+
+#include "gads/core/containers.h"
+
+#include <iostream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "gads/core/grasp_collision.h"
+#include "gads/core/planner.h"
+#include "gads/core/scene.h"
+#include "test_util.h"
+
+namespace gads {
+namespace {
+
+using testing::MakeBox;
+using testing::RenderFrame;
+using testing::SyntheticFrame;
+
+constexpr double kCameraHeight = 0.7;
+
+// A bin of outer side `side`, walls `wall_height` tall and 1 cm thick on a
+// 1 cm floor, centred at the origin: objects 1 (floor) to 5 (walls).
+std::vector<SyntheticObject> Bin(double side, double wall_height) {
+  const double t = 0.01;
+  std::vector<SyntheticObject> bin = {MakeBox({side, side, t})};
+  for (int s : {-1, 1}) {
+    bin.push_back(MakeBox({t, side, wall_height}, s * (side - t) / 2, 0));
+    bin.push_back(MakeBox({side - 2 * t, t, wall_height}, 0, s * (side - t) / 2));
+  }
+  return bin;
+}
+
+// A box of `size` standing on the bin floor (1 cm up) at (x, y).
+SyntheticObject OnFloor(const Eigen::Vector3d& size, double x, double y, double lift = 0.01) {
+  SyntheticObject o = MakeBox(size, x, y);
+  o.X_WO.translation().z() += lift;
+  return o;
+}
+
+// 255 on the pixels of objects with ids in [first, last].
+cv::Mat IdMask(const SyntheticFrame& f, int first, int last) {
+  cv::Mat m(f.object_id.size(), CV_8UC1, cv::Scalar(0));
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      const int id = f.object_id.at<uint16_t>(r, c);
+      if (id >= first && id <= last) m.at<uint8_t>(r, c) = 255;
+    }
+  return m;
+}
+
+int CountAnd(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat both;
+  cv::bitwise_and(a, b, both);
+  return cv::countNonZero(both);
+}
+
+SyntheticScene BinWithObjects() {
+  SyntheticScene s{Bin(0.32, 0.08)};
+  s.objects.push_back(OnFloor({0.05, 0.05, 0.06}, -0.06, -0.05));
+  s.objects.push_back(OnFloor({0.04, 0.08, 0.04}, 0.07, 0.03));
+  s.objects.push_back(OnFloor({0.05, 0.05, 0.10}, -0.04, 0.08));
+  return s;
+}
+
+TEST(Containers, BinWallsAndFloorAreNotObjectPoints) {
+  const SyntheticFrame f = RenderFrame(BinWithObjects(), StraightDownCamera(kCameraHeight));
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  EXPECT_EQ(scene.containers, 1) << scene.message;
+  EXPECT_GT(scene.container_points, 0);
+  EXPECT_NE(scene.message.find("container"), std::string::npos) << scene.message;
+  const cv::Mat bin = IdMask(f, 1, 5), objects = IdMask(f, 6, 8);
+  EXPECT_EQ(CountAnd(scene.object_mask, bin), 0) << "bin pixels left as object points";
+  // The objects stay (all but their rims, where depth mixes with the floor).
+  EXPECT_GT(CountAnd(scene.object_mask, objects), 0.9 * cv::countNonZero(objects));
+  EXPECT_EQ(static_cast<int>(scene.object_indices.size()), cv::countNonZero(scene.object_mask));
+
+  // Switched off, the bin is object points again.
+  SceneConfig off;
+  off.containers.enabled = false;
+  const Scene all = AnalyzeScene(f.image, &f.X_WC, off);
+  EXPECT_EQ(all.containers, 0);
+  EXPECT_GT(CountAnd(all.object_mask, bin), 0.9 * cv::countNonZero(bin));
+}
+
+TEST(Containers, SeenFromAnInclinedCameraToo) {
+  const SyntheticFrame f = RenderFrame(BinWithObjects(), LookAtCamera({-0.3, -0.1, 0.6}, Eigen::Vector3d::Zero()));
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  EXPECT_EQ(scene.containers, 1) << scene.message;
+  EXPECT_LT(CountAnd(scene.object_mask, IdMask(f, 1, 5)), 50);
+}
+
+TEST(Containers, EmptyBinIsNoObjects) {
+  const SyntheticFrame f = RenderFrame(SyntheticScene{Bin(0.30, 0.06)}, StraightDownCamera(kCameraHeight));
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
+  EXPECT_EQ(scene.status, SceneStatus::kNoObjects) << scene.message;
+  EXPECT_EQ(scene.containers, 1);
+}
+
+TEST(Containers, FlatTopsStacksAndClutterAreNotContainers) {
+  // A large lying box with a small one on top (no rim: the top is flat), a
+  // tall box (small area) and the planner's usual clutter.
+  SyntheticScene stack{{MakeBox({0.20, 0.25, 0.06}), OnFloor({0.05, 0.05, 0.05}, 0.02, 0.0, 0.06),
+                        MakeBox({0.06, 0.06, 0.20}, 0.25, 0.0)}};
+  for (const SyntheticScene& world : {stack, MakeClutterScene(14, 0.12, 4)}) {
+    const SyntheticFrame f = RenderFrame(world, StraightDownCamera(kCameraHeight));
+    const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
+    ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+    EXPECT_EQ(scene.containers, 0) << scene.message;
+  }
+}
+
+TEST(Containers, ConfigValidationNamesTheField) {
+  SceneConfig config;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  config.containers.min_area = 0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("containers.min_area"), std::string::npos) << error;
+  config.containers = {};
+  config.containers.min_points = 0;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("containers.min_points"), std::string::npos) << error;
+}
+
+// The planner on the bin: every grasp centre lies on an object inside, none
+// on the walls or the floor, and the gripper clears the walls.
+TEST(PlannerContainers, GraspsGoToTheObjectsInTheBinNotItsWalls) {
+  PlannerConfig config;
+  config.num_workers = 2;
+  config.top_n = 5;
+  const Planner planner(config);
+  const SyntheticScene world = BinWithObjects();
+  const SyntheticFrame f = RenderFrame(world, StraightDownCamera(kCameraHeight));
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, config.scene);
+  const GraspCollisionChecker checker(scene, config.gripper, config.collision);
+  int grasps = 0;
+  for (Method method : {Method::kGads, Method::kTopDown}) {
+    PlanOptions options;
+    options.method = method;
+    const PlanResult r = planner.Plan(f.image, &f.X_WC, options);
+    ASSERT_EQ(r.status, PlanStatus::kOk) << ToString(method) << ": " << r.message;
+    for (const Grasp6& g : r.grasps) {
+      const Eigen::Vector3d p_W = g.X_WG.translation();
+      int on = -1;
+      for (std::size_t i = 0; i < world.objects.size(); ++i) {
+        if (testing::PointInside(world.objects[i], p_W, 0.03)) on = static_cast<int>(i);
+      }
+      EXPECT_GE(on, 5) << ToString(method) << ": grasp at " << p_W.transpose()
+                       << " is not on an object in the bin (object " << on << ")";
+      EXPECT_FALSE(checker.Check(g.X_CG, g.width).collides) << ToString(method);
+      ++grasps;
+    }
+  }
+  EXPECT_GT(grasps, 0);
+}
+
+}  // namespace
+}  // namespace gads
