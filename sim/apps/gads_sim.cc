@@ -172,7 +172,7 @@ nlohmann::json AttemptJson(const AttemptRecord& r, const World& world, const std
                            int attempt, const std::string& picture) {
   nlohmann::json j = {{"scene", scene}, {"attempt", attempt}, {"outcome", ToString(r.outcome)},
                       {"plan_status", r.plan_status}, {"plan_message", r.plan_message},
-                      {"second_status", r.second_status},
+                      {"second_status", r.second_status}, {"second_sight_view", r.second_sight_view},
                       {"theta", r.direction.theta}, {"phi", r.direction.phi},
                       {"approach_blocked", r.approach_blocked},
                       {"approach_depth", r.approach_depth},

@@ -388,6 +388,25 @@ AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backe
     if (r2.status == PlanStatus::kOk && r2.grasp) {
       chosen = *r2.grasp;
       rec.used_second_sight = true;
+      rec.second_sight_view = 0;
+    } else if (world->config().attempt.second_sight_alternatives) {
+      // Nothing from the chosen viewpoint: look from the alternatives'.
+      for (std::size_t i = 0; i < first.alternatives.size(); ++i) {
+        const AlternativeGrasp& alt = first.alternatives[i];
+        Pose X_WA;
+        t0 = NowMs();
+        const DepthImage view = Capture(world, renderer, alt.X_WV, &rng, &X_WA);
+        rec.phase_ms.render += NowMs() - t0;
+        t0 = NowMs();
+        const PlanResult ra = backend->PlanSecondSight(view, X_WA, alt.grasp.direction, second_options);
+        rec.phase_ms.plan += NowMs() - t0;
+        rec.second_ms += ra.timing_ms.total;
+        if (ra.status != PlanStatus::kOk || !ra.grasp) continue;
+        chosen = *ra.grasp;
+        rec.used_second_sight = true;
+        rec.second_sight_view = static_cast<int>(i) + 1;
+        break;
+      }
     }
   }
   t0 = NowMs();

@@ -208,6 +208,7 @@ json AttemptJson(const BenchAttempt& a) {
             {"failure", ToString(r.failure)}, {"plan_status", r.plan_status},
             {"plan_message", r.plan_message}, {"second_status", r.second_status},
             {"used_second_sight", r.used_second_sight}, {"alternative", r.alternative},
+            {"second_sight_view", r.second_sight_view},
             {"direction", {{"theta", r.direction.theta}, {"phi", r.direction.phi}}},
             {"direction_quality", r.direction_quality},
             {"target", a.target.empty() ? json(nullptr) : json(a.target)},
@@ -364,6 +365,9 @@ BenchAttempt AttemptFromJson(const json& x) {
   r.used_second_sight = x.at("used_second_sight").get<bool>();
   // Results written before alternatives existed executed the plan's grasp.
   r.alternative = x.contains("alternative") ? x.at("alternative").get<int>() : 0;
+  r.second_sight_view = x.contains("second_sight_view") ? x.at("second_sight_view").get<int>()
+                        : r.used_second_sight                ? 0
+                                                             : -1;
   r.direction.theta = Num(x.at("direction").at("theta"));
   r.direction.phi = Num(x.at("direction").at("phi"));
   r.direction_quality = Num(x.at("direction_quality"));

@@ -322,6 +322,66 @@ TEST(SimAttempt, WithoutFallbackThePregraspCollisionStands) {
   EXPECT_FALSE(world->Removed(1));
 }
 
+/// Second sights that find nothing for the first `failures` calls, then
+/// `found`; records the directions they were asked for.
+class SecondSightBackend : public PlannerBackend {
+ public:
+  SecondSightBackend(PlanResult overview, PlanResult found, int failures)
+      : overview_(std::move(overview)), found_(std::move(found)), failures_(failures) {}
+  PlanResult Plan(const DepthImage&, const Pose&, const PlanOptions&) override { return overview_; }
+  PlanResult PlanSecondSight(const DepthImage&, const Pose&, const ApproachDirection& direction,
+                             const PlanOptions& options) override {
+    directions.push_back(direction);
+    earlier_frames.push_back(static_cast<int>(options.earlier_frames.size()));
+    if (static_cast<int>(directions.size()) <= failures_) {
+      PlanResult none;
+      none.status = PlanStatus::kNoGrasp;
+      return none;
+    }
+    return found_;
+  }
+  std::vector<ApproachDirection> directions;  ///< asked for, in order
+  std::vector<int> earlier_frames;            ///< frames passed along with each
+
+ private:
+  PlanResult overview_, found_;
+  int failures_;
+};
+
+// The chosen viewpoint's second sight finds nothing: the attempt looks from
+// the alternatives' viewpoints in turn and executes the first grasp found.
+TEST(SimAttempt, FailedSecondSightLooksFromTheAlternatives) {
+  for (bool enabled : {true, false}) {
+    SimConfig config;
+    config.attempt.second_sight_alternatives = enabled;
+    auto world = BoxAndBrick(config);
+    Renderer renderer(world.get());
+    // The overview's grasp (inside the box) has alternatives from two other
+    // directions; only the third second sight (alternative 2's) finds a grasp.
+    PlanResult overview = PlanOf(AcrossTheBrick(), {AcrossTheBrick(), AcrossTheBrick()});
+    overview.direction = {0.0, 0.1};
+    overview.alternatives[0].grasp.direction = {1.0, 0.3};
+    overview.alternatives[1].grasp.direction = {2.0, 0.3};
+    for (auto& a : overview.alternatives) a.X_WV = TopViewCameraPose(config.attempt);
+    overview.X_WV = TopViewCameraPose(config.attempt);
+    SecondSightBackend backend(overview, PlanOf(AcrossTheBrick(), {}), 2);
+    const AttemptRecord rec = RunAttempt(world.get(), &renderer, &backend, AttemptOptions{});
+    if (enabled) {
+      ASSERT_EQ(backend.directions.size(), 3u);  // chosen, alternative 1, alternative 2
+      EXPECT_DOUBLE_EQ(backend.directions[1].theta, 1.0);
+      EXPECT_DOUBLE_EQ(backend.directions[2].theta, 2.0);
+      EXPECT_EQ(rec.second_sight_view, 2);
+      EXPECT_TRUE(rec.used_second_sight);
+    } else {
+      EXPECT_EQ(backend.directions.size(), 1u);
+      EXPECT_EQ(rec.second_sight_view, -1);
+      EXPECT_FALSE(rec.used_second_sight);
+    }
+    for (int n : backend.earlier_frames) EXPECT_EQ(n, 1) << "the overview goes along";
+    EXPECT_EQ(rec.outcome, Outcome::kSuccess) << ToString(rec.failure);
+  }
+}
+
 TEST(SimRender, DepthMatchesRayCasting) {
   SimConfig config;
   SceneRequest req;

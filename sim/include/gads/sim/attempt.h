@@ -106,6 +106,11 @@ struct AttemptRecord {
   /// the first plan's alternatives[i - 1], taken because the pre-grasp poses
   /// of the grasps before it were in contact (attempt.fallback_to_alternatives).
   int alternative = 0;
+  /// The viewpoint of the second sight whose grasp was executed: 0 the
+  /// chosen direction's; i >= 1 that of the first plan's alternatives[i - 1],
+  /// taken because the second sights before it found no grasp
+  /// (attempt.second_sight_alternatives); -1 without a second-sight grasp.
+  int second_sight_view = -1;
   ApproachDirection direction;    ///< chosen approach direction
   double direction_quality = 0.0; ///< its top-k mean
   std::optional<GraspCommand> grasp;  ///< executed grasp

@@ -114,6 +114,11 @@ struct AttemptConfig {
   /// anything, execute the first of the plan's alternatives across
   /// directions whose pre-grasp pose is free (AttemptRecord::alternative).
   bool fallback_to_alternatives = true;
+  /// When the second sight finds no grasp, take one from the viewpoint of
+  /// each of the plan's alternatives across directions in turn (best first)
+  /// and execute the first that finds one (AttemptRecord::second_sight_view);
+  /// the overview's grasp only when none does. false: the overview's grasp.
+  bool second_sight_alternatives = true;
 
   /// Checks every bound above; names the violated field.
   bool IsValid(std::string* error) const;

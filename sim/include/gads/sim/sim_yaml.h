@@ -82,6 +82,7 @@ template <class A> void Serialize(A* a, AttemptConfig* c) {
   a->Visit("settle_time", &c->settle_time);
   a->Visit("second_sight", &c->second_sight);
   a->Visit("fallback_to_alternatives", &c->fallback_to_alternatives);
+  a->Visit("second_sight_alternatives", &c->second_sight_alternatives);
 }
 template <class A> void Serialize(A* a, SimConfig* c) {
   a->Visit("world", &c->world);
