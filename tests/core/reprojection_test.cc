@@ -132,7 +132,9 @@ TEST(Reprojection, UnseenTableIsFilledWithThePlane) {
   world.objects.push_back(MakeBox({0.05, 0.05, 0.10}));
   const auto frame = RenderFrame(world, StraightDownCamera(0.6));
   const Scene scene = AnalyzeStraightDown(frame);
-  const Reprojector reprojector(scene, ReprojectionConfig{});
+  ReprojectionConfig config;
+  config.fill_with_table = true;  // the paper's Algorithm 1 (not the default)
+  const Reprojector reprojector(scene, config);
   const Hemisphere hemisphere(scene.X_TC(), HemisphereConfig{});
   const Pose X_TV = hemisphere.CameraPose({0.5, kPhi});
   ReprojectionScratch scratch;

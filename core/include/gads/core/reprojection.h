@@ -24,7 +24,14 @@ struct ReprojectionConfig {
   int width = 256;            ///< virtual image width [px], > 0 (0: input's)
   int height = 256;           ///< virtual image height [px], > 0 (0: input's)
   int hole_fill_radius = 2;   ///< nearest-neighbour fill radius [px], >= 0
-  bool fill_with_table = true; ///< remaining holes get the table plane depth
+  /// true: holes left after the neighbour fill get the table plane's depth
+  /// (Algorithm 1 as the paper gives it). false (default): they stay 0,
+  /// unknown, which the quality model never takes for free space (a grasp
+  /// with an unknown pixel in its jaws or fingers scores 0). In a tilted view
+  /// the sides the input camera never saw are such holes; filled with the
+  /// table they invented room for fingers. Chosen by the views study of
+  /// docs/results.md ("Honest virtual views").
+  bool fill_with_table = false;
   /// Input decimation: 0 (auto) keeps every point at depth discontinuities
   /// and, on smooth surfaces, every floor(input / output size)-th column and
   /// row (so a view at the input's distance still gets >= 1 point per pixel;
