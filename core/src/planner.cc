@@ -826,7 +826,8 @@ struct Planner::Impl {
   // timing_ms.alternatives (and the views' to reprojection and quality).
   void AddAlternatives(const Scene& scene, const Reprojector& reprojector, const Hemisphere& hemisphere,
                        const KeptViews* kept, PlanResult* result) {
-    if (result->status != PlanStatus::kOk || config.alternatives.count == 0) return;
+    const bool replace = result->status == PlanStatus::kNoGrasp && config.alternatives.replace_failed_choice;
+    if ((result->status != PlanStatus::kOk && !replace) || config.alternatives.count == 0) return;
     const auto start = Clock::now();
     const std::vector<ApproachDirection> directions =
         AlternativeDirections(result->directions, result->direction, config.alternatives);
@@ -851,7 +852,27 @@ struct Planner::Impl {
       if (found[i]) result->alternatives.push_back(std::move(*found[i]));
     }
     RankAlternatives(&result->alternatives);
+    if (replace) ReplaceFailedChoice(result);
     result->timing_ms.alternatives = MillisecondsSince(start);
+  }
+
+  // A no_grasp plan whose alternatives found a grasp: the best alternative
+  // becomes the chosen direction (alternatives.replace_failed_choice). The
+  // view fields (view_depth, view_quality) stay those of the failed choice.
+  static void ReplaceFailedChoice(PlanResult* result) {
+    if (result->alternatives.empty()) return;
+    AlternativeGrasp best = std::move(result->alternatives.front());
+    result->alternatives.erase(result->alternatives.begin());
+    std::ostringstream why;
+    why << "ok (the chosen direction (theta " << result->direction.theta << ", phi " << result->direction.phi
+        << ") had no grasp: " << result->message << "; took the best alternative direction)";
+    result->direction = best.grasp.direction;
+    result->direction_quality = best.direction_quality;
+    result->X_WV = best.X_WV;
+    result->grasps = {best.grasp};
+    result->grasp = std::move(best.grasp);
+    result->status = PlanStatus::kOk;
+    result->message = why.str();
   }
 
   // Scores directions through their hemisphere viewpoints.

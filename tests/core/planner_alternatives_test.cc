@@ -159,5 +159,46 @@ TEST(PlannerAlternatives, SingleViewMethodsAndSecondSightsHaveNone) {
   EXPECT_TRUE(r2.alternatives.empty());
 }
 
+// A chosen direction without a collision-free grasp is replaced by the best
+// alternative direction that has one (alternatives.replace_failed_choice);
+// plans whose choice had a grasp are unchanged. A large clearance makes the
+// chosen direction's candidates collide in some of these scenes.
+TEST(PlannerAlternatives, FailedChoiceIsReplacedByTheBestAlternative) {
+  PlannerConfig on = AlternativesConfigWith(2, 0.35);
+  on.collision.clearance = 0.017;
+  PlannerConfig off = on;
+  off.alternatives.replace_failed_choice = false;
+  const Planner with(on), without(off);
+  int replaced = 0, unchanged = 0;
+  for (std::uint64_t seed = 1; seed <= 16; ++seed) {
+    const testing::SyntheticFrame f = ClutterFrame(seed);
+    const PlanResult a = with.Plan(f.image, &f.X_WC);
+    const PlanResult b = without.Plan(f.image, &f.X_WC);
+    if (b.status == PlanStatus::kOk) {
+      ASSERT_EQ(a.status, PlanStatus::kOk) << "seed " << seed;
+      EXPECT_TRUE(a.grasp->X_WG.isApprox(b.grasp->X_WG)) << "seed " << seed;
+      EXPECT_EQ(a.message, b.message);
+      ++unchanged;
+      continue;
+    }
+    if (a.status != PlanStatus::kOk) continue;  // no direction had a grasp
+    ++replaced;
+    EXPECT_EQ(b.status, PlanStatus::kNoGrasp) << "seed " << seed;
+    EXPECT_NE(a.message.find("took the best alternative direction"), std::string::npos) << a.message;
+    EXPECT_GE(AngleBetween(a.direction, b.direction), on.alternatives.min_separation - 1e-9) << "seed " << seed;
+    EXPECT_GE(a.grasp->quality, on.min_quality);
+    ASSERT_EQ(a.grasps.size(), 1u);
+    EXPECT_LE(a.alternatives.size(), 1u) << "the best alternative became the choice";
+    const Scene scene = AnalyzeScene(f.image, &f.X_WC, on.scene);
+    const GraspCollisionChecker checker(scene, on.gripper, on.collision);
+    EXPECT_FALSE(checker.Check(a.grasp->X_CG, a.grasp->width).collides) << "seed " << seed;
+    EXPECT_TRUE(a.X_WV.isApprox(scene.X_WT() * Hemisphere(scene.X_TC(), on.hemisphere).CameraPose(a.direction), 1e-9))
+        << "the viewpoint follows the new direction";
+  }
+  std::cout << replaced << " failed choices replaced, " << unchanged << " plans unchanged of 16\n";
+  EXPECT_GT(replaced, 0);
+  EXPECT_GT(unchanged, 0);
+}
+
 }  // namespace
 }  // namespace gads

@@ -72,6 +72,12 @@ struct AlternativesConfig {
   /// Least angle between the approach axes of any two of the chosen and the
   /// alternative directions [rad], in [0, pi].
   double min_separation = 0.35;
+  /// When the chosen direction has no collision-free grasp of quality >=
+  /// min_quality (status no_grasp), plan the alternatives anyway and take
+  /// the best of them as the chosen direction (its grasp, viewpoint and
+  /// direction_quality; the others stay alternatives; the message says so).
+  /// Needs count >= 1; never for top-down and random (one direction).
+  bool replace_failed_choice = true;
 
   /// Checks the fields above; names the violated one.
   bool IsValid(std::string* error) const;

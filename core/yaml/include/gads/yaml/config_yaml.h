@@ -131,6 +131,7 @@ template <class A> void Serialize(A* a, CollisionConfig* c) {
 template <class A> void Serialize(A* a, AlternativesConfig* c) {
   a->Visit("count", &c->count);
   a->Visit("min_separation", &c->min_separation);
+  a->Visit("replace_failed_choice", &c->replace_failed_choice);
 }
 
 /// "entries", "centres" (names of ToString(DirectionScore)).
