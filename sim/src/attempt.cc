@@ -372,40 +372,38 @@ AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backe
   }
   Grasp6 chosen = *first.grasp;
   if (options.second_sight) {
-    Pose X_WV;
-    t0 = NowMs();
-    const DepthImage second = Capture(world, renderer, first.X_WV, &rng, &X_WV);
-    rec.phase_ms.render += NowMs() - t0;
-    t0 = NowMs();
     // The overview joins the collision check of the second sight's grasps
     // (collision.fuse_frames): it saw sides the second camera does not.
     PlanOptions second_options = options.plan;
     second_options.earlier_frames.push_back({HalfResolution(image), X_WC});
-    const PlanResult r2 = backend->PlanSecondSight(second, X_WV, first.direction, second_options);
-    rec.phase_ms.plan += NowMs() - t0;
-    rec.second_status = ToString(r2.status);
-    rec.second_ms = r2.timing_ms.total;
-    if (r2.status == PlanStatus::kOk && r2.grasp) {
-      chosen = *r2.grasp;
+    // One second sight: capture from the viewpoint, plan there.
+    const auto second_sight_from = [&](const Pose& X_WV_planned, const ApproachDirection& direction) {
+      Pose X_WV;
+      double t = NowMs();
+      const DepthImage frame = Capture(world, renderer, X_WV_planned, &rng, &X_WV);
+      rec.phase_ms.render += NowMs() - t;
+      t = NowMs();
+      PlanResult r = backend->PlanSecondSight(frame, X_WV, direction, second_options);
+      rec.phase_ms.plan += NowMs() - t;
+      rec.second_ms += r.timing_ms.total;
+      return r;
+    };
+    // Executes a second sight's grasp if it found one (`view`: 0 the chosen
+    // viewpoint, i alternative i).
+    const auto take = [&](const PlanResult& r, int view) {
+      if (r.status != PlanStatus::kOk || !r.grasp) return false;
+      chosen = *r.grasp;
       rec.used_second_sight = true;
-      rec.second_sight_view = 0;
-    } else if (world->config().attempt.second_sight_alternatives) {
+      rec.second_sight_view = view;
+      return true;
+    };
+    const PlanResult r2 = second_sight_from(first.X_WV, first.direction);
+    rec.second_status = ToString(r2.status);
+    if (!take(r2, 0) && world->config().attempt.second_sight_alternatives) {
       // Nothing from the chosen viewpoint: look from the alternatives'.
       for (std::size_t i = 0; i < first.alternatives.size(); ++i) {
         const AlternativeGrasp& alt = first.alternatives[i];
-        Pose X_WA;
-        t0 = NowMs();
-        const DepthImage view = Capture(world, renderer, alt.X_WV, &rng, &X_WA);
-        rec.phase_ms.render += NowMs() - t0;
-        t0 = NowMs();
-        const PlanResult ra = backend->PlanSecondSight(view, X_WA, alt.grasp.direction, second_options);
-        rec.phase_ms.plan += NowMs() - t0;
-        rec.second_ms += ra.timing_ms.total;
-        if (ra.status != PlanStatus::kOk || !ra.grasp) continue;
-        chosen = *ra.grasp;
-        rec.used_second_sight = true;
-        rec.second_sight_view = static_cast<int>(i) + 1;
-        break;
+        if (take(second_sight_from(alt.X_WV, alt.grasp.direction), static_cast<int>(i) + 1)) break;
       }
     }
   }
