@@ -120,6 +120,13 @@ int FindTarget(const World& world, const Pose& X_WP, const Pose& X_WG) {
   return best;
 }
 
+/// Centre of mass of object i (its inertial frame's origin) in the grasp
+/// frame G at X_WG.
+Eigen::Vector3d TargetComInGrasp(const World& world, int i, const Pose& X_WG) {
+  const mjtNum* p = world.data()->xipos + 3 * world.ObjectBody(i);
+  return X_WG.inverse() * Eigen::Vector3d(p[0], p[1], p[2]);
+}
+
 /// What stopped the approach: the gripper contact with the largest normal
 /// force, by gripper part (palm or finger) and obstacle.
 Blockage DescribeBlockage(const World& world, int target, double shortfall) {
@@ -275,6 +282,7 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
   double t = NowMs();
   const Pose X_WP = PlaceAtPregrasp(world, grasp);
   record->target = FindTarget(*world, X_WP, grasp.X_WG);
+  if (record->target >= 0) record->p_GCm = TargetComInGrasp(*world, record->target, grasp.X_WG);
   if (world->GripperContacts() > 0) {
     record->outcome = Outcome::kPregraspCollision;
     record->failure = Failure::kPregraspCollision;

@@ -229,6 +229,7 @@ json AttemptJson(const BenchAttempt& a) {
   } else {
     x["grasp"] = nullptr;
   }
+  x["p_GCm"] = r.p_GCm ? json::array({(*r.p_GCm)(0), (*r.p_GCm)(1), (*r.p_GCm)(2)}) : json(nullptr);
   if (!a.picture.empty()) x["picture"] = a.picture;
   return x;
 }
@@ -392,6 +393,11 @@ BenchAttempt AttemptFromJson(const json& x) {
   r.sim_wall_ms = Num(t.at("simulation"));
   r.phase_ms = PhaseFromJson(x.at("phase_ms"));
   ReadGrasp(x.at("grasp"), &r);
+  // Results written before p_GCm existed have none.
+  if (x.contains("p_GCm") && x.at("p_GCm").is_array()) {
+    const json& p = x.at("p_GCm");
+    r.p_GCm = Eigen::Vector3d(Num(p.at(0)), Num(p.at(1)), Num(p.at(2)));
+  }
   if (x.contains("picture")) a.picture = x.at("picture").get<std::string>();
   return a;
 }

@@ -136,7 +136,7 @@ TEST(SimBench, ShortPaperRunWritesResultsAndGadsGrasps) {
   EXPECT_EQ(j["attempts"].size(), 10u);
   EXPECT_EQ(j["command"], "sim_bench_test");
   for (const char* key : {"failure", "target", "target_index", "blocked", "slip", "phase_ms",
-                          "held_indices", "times_ms", "grasp"})
+                          "held_indices", "times_ms", "grasp", "p_GCm"})
     EXPECT_TRUE(j["attempts"][0].contains(key)) << key;
   ASSERT_EQ(j["units"].size(), 2u);
   EXPECT_GT(j["units"][0]["generation_ms"].get<double>(), 0.0);

@@ -203,7 +203,12 @@ TEST(SimAttempt, HandPlacedGraspLiftsABox) {
   ASSERT_EQ(rec.held.size(), 1u);
   EXPECT_TRUE(world.Removed(0));
   EXPECT_EQ(rec.objects_after, 0);
-  (void)z0;
+  // The brick's centre of mass, 1 cm above the grasp point, on the grasp
+  // axis: along -z_G of a top-down grasp, at x_G = y_G = 0.
+  ASSERT_TRUE(rec.p_GCm.has_value());
+  EXPECT_NEAR(rec.p_GCm->x(), 0.0, 0.003);
+  EXPECT_NEAR(rec.p_GCm->y(), 0.0, 0.003);
+  EXPECT_NEAR(rec.p_GCm->z(), -(z0 - 0.015), 0.003);
 }
 
 TEST(SimAttempt, GraspInEmptyAirFails) {

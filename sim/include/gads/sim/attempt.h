@@ -119,6 +119,11 @@ struct AttemptRecord {
   std::vector<int> fallen;        ///< objects that left the table (removed)
   Failure failure = Failure::kPlanFailed;  ///< why it failed (kNone on success)
   int target = -1;                ///< object the grasp aimed at (ray along z_G from the pre-grasp), -1: none found
+  /// The target's centre of mass in the gripper frame G of the planned
+  /// grasp, before the approach (p_GCm; x_G closing axis, y_G along the
+  /// pads, z_G approach) [m]; unset without a target. Failure analysis:
+  /// how far the contacts lie from the centre of mass.
+  std::optional<Eigen::Vector3d> p_GCm;
   bool approach_blocked = false;  ///< the approach stopped on contact
   std::optional<Blockage> blocked;  ///< what stopped it (set when approach_blocked)
   double slip = 0.0;              ///< held object: motion relative to the gripper from closed to lifted [m]
