@@ -131,9 +131,9 @@ int ReportFailure(const plan_t& plan) {
   return plan.status == plan_t::STATUS_INVALID_FRAME ? kExitBadInput : kExitFailure;
 }
 
-nlohmann::json PlanJson(const PlanReply& reply) {
+nlohmann::ordered_json PlanJson(const PlanReply& reply) {
   const plan_t& plan = reply.plan;
-  nlohmann::json j = PlanResultToJson(LcmToPlanResult(plan), StageName(plan.stage));
+  nlohmann::ordered_json j = PlanResultToJson(LcmToPlanResult(plan), StageName(plan.stage));
   j["daemon"] = {
       {"request_id", plan.request_id},
       {"robot", plan.robot},
@@ -144,6 +144,7 @@ nlohmann::json PlanJson(const PlanReply& reply) {
         {"decode", plan.timing.decode_ms},
         {"daemon", plan.timing.daemon_ms}}},
   };
+  ShortenFloats(&j["daemon"]);
   return j;
 }
 
@@ -207,13 +208,13 @@ int RunSend(const SendOptions& o) {
     return kExitFailure;
   }
   if (!IsPlannerStatus(first->plan.status)) return ReportFailure(first->plan);
-  nlohmann::json out = PlanJson(*first);
+  nlohmann::ordered_json out = PlanJson(*first);
 
   if (second) {
     if (!AcceptsSecondSight(first->plan)) {
       std::cerr << "gads send: overview answered " << LcmStatusName(first->plan.status)
                 << ": no second sight sent\n";
-      WriteJson(nlohmann::json{{"overview", out}, {"second_sight", nullptr}}, o.json);
+      WriteJson(nlohmann::ordered_json{{"overview", out}, {"second_sight", nullptr}}, o.json);
       return kExitOk;
     }
     std::optional<PlanReply> final_plan = client.PlanSecondSight(
@@ -225,7 +226,7 @@ int RunSend(const SendOptions& o) {
       return kExitFailure;
     }
     if (!IsPlannerStatus(final_plan->plan.status)) return ReportFailure(final_plan->plan);
-    out = nlohmann::json{{"overview", out}, {"second_sight", PlanJson(*final_plan)}};
+    out = nlohmann::ordered_json{{"overview", out}, {"second_sight", PlanJson(*final_plan)}};
   }
   WriteJson(out, o.json);
   return kExitOk;

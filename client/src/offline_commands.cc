@@ -82,6 +82,15 @@ void WritePng(const std::string& path, const cv::Mat& image) {
   GADS_THROW_UNLESS(WriteImageFile(path, image), path << ": cannot write PNG");
 }
 
+/// "S", plus " (message)" when the message says more than S (a leading
+/// "S: " of the message is not repeated): "ok", not "ok (ok)".
+std::string StatusText(const std::string& status, const std::string& message) {
+  std::string detail = message;
+  if (detail.rfind(status + ": ", 0) == 0) detail = detail.substr(status.size() + 2);
+  if (detail.empty() || detail == status) return status;
+  return status + " (" + detail + ")";
+}
+
 Scene AnalyzeOrExplain(const DepthImage& image, const std::optional<Pose>& X_WC,
                        const PlannerConfig& config) {
   const Scene scene = AnalyzeScene(image, X_WC ? &*X_WC : nullptr, config.scene);
@@ -195,7 +204,7 @@ Command AddSeeds(CLI::App* app) {
             const PlannerConfig config = in->LoadConfig();
             const DepthImage image = in->LoadImage(config);
             const Scene scene = AnalyzeOrExplain(image, in->LoadPose(), config);
-            nlohmann::json j;
+            nlohmann::ordered_json j;  // status first (docs/plan-json.md)
             j["status"] = ToString(scene.status);
             j["message"] = scene.message;
             j["method"] = *method;
@@ -215,7 +224,7 @@ Command AddSeeds(CLI::App* app) {
               }
             }
             for (const auto& s : seeds) {
-              nlohmann::json e = {{"theta", s.direction.theta}, {"phi", s.direction.phi},
+              nlohmann::ordered_json e = {{"theta", s.direction.theta}, {"phi", s.direction.phi},
                                   {"support", s.support},
                                   {"normal_table", {s.n_T.x(), s.n_T.y(), s.n_T.z()}}};
               if (s.pixel_index >= 0) {
@@ -224,10 +233,11 @@ Command AddSeeds(CLI::App* app) {
               }
               j["seeds"].push_back(e);
             }
+            ShortenFloats(&j);
             if (!json->empty()) WriteJson(j, *json);
             if (*json != "-") {
-              std::cout << "scene: " << ToString(scene.status) << (scene.message.empty() ? "" : " (" + scene.message + ")")
-                        << "; " << seeds.size() << " " << *method << " seeds\n";
+              std::cout << "scene: " << StatusText(ToString(scene.status), scene.message) << "; "
+                        << seeds.size() << " " << *method << " seeds\n";
               for (size_t i = 0; i < seeds.size(); ++i) {
                 const auto& s = seeds[i];
                 std::printf("  %2zu theta=%.3f phi=%.3f", i, s.direction.theta, s.direction.phi);
@@ -291,8 +301,9 @@ Command AddPlan(CLI::App* app) {
             if (!vis->empty()) figure = RenderPlanFigure(result, image, result.X_WC, config);
             if (!json->empty()) WriteJson(PlanResultToJson(result), *json);
             if (*json != "-") {
-              std::printf("status: %s (%s)\nmethod: %s, k=%d, seed=%llu, %zu directions evaluated\n",
-                          ToString(result.status), result.message.c_str(), ToString(result.method), result.k,
+              std::printf("%s\nmethod: %s, k=%d, seed=%llu, %zu directions evaluated\n",
+                          ("status: " + StatusText(ToString(result.status), result.message)).c_str(),
+                          ToString(result.method), result.k,
                           static_cast<unsigned long long>(result.seed), result.directions.size());
               if (result.grasp) {
                 const auto& g = *result.grasp;

@@ -1,6 +1,9 @@
 #include "gads/plan_json/plan_json.h"
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -10,60 +13,14 @@
 #include "gads/json/pose_json.h"
 
 namespace gads {
+namespace {
 
-nlohmann::json GraspToJson(const Grasp6& g) {
-  return {
-      {"position_world", Vector3ToJson(g.X_WG.translation())},
-      {"quaternion_world_wxyz", QuaternionToJson(g.X_WG.linear())},
-      {"position_camera", Vector3ToJson(g.X_CG.translation())},
-      {"quaternion_camera_wxyz", QuaternionToJson(g.X_CG.linear())},
-      {"width", g.width},
-      {"quality", g.quality},
-      {"input_pixel", {FiniteOrNull(g.input_pixel.x()), FiniteOrNull(g.input_pixel.y())}},
-      {"view_pixel", {g.view_pixel.x(), g.view_pixel.y()}},
-      {"view_depth", g.depth},
-      {"view_angle", g.angle},
-      {"approach", {{"theta", g.direction.theta}, {"phi", g.direction.phi}}},
-  };
-}
+using ojson = nlohmann::ordered_json;
 
-nlohmann::json AlternativeToJson(const AlternativeGrasp& a) {
-  nlohmann::json j = GraspToJson(a.grasp);
-  j["direction_quality"] = a.direction_quality;
-  j["viewpoint"] = PoseToJson(a.X_WV);
-  return j;
-}
+ojson ThetaPhi(const ApproachDirection& d) { return {{"theta", d.theta}, {"phi", d.phi}}; }
 
-nlohmann::json PlanResultToJson(const PlanResult& r, const std::string& stage) {
-  nlohmann::json j;
-  j["status"] = ToString(r.status);
-  j["message"] = r.message;
-  j["stage"] = stage;
-  j["method"] = ToString(r.method);
-  j["k"] = r.k;
-  j["seed"] = r.seed;
-  j["approach"] = {{"theta", r.direction.theta}, {"phi", r.direction.phi}, {"quality", r.direction_quality}};
-  j["viewpoint"] = PoseToJson(r.X_WV);
-  j["table_frame"] = PoseToJson(r.X_WT);
-  j["grasp"] = r.grasp ? GraspToJson(*r.grasp) : nlohmann::json();
-  j["grasps"] = nlohmann::json::array();
-  for (const auto& g : r.grasps) j["grasps"].push_back(GraspToJson(g));
-  j["grasps_in_collision"] = r.grasps_in_collision;
-  j["alternatives"] = nlohmann::json::array();
-  for (const auto& a : r.alternatives) j["alternatives"].push_back(AlternativeToJson(a));
-  j["directions"] = nlohmann::json::array();
-  for (const auto& d : r.directions) {
-    j["directions"].push_back({{"theta", d.direction.theta}, {"phi", d.direction.phi},
-                               {"quality", d.quality}, {"iteration", d.iteration}});
-  }
-  const PlanTiming& t = r.timing_ms;
-  j["timing_ms"] = {{"scene", t.scene},   {"seeds", t.seeds},         {"reprojection", t.reprojection},
-                    {"quality", t.quality}, {"selection", t.selection}, {"collision", t.collision},
-                    {"alternatives", t.alternatives}, {"total", t.total}};
-  return j;
-}
-
-void WriteJson(const nlohmann::json& json, const std::string& path) {
+template <typename Json>
+void WriteText(const Json& json, const std::string& path) {
   const std::string text = json.dump(2) + "\n";
   if (path == "-") {
     std::cout << text << std::flush;
@@ -89,5 +46,87 @@ void WriteJson(const nlohmann::json& json, const std::string& path) {
     GADS_THROW(path << ": cannot write (" << ec.message() << ")");
   }
 }
+
+}  // namespace
+
+double ShortestFloatValue(double x) {
+  if (!std::isfinite(x)) return x;
+  const float f = static_cast<float>(x);
+  if (static_cast<double>(f) != x) return x;  // a genuine double: printed as it is
+  char text[64];
+  const auto [end, ec] = std::to_chars(text, text + sizeof(text) - 1, f);
+  if (ec != std::errc()) return x;
+  *end = '\0';
+  return std::strtod(text, nullptr);
+}
+
+void ShortenFloats(nlohmann::ordered_json* json) {
+  if (json->is_number_float()) {
+    *json = ShortestFloatValue(json->get<double>());
+  } else if (json->is_structured()) {
+    for (auto& child : *json) ShortenFloats(&child);
+  }
+}
+
+ojson GraspToJson(const Grasp6& g) {
+  ojson j = {
+      {"position_world", Vector3ToJson(g.X_WG.translation())},
+      {"quaternion_world_wxyz", QuaternionToJson(g.X_WG.linear())},
+      {"position_camera", Vector3ToJson(g.X_CG.translation())},
+      {"quaternion_camera_wxyz", QuaternionToJson(g.X_CG.linear())},
+      {"width", g.width},
+      {"quality", g.quality},
+      {"input_pixel", {FiniteOrNull(g.input_pixel.x()), FiniteOrNull(g.input_pixel.y())}},
+      {"view_pixel", {g.view_pixel.x(), g.view_pixel.y()}},
+      {"view_depth", g.depth},
+      {"view_angle", g.angle},
+      {"approach", ThetaPhi(g.direction)},
+  };
+  ShortenFloats(&j);
+  return j;
+}
+
+ojson AlternativeToJson(const AlternativeGrasp& a) {
+  ojson j = GraspToJson(a.grasp);
+  j["direction_quality"] = ShortestFloatValue(a.direction_quality);
+  ojson viewpoint = PoseToJson(a.X_WV);
+  ShortenFloats(&viewpoint);
+  j["viewpoint"] = viewpoint;
+  return j;
+}
+
+ojson PlanResultToJson(const PlanResult& r, const std::string& stage) {
+  ojson j;
+  j["status"] = ToString(r.status);
+  j["message"] = r.message;
+  j["stage"] = stage;
+  j["method"] = ToString(r.method);
+  j["k"] = r.k;
+  j["seed"] = r.seed;
+  j["grasp"] = r.grasp ? GraspToJson(*r.grasp) : ojson();
+  j["approach"] = {{"theta", r.direction.theta}, {"phi", r.direction.phi}, {"quality", r.direction_quality}};
+  j["viewpoint"] = PoseToJson(r.X_WV);
+  j["table_frame"] = PoseToJson(r.X_WT);
+  j["grasps_in_collision"] = r.grasps_in_collision;
+  j["grasps"] = ojson::array();
+  for (const auto& g : r.grasps) j["grasps"].push_back(GraspToJson(g));
+  j["alternatives"] = ojson::array();
+  for (const auto& a : r.alternatives) j["alternatives"].push_back(AlternativeToJson(a));
+  j["directions"] = ojson::array();
+  for (const auto& d : r.directions) {
+    j["directions"].push_back({{"theta", d.direction.theta}, {"phi", d.direction.phi},
+                               {"quality", d.quality}, {"iteration", d.iteration}});
+  }
+  const PlanTiming& t = r.timing_ms;
+  j["timing_ms"] = {{"scene", t.scene},   {"seeds", t.seeds},         {"reprojection", t.reprojection},
+                    {"quality", t.quality}, {"selection", t.selection}, {"collision", t.collision},
+                    {"alternatives", t.alternatives}, {"total", t.total}};
+  ShortenFloats(&j);
+  return j;
+}
+
+void WriteJson(const nlohmann::ordered_json& json, const std::string& path) { WriteText(json, path); }
+
+void WriteJson(const nlohmann::json& json, const std::string& path) { WriteText(json, path); }
 
 }  // namespace gads

@@ -12,3 +12,6 @@ set_tests_properties(client.golden_plans PROPERTIES TIMEOUT 300)
 if(TARGET gads_driver_choice)
   gads_add_test(driver_grasp_choice_test driver/grasp_choice_test.cc LIBS gads_driver_choice)
 endif()
+
+# The plan JSON's key order and float printing.
+gads_add_test(plan_json_test plan_json_test.cc LIBS gads::plan_json)

@@ -97,6 +97,7 @@ TEST_F(GadsCli, PlanWritesTheDocumentedJson) {
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(r.out.rfind("{\n  \"status\": \"ok\"", 0), 0u) << "status first: " << r.out.substr(0, 60);
   EXPECT_EQ(j["method"], "gads");
   for (const char* key : {"approach", "viewpoint", "grasp", "grasps", "directions", "timing_ms"}) {
     EXPECT_TRUE(j.contains(key)) << key;
@@ -220,6 +221,7 @@ TEST_F(GadsCli, PlanMaskTargetsAnObjectAndRejectsBadMasks) {
   const CliRun ok = Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json --mask " + ids);
   EXPECT_EQ(ok.code, 0) << ok.out;
   EXPECT_NE(ok.out.find("status: ok"), std::string::npos) << ok.out;
+  EXPECT_EQ(ok.out.find("status: ok (ok)"), std::string::npos) << "status said twice: " << ok.out;
   // A 256 x 256 PNG (a virtual view) is the wrong size for the 640 x 480 frame.
   const std::string small = *dir_ + "/small.png";
   ASSERT_EQ(Gads("view " + In() + " --theta 0 --phi 0 --size 256x256 --out " + small).code, 0);

@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The plan JSON's key order and number printing (docs/plan-json.md).
+#include "gads/plan_json/plan_json.h"
+
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace gads {
+namespace {
+
+PlanResult OkResult() {
+  PlanResult r;
+  r.status = PlanStatus::kOk;
+  r.message = "ok";
+  Grasp6 g;
+  g.X_WG.translation() = Eigen::Vector3d(0.1, -0.2, 0.05);
+  g.width = static_cast<float>(0.085);        // a float widened to double
+  g.quality = static_cast<float>(0.7467409);  // the model's float output
+  g.depth = 0.6;                              // a genuine double
+  r.grasp = g;
+  r.grasps = {g, g};
+  for (int i = 0; i < 30; ++i) r.directions.push_back({{0.1 * i, 0.2}, static_cast<float>(0.5), 0});
+  return r;
+}
+
+std::vector<std::string> Keys(const nlohmann::ordered_json& j) {
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  return keys;
+}
+
+TEST(PlanJson, StatusAndTheChosenGraspComeFirstAndTheLongListsLast) {
+  const nlohmann::ordered_json j = PlanResultToJson(OkResult());
+  const std::vector<std::string> keys = Keys(j);
+  const std::vector<std::string> expected = {
+      "status", "message", "stage", "method", "k", "seed", "grasp", "approach", "viewpoint",
+      "table_frame", "grasps_in_collision", "grasps", "alternatives", "directions", "timing_ms"};
+  EXPECT_EQ(keys, expected);
+  // The text itself starts with the status (the dump keeps the order).
+  EXPECT_EQ(j.dump(2).rfind("{\n  \"status\": \"ok\",\n  \"message\"", 0), 0u) << j.dump(2).substr(0, 80);
+  const std::vector<std::string> grasp_keys = Keys(j["grasp"]);
+  EXPECT_EQ(grasp_keys.front(), "position_world");
+  EXPECT_EQ(grasp_keys.back(), "approach");
+  EXPECT_EQ(Keys(j["grasp"]["approach"]), (std::vector<std::string>{"theta", "phi"}));
+}
+
+TEST(PlanJson, FloatsPrintAsTheirShortestFormAndDoublesRoundTrip) {
+  const std::string text = PlanResultToJson(OkResult()).dump();
+  EXPECT_NE(text.find("\"width\":0.085,"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"quality\":0.7467409,"), std::string::npos) << text;
+  EXPECT_EQ(text.find("0.08500000089406967"), std::string::npos);
+  EXPECT_NE(text.find("\"view_depth\":0.6,"), std::string::npos) << text;
+  // Read back, a shortened float is the same float.
+  const auto back = nlohmann::json::parse(text);
+  EXPECT_EQ(static_cast<float>(back["grasp"]["width"].get<double>()), static_cast<float>(0.085));
+  // A double that is not exactly a float is left exactly as it is.
+  EXPECT_EQ(ShortestFloatValue(0.1), 0.1);
+  EXPECT_EQ(ShortestFloatValue(1.4677618458938955), 1.4677618458938955);
+  EXPECT_EQ(ShortestFloatValue(static_cast<float>(0.1)), 0.1);
+  EXPECT_EQ(ShortestFloatValue(0.5), 0.5);
+  EXPECT_EQ(ShortestFloatValue(3.0), 3.0);
+}
+
+TEST(PlanJson, ShortenFloatsLeavesIntegersAndStringsAlone) {
+  nlohmann::ordered_json j = {{"n", 7}, {"s", "x"}, {"a", {static_cast<double>(0.085f), 2}}};
+  ShortenFloats(&j);
+  EXPECT_EQ(j.dump(), R"({"n":7,"s":"x","a":[0.085,2]})");
+  EXPECT_TRUE(j["n"].is_number_integer());
+}
+
+}  // namespace
+}  // namespace gads
