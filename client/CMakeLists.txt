@@ -17,9 +17,15 @@ install(DIRECTORY include/gads DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The `gads` command-line program: offline tools (view, seeds, plan, config)
 # and LCM clients (send, watch, status; gads::lcm_client's PlannerClient).
 # Without LCM, send/watch/status only say so (lcm_commands_disabled.cc).
-add_executable(gads src/main.cc src/offline_commands.cc src/target_mask.cc src/visualize.cc)
+# The figures of `gads` (visualize.cc), a library of their own so that
+# tests/client/visualize_test.cc can check their legends and sizes.
+add_library(gads_cli_vis STATIC src/visualize.cc)
+gads_target_defaults(gads_cli_vis)
+target_include_directories(gads_cli_vis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(gads_cli_vis PUBLIC gads::core opencv_imgproc)
+add_executable(gads src/main.cc src/offline_commands.cc src/target_mask.cc)
 gads_target_defaults(gads)
-target_link_libraries(gads PRIVATE gads::core gads::yaml gads::plan_json CLI11::CLI11
+target_link_libraries(gads PRIVATE gads_cli_vis gads::core gads::yaml gads::plan_json CLI11::CLI11
                       opencv_imgproc)  # PNGs through gads::core's lazily loaded imgcodecs
 if(TARGET gads::lcm_client)
   target_sources(gads PRIVATE src/lcm_commands.cc)

@@ -30,5 +30,6 @@ bash deploy/run-sim-demo.sh "$OUT"
 
 echo
 echo "outputs in $OUT/: scene/ (depth.npy, depth.png, intrinsics.json, camera_pose.json),"
-echo "  view.png (16-bit mm virtual depth), seeds.json, seeds.png, plan.json, plan.png,"
+echo "  view.png (16-bit mm virtual depth), view.color.png (its colour picture), seeds.json, seeds.png,"
+echo "  plan.json, plan.png,"
 echo "  sim/ (attempts.json and a picture of every attempt)"

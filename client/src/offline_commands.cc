@@ -176,9 +176,20 @@ Command AddView(CLI::App* app) {
             cv::Mat view;
             reprojector.Render(hemisphere.CameraPose({WrapTwoPi(*theta), *phi}), &scratch, &view);
             if (fs::path(*out).has_parent_path()) fs::create_directories(fs::path(*out).parent_path());
+            // Beside the depth map (16-bit mm PNGs look black in viewers):
+            // a colour picture with its metre range; both or neither.
+            const cv::Mat preview = RenderDepthPreview(view);
+            const std::string preview_path = ColorPreviewPath(*out);
             WriteDepthMap(*out, view);
+            try {
+              WritePng(preview_path, preview);
+            } catch (...) {
+              std::remove(out->c_str());
+              throw;
+            }
             std::cout << "wrote " << *out << " (" << view.cols << "x" << view.rows << ", theta=" << *theta
-                      << ", phi=" << *phi << ", scene: " << ToString(scene.status) << ")\n";
+                      << ", phi=" << *phi << ", scene: " << ToString(scene.status) << ") and "
+                      << preview_path << " (8-bit colour preview)\n";
             return kExitOk;
           }};
 }

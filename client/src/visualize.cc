@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -43,9 +45,38 @@ cv::Scalar QualityColor(double q) {
   return cv::Scalar(b[0], b[1], b[2]);
 }
 
-// Polar plot: radius = phi / phi_max, angle = theta (x_T to the right, y_T up).
-cv::Mat PolarPlot(const std::vector<EvaluatedDirection>& directions, const ApproachDirection* best,
-                  double phi_max, int size) {
+// One direction on a polar plot: its colour value and whether it is ringed.
+struct PolarPoint {
+  ApproachDirection direction;
+  double value = 0.0;   ///< coloured over the plot's [lo, hi] (blue .. red)
+  bool ringed = false;  ///< drawn with a white ring (CEM iterations)
+};
+
+// The range of the points' values (lo = hi = 0 without points).
+std::pair<double, double> ValueRange(const std::vector<double>& values) {
+  if (values.empty()) return {0.0, 0.0};
+  const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+  return {*lo, *hi};
+}
+
+// "colour: NAME lo (blue) .. hi (red)", or one value when all are equal.
+std::string ColourLine(const char* name, const std::vector<double>& values, const char* format) {
+  const auto [lo, hi] = ValueRange(values);
+  char a[32], b[32], text[128];
+  std::snprintf(a, sizeof(a), format, lo);
+  std::snprintf(b, sizeof(b), format, hi);
+  if (std::string(a) == b) {
+    std::snprintf(text, sizeof(text), "colour: %s %s (all equal)", name, a);
+  } else {
+    std::snprintf(text, sizeof(text), "colour: %s %s (blue) .. %s (red)", name, a, b);
+  }
+  return text;
+}
+
+// Polar plot: radius = phi / phi_max, angle = theta (x_T to the right, y_T
+// up), the legend lines top left.
+cv::Mat PolarPlot(const std::vector<PolarPoint>& points, const ApproachDirection* best, double phi_max,
+                  int size, const std::vector<std::string>& legend) {
   cv::Mat plot(size, size, CV_8UC3, cv::Scalar(30, 30, 30));
   const cv::Point2f c(size / 2.0f, size / 2.0f);
   const float R = size * 0.42f;
@@ -60,27 +91,24 @@ cv::Mat PolarPlot(const std::vector<EvaluatedDirection>& directions, const Appro
     const float r = static_cast<float>(R * v.phi / phi_max);
     return c + cv::Point2f(r * static_cast<float>(std::cos(v.theta)), -r * static_cast<float>(std::sin(v.theta)));
   };
-  // Colours span the qualities seen (blue = lowest, red = highest).
-  double lo = 1.0, hi = 0.0;
-  for (const auto& d : directions) {
-    lo = std::min(lo, d.quality);
-    hi = std::max(hi, d.quality);
-  }
+  std::vector<double> values;
+  for (const auto& p : points) values.push_back(p.value);
+  const auto [lo, hi] = ValueRange(values);
   const double span = hi - lo > 1e-6 ? hi - lo : 1.0;
-  for (const auto& d : directions) {
-    cv::circle(plot, at(d.direction), d.iteration == 0 ? 5 : 4, QualityColor((d.quality - lo) / span),
-               cv::FILLED, cv::LINE_AA);
-    if (d.iteration > 0) cv::circle(plot, at(d.direction), 5, kWhite, 1, cv::LINE_AA);
+  for (const auto& p : points) {
+    cv::circle(plot, at(p.direction), p.ringed ? 4 : 5, QualityColor((p.value - lo) / span), cv::FILLED,
+               cv::LINE_AA);
+    if (p.ringed) cv::circle(plot, at(p.direction), 5, kWhite, 1, cv::LINE_AA);
   }
   if (best) cv::drawMarker(plot, at(*best), kWhite, cv::MARKER_CROSS, 18, 2);
-  cv::putText(plot, "theta=0", c + cv::Point2f(R + 4, 4), cv::FONT_HERSHEY_SIMPLEX, 0.35, kWhite, 1);
-  Label(&plot, "directions (r = phi/phi_max)");
-  Label(&plot, "filled: seeds, ringed: CEM", 1);
-  if (!directions.empty()) {
-    char text[96];
-    std::snprintf(text, sizeof(text), "colour: quality %.3f (blue) .. %.3f (red)", lo, hi);
-    Label(&plot, text, 2);
-  }
+  // theta = 0 points right: the label sits under the spoke's end, inside.
+  const std::string zero = "theta=0";
+  int baseline = 0;
+  const cv::Size text = cv::getTextSize(zero, cv::FONT_HERSHEY_SIMPLEX, 0.35, 1, &baseline);
+  const float x = std::min(c.x + R - text.width, static_cast<float>(size - text.width - 4));
+  cv::putText(plot, zero, cv::Point2f(x, c.y + text.height + 6), cv::FONT_HERSHEY_SIMPLEX, 0.35, kWhite, 1,
+              cv::LINE_AA);
+  for (size_t i = 0; i < legend.size(); ++i) Label(&plot, legend[i], static_cast<int>(i));
   return plot;
 }
 
@@ -145,17 +173,17 @@ cv::Mat RenderPlanFigure(const PlanResult& result, const DepthImage& input, cons
                 &middle);
     }
     middle = ResizeToHeight(middle, height);
-    std::snprintf(text, sizeof(text), "chosen view theta=%.2f phi=%.2f", result.direction.theta, result.direction.phi);
-    Label(&middle, text);
-    std::snprintf(text, sizeof(text), "top-%d quality %.3f (heat: max over angle/depth)", result.k,
-                  result.direction_quality);
-    Label(&middle, text, 1);
+    const std::vector<std::string> legend = PlanViewLegend(result);
+    for (size_t i = 0; i < legend.size(); ++i) Label(&middle, legend[i], static_cast<int>(i));
   } else {
     middle = cv::Mat(height, height, CV_8UC3, cv::Scalar(0, 0, 0));
     Label(&middle, "no view: " + result.message);
   }
-  const cv::Mat right = PolarPlot(result.directions, result.grasp ? &result.direction : nullptr,
-                                  config.phi_max, height);
+  std::vector<PolarPoint> points;
+  for (const auto& d : result.directions) points.push_back({d.direction, d.quality, d.iteration > 0});
+  const bool has_best = result.grasp.has_value();
+  const cv::Mat right = PolarPlot(points, has_best ? &result.direction : nullptr, config.phi_max, height,
+                                  PlanPolarLegend(result.directions, has_best));
   cv::Mat figure;
   cv::hconcat(std::vector<cv::Mat>{left, middle, right}, figure);
   return figure;
@@ -164,9 +192,9 @@ cv::Mat RenderPlanFigure(const PlanResult& result, const DepthImage& input, cons
 cv::Mat RenderSeedsFigure(const Scene& scene, const std::vector<DirectionSeed>& seeds, double phi_max) {
   cv::Mat image = ColorizeDepth(scene.depth);
   const Pose X_CT = scene.X_CT;
-  std::vector<EvaluatedDirection> directions;
+  std::vector<PolarPoint> points;
   for (const auto& s : seeds) {
-    directions.push_back({s.direction, 1.0, 0});
+    points.push_back({s.direction, static_cast<double>(s.support), false});
     if (s.pixel_index < 0) continue;
     cv::Point2f a, b;
     if (ProjectPoint(scene.intrinsics, X_CT * s.p_T, &a) &&
@@ -176,11 +204,92 @@ cv::Mat RenderSeedsFigure(const Scene& scene, const std::vector<DirectionSeed>& 
     }
   }
   image = ResizeToHeight(image, 480);
-  Label(&image, "seeds: source points and smoothed normals");
-  const cv::Mat polar = PolarPlot(directions, nullptr, phi_max, 480);
+  Label(&image, "seeds: source points (green) and smoothed normals (yellow, 4 cm)");
+  const cv::Mat polar = PolarPlot(points, nullptr, phi_max, 480, SeedsPolarLegend(seeds));
   cv::Mat figure;
   cv::hconcat(image, polar, figure);
   return figure;
+}
+
+std::vector<std::string> PlanPolarLegend(const std::vector<EvaluatedDirection>& directions, bool has_best) {
+  std::vector<std::string> lines = {"directions (r = phi/phi_max)"};
+  const bool any_cem = std::any_of(directions.begin(), directions.end(),
+                                   [](const EvaluatedDirection& d) { return d.iteration > 0; });
+  lines.push_back(any_cem ? "filled: seeds, ringed: CEM iterations" : "filled: candidates");
+  if (!directions.empty()) {
+    std::vector<double> q;
+    for (const auto& d : directions) q.push_back(d.quality);
+    lines.push_back(ColourLine("quality", q, "%.3f"));
+  }
+  if (has_best) lines.push_back("cross: chosen direction");
+  return lines;
+}
+
+std::vector<std::string> PlanViewLegend(const PlanResult& result) {
+  char text[160];
+  std::vector<std::string> lines;
+  std::snprintf(text, sizeof(text), "chosen view theta=%.2f phi=%.2f", result.direction.theta,
+                result.direction.phi);
+  lines.emplace_back(text);
+  std::snprintf(text, sizeof(text), "top-%d quality %.3f (heat: max over angle/depth)", result.k,
+                result.direction_quality);
+  lines.emplace_back(text);
+  if (result.grasps.size() > 1) {
+    std::snprintf(text, sizeof(text), "green: best grasp, red: grasps 2-%zu", result.grasps.size());
+    lines.emplace_back(text);
+  } else if (result.grasps.size() == 1) {
+    lines.emplace_back("green: best grasp");
+  }
+  return lines;
+}
+
+std::vector<std::string> SeedsPolarLegend(const std::vector<DirectionSeed>& seeds) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "%zu seed directions (r = phi/phi_max)", seeds.size());
+  std::vector<std::string> lines = {text};
+  if (!seeds.empty()) {
+    std::vector<double> support;
+    for (const auto& s : seeds) support.push_back(s.support);
+    lines.push_back(ColourLine("support", support, "%.0f") + " normals");
+  }
+  return lines;
+}
+
+std::string DepthPreviewLegend(double near_m, double far_m, bool valid) {
+  if (!valid) return "depth: no valid pixels";
+  char text[128];
+  std::snprintf(text, sizeof(text), "depth %.3f m (bright) .. %.3f m (dark); black: none", near_m, far_m);
+  return text;
+}
+
+cv::Mat RenderDepthPreview(const cv::Mat& depth_m) {
+  const cv::Mat valid = depth_m > 0;  // NaN compares false: missing
+  double near_m = 0.0, far_m = 0.0;
+  const bool any = cv::countNonZero(valid) > 0;
+  if (any) cv::minMaxLoc(depth_m, &near_m, &far_m, nullptr, nullptr, valid);
+  cv::Mat picture = ColorizeDepth(depth_m);
+  if (picture.cols < 320) picture = ResizeToHeight(picture, (picture.rows * 320 + picture.cols - 1) / picture.cols);
+  // The colour bar: a ramp from the nearest to the farthest depth through
+  // the same colouring, so its colours are the picture's.
+  const int bar_height = 16, text_height = 24;
+  cv::Mat1f ramp(1, picture.cols);
+  for (int u = 0; u < ramp.cols; ++u) {
+    ramp(0, u) = static_cast<float>(any ? near_m + (far_m - near_m) * u / std::max(1, ramp.cols - 1) : 0.0);
+  }
+  cv::Mat bar;
+  cv::resize(ColorizeDepth(ramp), bar, cv::Size(picture.cols, bar_height), 0, 0, cv::INTER_NEAREST);
+  cv::Mat caption(text_height, picture.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::putText(caption, DepthPreviewLegend(near_m, far_m, any), cv::Point(4, 17), cv::FONT_HERSHEY_SIMPLEX,
+              picture.cols < 420 ? 0.33 : 0.45, kWhite, 1, cv::LINE_AA);
+  cv::Mat out;
+  cv::vconcat(std::vector<cv::Mat>{picture, bar, caption}, out);
+  return out;
+}
+
+std::string ColorPreviewPath(const std::string& depth_path) {
+  std::filesystem::path p(depth_path);
+  p.replace_extension(".color.png");
+  return p.string();
 }
 
 }  // namespace gads::cli

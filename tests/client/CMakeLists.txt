@@ -15,3 +15,6 @@ endif()
 
 # The plan JSON's key order and float printing.
 gads_add_test(plan_json_test plan_json_test.cc LIBS gads::plan_json)
+
+# The figures' legends and the depth preview's type and size.
+gads_add_test(visualize_test visualize_test.cc LIBS gads_cli_vis)

@@ -10,8 +10,10 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>  // flag constants only
 
 #include "gads/core/depth_io.h"
+#include "gads/core/image_codecs.h"
 #include "test_util.h"
 
 namespace gads {
@@ -72,6 +74,16 @@ TEST_F(GadsCli, ViewAtTheTopEqualsTheInputForAStraightDownCamera) {
   const CliRun png = Gads("view " + In() + " --theta 1 --phi 0.3 --size 256x256 --out " + *dir_ + "/v.png");
   ASSERT_EQ(png.code, 0) << png.out;
   EXPECT_EQ(ReadDepthMap(*dir_ + "/v.png", DepthReadOptions{}).cols, 256);
+  // v.png stays 16-bit millimetres; beside it a viewable 8-bit colour picture
+  // (the 256 px view enlarged to 320 px wide, over its colour bar).
+  EXPECT_EQ(ReadImageFile(*dir_ + "/v.png", cv::IMREAD_UNCHANGED).type(), CV_16UC1);
+  const cv::Mat color = ReadImageFile(*dir_ + "/v.color.png", cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(color.empty()) << png.out;
+  EXPECT_EQ(color.type(), CV_8UC3);
+  EXPECT_EQ(color.cols, 320);
+  EXPECT_GT(color.rows, 320);
+  EXPECT_NE(png.out.find("v.color.png"), std::string::npos) << png.out;
+  EXPECT_TRUE(std::ifstream(*dir_ + "/top.color.png").good());
 }
 
 TEST_F(GadsCli, SeedsJsonListsDirectionsWithTheirPoints) {
