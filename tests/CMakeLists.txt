@@ -41,6 +41,14 @@ if(GADS_READELF AND TARGET gads)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_startup_libs.cmake)
 endif()
 
+# The figures of docs/frames.md are those their script draws from the code's
+# defaults (docs/figures/make_figures.py --check).
+find_program(GADS_PYTHON3 python3)
+if(GADS_PYTHON3)
+  add_test(NAME docs.figures_up_to_date
+    COMMAND ${GADS_PYTHON3} ${PROJECT_SOURCE_DIR}/docs/figures/make_figures.py --check)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(bench)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/client/CMakeLists.txt)
