@@ -5,7 +5,7 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_library(gads_daemon src/daemon_config.cc src/daemon.cc src/heartbeat.cc src/planning.cc
-  src/publisher.cc src/receiver.cc src/scheduler.cc src/session_store.cc src/stats.cc)
+  src/publisher.cc src/receiver.cc src/scheduler.cc src/sd_notify.cc src/session_store.cc src/stats.cc)
 add_library(gads::daemon ALIAS gads_daemon)
 gads_target_defaults(gads_daemon)
 target_include_directories(gads_daemon PUBLIC

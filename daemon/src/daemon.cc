@@ -21,6 +21,7 @@
 #include "publisher.h"
 #include "receiver.h"
 #include "scheduler.h"
+#include "sd_notify.h"
 #include "session_store.h"
 #include "stats.h"
 
@@ -41,6 +42,19 @@ void SetDaemonLogLevel(const std::string& level) {
 }
 
 using gadsd::Clock;
+
+namespace {
+
+// sd_notify(3) of `state` when $NOTIFY_SOCKET is set; a failure is logged,
+// never fatal (the daemon serves either way).
+void Notify(const std::string& state) {
+  std::string error;
+  if (gadsd::SdNotify(state, &error) == gadsd::NotifyResult::kFailed) {
+    spdlog::warn("gadsd: systemd notification failed: {}", error);
+  }
+}
+
+}  // namespace
 
 // The parts, in construction order (each borrows only parts built before
 // it); destroyed in reverse.
@@ -115,12 +129,16 @@ void Daemon::Start() {
   spdlog::info("gadsd {}: serving {} (+ prefixes) with {} planning thread(s), {} workers",
                DaemonVersion(), d.config.daemon.depth_channel, d.config.daemon.planning_threads,
                d.planner.planner().num_workers());
+  // Subscribed, workers and threads up: tell systemd (Type=notify), if it asked.
+  Notify("READY=1\nSTATUS=serving " + d.config.daemon.depth_channel + " with " +
+         std::to_string(d.planner.planner().num_workers()) + " workers");
 }
 
 bool Daemon::Stop() {
   Impl& d = *impl_;
   if (!d.started || d.stopped) return d.stop_result;
   d.stopped = true;
+  Notify("STOPPING=1\nSTATUS=stopping: answering the plans in flight");
   const auto deadline =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(
                          std::chrono::duration<double>(d.config.daemon.shutdown_grace));

@@ -5,6 +5,9 @@
 gads_add_test(mailbox_test mailbox_test.cc LIBS gads::daemon Threads::Threads)
 gads_add_test(daemon_config_test daemon_config_test.cc LIBS gads::daemon)
 gads_add_test(daemon_memq_test daemon_memq_test.cc LIBS gads::daemon Threads::Threads)
+# systemd readiness (sd_notify datagrams) from the helper and the in-process daemon.
+gads_add_test(sd_notify_test sd_notify_test.cc LIBS gads::daemon)
+target_include_directories(sd_notify_test PRIVATE ${PROJECT_SOURCE_DIR}/daemon/src)
 
 find_package(nlohmann_json 3 REQUIRED)
 gads_add_test(daemon_process_test daemon_process_test.cc
