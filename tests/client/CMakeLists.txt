@@ -18,3 +18,19 @@ gads_add_test(plan_json_test plan_json_test.cc LIBS gads::plan_json)
 
 # The figures' legends and the depth preview's type and size.
 gads_add_test(visualize_test visualize_test.cc LIBS gads_cli_vis)
+
+# The example clients answer --help (exit 0), the Lua one without LCM or the
+# gads package on its path, and a bad option exits 2 (Lua when lua5.2 is
+# installed; Java when built).
+find_program(GADS_LUA52 lua5.2)
+find_program(GADS_JAVA java)
+if(GADS_LUA52)
+  set(examples_java_args)
+  if(GADS_HAVE_JAVA AND GADS_JAVA AND GADS_EXAMPLES_JAR)
+    # The class needs LCM's classes to load at all: its jars go on the class path.
+    set(examples_java_args ${GADS_JAVA} "${GADS_EXAMPLES_JAR}:${GADS_LCM_JAVA_JAR}:${GADS_LCM_JAR}")
+  endif()
+  add_test(NAME client.examples_help
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/examples_help.sh ${GADS_LUA52}
+            ${PROJECT_SOURCE_DIR}/client/examples/lua/gads_send_example.lua ${examples_java_args})
+endif()

@@ -84,6 +84,18 @@ public class GadsSendExample {
   public static void main(String[] args) throws Exception {
     String url = null, depth = null, intrinsics = null, robot = "java-example", prefix = "";
     double timeout = 10.0;
+    final String usage = "usage: GadsSendExample [--lcm-url URL] --depth F.npy --intrinsics F.json [--robot R] [--prefix P] [--timeout S]";
+    for (String a : args) {
+      if (a.equals("--help") || a.equals("-h")) {
+        System.out.println(usage);
+        System.out.println("Sends one OVERVIEW depth frame to gadsd and prints its plan (docs/protocol.md).");
+        System.exit(0);
+      }
+    }
+    if (args.length % 2 != 0) {
+      System.err.println("option " + args[args.length - 1] + " needs a value");
+      System.exit(2);
+    }
     for (int i = 0; i + 1 < args.length; i += 2) {
       switch (args[i]) {
         case "--lcm-url": url = args[i + 1]; break;
@@ -96,7 +108,7 @@ public class GadsSendExample {
       }
     }
     if (depth == null || intrinsics == null) {
-      System.err.println("usage: GadsSendExample [--lcm-url URL] --depth F.npy --intrinsics F.json [--robot R] [--prefix P] [--timeout S]");
+      System.err.println(usage);
       System.exit(2);
     }
     Npy npy;

@@ -9,9 +9,6 @@
 -- Exit status: 0 for a planner result (ok, no_table, no_objects, no_grasp),
 -- 2 for INVALID_FRAME or bad input, 1 for other answers or a timeout.
 
-local lcm = require('lcm')
-local gads = require('gads')
-
 local STATUS = {[0] = 'ok', 'invalid_frame', 'dropped', 'no_table', 'no_objects',
                 'no_grasp', 'internal_error', 'shutting_down'}
 
@@ -20,11 +17,19 @@ local function fail(code, message)
   os.exit(code)
 end
 
+local USAGE = 'usage: gads_send_example.lua [--lcm-url URL] --depth F.npy --intrinsics F.json\n' ..
+              '                             [--robot R] [--prefix P] [--timeout S]'
+
 local args = {url = nil, depth = nil, intrinsics = nil, robot = 'lua-example', prefix = '',
               timeout = 10.0}
 local i = 1
 while i <= #arg do
   local key, value = arg[i], arg[i + 1]
+  if key == '--help' or key == '-h' then
+    print(USAGE)
+    print('Sends one OVERVIEW depth frame to gadsd and prints its plan (docs/protocol.md).')
+    os.exit(0)
+  end
   if value == nil then fail(2, 'option ' .. key .. ' needs a value') end
   if key == '--lcm-url' then args.url = value
   elseif key == '--depth' then args.depth = value
@@ -35,9 +40,19 @@ while i <= #arg do
   else fail(2, 'unknown option ' .. key) end
   i = i + 2
 end
-if not args.depth or not args.intrinsics then
-  fail(2, 'usage: gads_send_example.lua [--lcm-url URL] --depth F.npy --intrinsics F.json')
+if not args.depth or not args.intrinsics then fail(2, USAGE) end
+if not args.timeout or args.timeout <= 0 then fail(2, '--timeout: expected a number of seconds > 0') end
+
+-- Required after the options, so that --help and bad options work without
+-- the LCM runtime or the generated package installed.
+local function require_or_fail(name, hint)
+  local ok, module = pcall(require, name)
+  if not ok then fail(1, "Lua module '" .. name .. "' not found: " .. hint) end
+  return module
 end
+local lcm = require_or_fail('lcm', "install Debian's liblcm-lua (deploy/install-deps.sh)")
+local gads = require_or_fail('gads', "put the generated package on LUA_PATH, e.g. " ..
+                             "LUA_PATH='/usr/local/share/lua/5.2/?.lua;/usr/local/share/lua/5.2/?/init.lua;;'")
 
 local function read_file(path)
   local f = io.open(path, 'rb')
