@@ -32,18 +32,25 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// Progress bar on stderr (thread-safe); drawn only when enabled and stderr
-/// is a terminal, so logs never get `\r` lines.
+/// Progress on stderr (thread-safe), when enabled: a `\r` bar redrawn in
+/// place when stderr is a terminal; otherwise (a log file, a pipe, Slurm's
+/// output) one plain line at every tenth of the runs, so logs never get `\r`.
 class Progress {
  public:
   Progress(bool enabled, int total)
-      : enabled_(enabled && isatty(STDERR_FILENO)), total_(total),
+      : enabled_(enabled), terminal_(isatty(fileno(stderr)) != 0), total_(total),
         t0_(std::chrono::steady_clock::now()) {}
   void Add(int runs, int attempts) {
     std::lock_guard<std::mutex> lock(mutex_);
+    const int tenth_before = total_ ? 10 * done_ / total_ : 10;
     done_ += runs;
     attempts_ += attempts;
-    if (enabled_) Draw();
+    if (!enabled_) return;
+    if (terminal_) {
+      Draw();
+    } else if (total_ && 10 * done_ / total_ != tenth_before) {
+      Line();
+    }
   }
 
  private:
@@ -57,8 +64,15 @@ class Progress {
     if (done_ == total_) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   }
+  void Line() {
+    const double el = Seconds(t0_);
+    const double eta = done_ > 0 ? el / done_ * (total_ - done_) : 0.0;
+    std::fprintf(stderr, "gads-bench: %d/%d runs, %d attempts, %s elapsed, ETA %s\n", done_, total_,
+                 attempts_, Clock(el).c_str(), Clock(eta).c_str());
+    std::fflush(stderr);
+  }
 
-  bool enabled_;
+  bool enabled_, terminal_;
   int total_, done_ = 0, attempts_ = 0;
   std::chrono::steady_clock::time_point t0_;
   std::mutex mutex_;

@@ -5,7 +5,7 @@
 # from the wall times (JSON keys and CSV columns ending in _s / _ms, the
 # results.md section "## Wall time"). Also: the merge names a missing unit,
 # --shard out of range is refused, and no progress bar (no '\r') reaches a
-# stderr that is not a terminal.
+# stderr that is not a terminal (plain progress lines do).
 # usage: sim_bench_merge.sh GADS_BENCH OUT_DIR
 set -u
 BENCH=$1 OUT=$2
@@ -26,6 +26,8 @@ done
 if grep -q "$(printf '\r')" "$OUT/whole.err" "$OUT/shard_0.err"; then
   fail "a progress bar was drawn into a file"
 fi
+# Instead, plain progress lines (every tenth of the runs), the last one complete.
+grep -Eq '^gads-bench: ([0-9]+)/\1 runs' "$OUT/whole.err" || fail "no final progress line in $(cat "$OUT/whole.err")"
 "$BENCH" merge --out "$OUT/merged" "$OUT/shard_0" "$OUT/shard_1" > "$OUT/merge.log" 2>&1 \
   || fail "merge: $(cat "$OUT/merge.log")"
 cat "$OUT/merge.log"
