@@ -1,18 +1,22 @@
 // gads-sim: grasp attempts in the MuJoCo clutter world, planned in process
 // or by a running gadsd over LCM (--lcm-url). Writes one picture per
-// attempt and attempts.json. docs/simulation.md.
+// attempt and attempts.json; prints a line per attempt and a summary table
+// (--jsonl: the attempts as JSON lines instead). docs/simulation.md.
 //
 // Outputs: every input (config, objects, scene file, planner backend) is
 // read before --out is touched; a run that fails later removes the files it
 // wrote (and the folders it created), so a failed run leaves nothing
 // behind; attempts.json is written last (temp file + rename), so its
 // presence marks a complete run even after a kill -9.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <system_error>
 #include <utility>
 #include <vector>
@@ -27,6 +31,7 @@
 #include "gads/sim/renderer.h"
 #include "gads/sim/scene_gen.h"
 #include "gads/sim/sim_yaml.h"
+#include "gads/sim/stats.h"
 #ifdef GADS_SIM_HAVE_LCM
 #include "lcm_backend.h"
 #endif
@@ -42,7 +47,7 @@ struct SimOptions {
       method, lcm_url, robot = "gads_sim", prefix;
   int scenes = 1, first_scene = 0, attempts = 0, k = 0;
   std::uint64_t seed = 0;
-  bool no_second_sight = false, quiet = false, dump_config = false;
+  bool no_second_sight = false, quiet = false, dump_config = false, jsonl = false;
   double timeout = 60.0;
 };
 
@@ -67,6 +72,7 @@ void AddOptions(CLI::App* app, SimOptions* o) {
   app->add_option("--channel-prefix", o->prefix, "LCM channel prefix");
   app->add_option("--timeout", o->timeout, "seconds to wait for one plan (LCM)")->capture_default_str();
   app->add_flag("--quiet", o->quiet, "print only the summary");
+  app->add_flag("--jsonl", o->jsonl, "print each attempt as a JSON line on stdout (the summary goes to stderr)");
   app->add_flag("--dump-config", o->dump_config, "print the effective planner: and sim: YAML and exit");
 }
 
@@ -202,11 +208,77 @@ nlohmann::json AttemptJson(const AttemptRecord& r, const World& world, const std
   return j;
 }
 
+/// One attempt as the summary counts it.
+struct AttemptTally {
+  std::string clutter, method;
+  bool success = false;
+  std::string failure;  ///< ToString(Failure), "none" on success
+};
+
+/// The method attempts are planned with: the --method override, else the
+/// config's (in process) or the daemon's (LCM: its own config decides).
+std::string MethodName(const SimOptions& o, const SimFileConfig& config) {
+  if (!o.method.empty()) return o.method;
+  return o.lcm_url.empty() ? gads::ToString(config.planner.method) : "(gadsd's)";
+}
+
+/// The summary table: one row per clutter level and method (attempts,
+/// successes, rate, its 95 % Wilson interval, failure kinds by count).
+std::string SummaryTable(const std::vector<AttemptTally>& tallies) {
+  struct Row {
+    int attempts = 0, successes = 0;
+    std::map<std::string, int> failures;
+  };
+  std::map<std::pair<std::string, std::string>, Row> rows;
+  for (const auto& t : tallies) {
+    Row& row = rows[{t.clutter, t.method}];
+    ++row.attempts;
+    if (t.success) {
+      ++row.successes;
+    } else {
+      ++row.failures[t.failure];
+    }
+  }
+  std::ostringstream s;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-7s %-18s %8s %9s %6s  %-16s  %s\n", "clutter", "method", "attempts",
+                "successes", "rate", "95% Wilson", "failures");
+  s << line;
+  for (const auto& [key, row] : rows) {
+    const Interval ci = WilsonInterval(row.successes, row.attempts);
+    std::string failures;
+    for (const auto& [kind, n] : row.failures) {
+      failures += (failures.empty() ? "" : ", ") + kind + " " + std::to_string(n);
+    }
+    char interval[40];
+    std::snprintf(interval, sizeof(interval), "[%.3f, %.3f]", ci.lo, ci.hi);
+    std::snprintf(line, sizeof(line), "%-7s %-18s %8d %9d %6.3f  %-16s  %s\n", key.first.c_str(), key.second.c_str(),
+                  row.attempts, row.successes, row.attempts ? static_cast<double>(row.successes) / row.attempts : 0.0,
+                  interval, failures.empty() ? "-" : failures.c_str());
+    s << line;
+  }
+  return s.str();
+}
+
+/// One attempt as a line for a person: scene, attempt, outcome and why.
+std::string AttemptLine(const AttemptRecord& r, const World& world, const std::string& scene, int attempt) {
+  std::ostringstream s;
+  s << scene << " attempt " << attempt << ": " << ToString(r.outcome);
+  if (r.outcome == Outcome::kSuccess) {
+    std::string held;
+    for (int i : r.held) held += (held.empty() ? "" : ", ") + world.objects()[i].name;
+    if (!held.empty()) s << " (held " << held << ")";
+  } else if (r.failure != Failure::kNone) {
+    s << " (" << ToString(r.failure) << (r.plan_message.empty() ? "" : ": " + r.plan_message) << ")";
+  }
+  return s.str();
+}
+
 /// Runs the attempts of scene `s` (pictures into `outputs`); appends them to
-/// `log` and counts them.
+/// `log` and `tallies`.
 void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vector<ObjectSpec>& objects,
               const std::optional<SceneSpec>& scene_file, int s, PlannerBackend* backend,
-              RunOutputs* outputs, nlohmann::json* log, int* total, int* successes) {
+              RunOutputs* outputs, nlohmann::json* log, std::vector<AttemptTally>* tallies) {
   SceneSpec spec;
   const std::unique_ptr<World> world = MakeScene(o, config, objects, scene_file, s, &spec);
   const std::string name =
@@ -228,10 +300,14 @@ void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vecto
     const std::string picture = name + "_attempt" + std::to_string(a) + ".png";
     const std::string picture_path = outputs->File(picture);
     GADS_THROW_UNLESS(cv::imwrite(picture_path, r.picture), picture_path << ": cannot write PNG");
-    ++*total;
-    if (r.outcome == Outcome::kSuccess) ++*successes;
+    tallies->push_back({ToString(spec.request.clutter), MethodName(o, config), r.outcome == Outcome::kSuccess,
+                        ToString(r.failure)});
     const nlohmann::json j = AttemptJson(r, *world, name, a, picture);
-    if (!o.quiet) std::cout << j.dump() << "\n";
+    if (o.jsonl) {
+      std::cout << j.dump() << "\n" << std::flush;
+    } else if (!o.quiet) {
+      std::cout << AttemptLine(r, *world, name, a) << "\n" << std::flush;
+    }
     log->push_back(j);
   }
 }
@@ -255,14 +331,19 @@ int Run(const SimOptions& o) {
   RunOutputs outputs(o.out_dir);
   outputs.CreateFolder();
   nlohmann::json log = nlohmann::json::array();
-  int total = 0, successes = 0;
+  std::vector<AttemptTally> tallies;
   for (int s = 0; s < (scene_file ? 1 : o.scenes); ++s)
-    RunScene(o, config, objects, scene_file, s, backend.get(), &outputs, &log, &total, &successes);
+    RunScene(o, config, objects, scene_file, s, backend.get(), &outputs, &log, &tallies);
   outputs.WriteAtomically("attempts.json", log.dump(1) + "\n");
   outputs.Commit();
-  std::cout << "gads-sim: " << successes << "/" << total << " successful attempts ("
-            << (o.lcm_url.empty() ? "in-process planner" : "gadsd over LCM") << "); pictures and "
-            << "attempts.json in " << o.out_dir << "\n";
+  const int total = static_cast<int>(tallies.size());
+  const int successes = static_cast<int>(
+      std::count_if(tallies.begin(), tallies.end(), [](const AttemptTally& t) { return t.success; }));
+  // --jsonl keeps stdout JSON lines only: the summary goes to stderr.
+  std::ostream& summary = o.jsonl ? std::cerr : std::cout;
+  summary << SummaryTable(tallies) << "gads-sim: " << successes << "/" << total << " successful attempts ("
+          << (o.lcm_url.empty() ? "in-process planner" : "gadsd over LCM") << "); pictures and "
+          << "attempts.json in " << o.out_dir << "\n";
   return total > 0 ? 0 : 1;
 }
 

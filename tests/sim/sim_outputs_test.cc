@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -131,6 +133,36 @@ TEST_F(SimOutputs, AGoodRunLeavesItsOutputsAndNoTempFile) {
   std::sort(files.begin(), files.end());
   EXPECT_EQ(files, (std::vector<std::string>{"attempts.json", "light_0.yaml",
                                              "light_0_attempt0.png"}));
+}
+
+// A person gets a line per attempt and a summary table (rate with its 95 %
+// Wilson interval, failure kinds); --jsonl gives JSON lines on stdout only,
+// the table on stderr.
+TEST_F(SimOutputs, PrintsASummaryTableAndJsonLinesOnlyWithJsonl) {
+  const SimRun r = Sim(dir_, "--out human --scenes 1 --attempts 2 --seed 3 --method top-down");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find('{'), std::string::npos) << "JSON without --jsonl:\n" << r.out;
+  EXPECT_NE(r.out.find("light_0 attempt 0: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("clutter"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("95% Wilson"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("light   top-down"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("successful attempts"), std::string::npos) << r.out;
+
+  const SimRun j =
+      Sim(dir_, "--out jsonl --scenes 1 --attempts 2 --seed 3 --method top-down --jsonl 2> jsonl.err; exit $?");
+  ASSERT_EQ(j.code, 0) << j.out;
+  std::istringstream lines(j.out);
+  int records = 0;
+  for (std::string line; std::getline(lines, line);) {
+    ASSERT_TRUE(line.front() == '{' && line.back() == '}') << "not a JSON record: " << line;
+    EXPECT_NE(line.find("\"outcome\":"), std::string::npos) << line;
+    ++records;
+  }
+  EXPECT_GE(records, 1);
+  EXPECT_LE(records, 2);
+  std::ifstream err_file(dir_ + "/jsonl.err");
+  const std::string err((std::istreambuf_iterator<char>(err_file)), std::istreambuf_iterator<char>());
+  EXPECT_NE(err.find("95% Wilson"), std::string::npos) << err;
 }
 
 }  // namespace
