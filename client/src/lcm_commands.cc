@@ -359,7 +359,7 @@ int RunStatus(const StatusOptions& o) {
   }
   const status_t& s = *latest;
   if (o.json) {
-    nlohmann::json j = {
+    nlohmann::ordered_json j = {  // in this order, floats short (plan_json.h)
         {"daemon_version", s.daemon_version}, {"uptime_s", s.uptime_s},
         {"start_utime", s.start_utime},
         {"frames_received", s.frames_received}, {"frames_planned", s.frames_planned},
@@ -378,6 +378,7 @@ int RunStatus(const StatusOptions& o) {
         {"latency_mean_ms", s.latency_mean_ms}, {"latency_p95_ms", s.latency_p95_ms},
         {"num_workers", s.num_workers}, {"planning_threads", s.planning_threads},
         {"config_digest", s.config_digest}};
+    ShortenFloats(&j);
     std::cout << j.dump(2) << "\n";
     return kExitOk;
   }
