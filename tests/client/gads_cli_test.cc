@@ -101,6 +101,10 @@ TEST_F(GadsCli, SeedsJsonListsDirectionsWithTheirPoints) {
   const CliRun h = Gads("seeds " + In() + " --method normal-histogram --json -");
   ASSERT_EQ(h.code, 0) << h.out;
   EXPECT_GE(nlohmann::json::parse(h.out)["seeds"].size(), 1u);
+  // The text form names the status once: "scene: ok (table with ...)".
+  const CliRun text = Gads("seeds " + In() + " --m 2 --seed 2");
+  ASSERT_EQ(text.code, 0) << text.out;
+  EXPECT_EQ(text.out.rfind("scene: ok (table with ", 0), 0u) << text.out;
 }
 
 TEST_F(GadsCli, PlanWritesTheDocumentedJson) {
