@@ -268,7 +268,9 @@ cv::Mat RenderDepthPreview(const cv::Mat& depth_m) {
   const bool any = cv::countNonZero(valid) > 0;
   if (any) cv::minMaxLoc(depth_m, &near_m, &far_m, nullptr, nullptr, valid);
   cv::Mat picture = ColorizeDepth(depth_m);
-  if (picture.cols < 320) picture = ResizeToHeight(picture, (picture.rows * 320 + picture.cols - 1) / picture.cols);
+  if (picture.cols < 320) {
+    picture = ResizeToHeight(picture, (picture.rows * 320 + picture.cols - 1) / picture.cols);
+  }
   // The colour bar: a ramp from the nearest to the farthest depth through
   // the same colouring, so its colours are the picture's.
   const int bar_height = 16, text_height = 24;

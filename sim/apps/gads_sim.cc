@@ -72,7 +72,7 @@ void AddOptions(CLI::App* app, SimOptions* o) {
   app->add_option("--channel-prefix", o->prefix, "LCM channel prefix");
   app->add_option("--timeout", o->timeout, "seconds to wait for one plan (LCM)")->capture_default_str();
   app->add_flag("--quiet", o->quiet, "print only the summary");
-  app->add_flag("--jsonl", o->jsonl, "print each attempt as a JSON line on stdout (the summary goes to stderr)");
+  app->add_flag("--jsonl", o->jsonl, "attempts as JSON lines on stdout (the summary goes to stderr)");
   app->add_flag("--dump-config", o->dump_config, "print the effective planner: and sim: YAML and exit");
 }
 
@@ -252,9 +252,10 @@ std::string SummaryTable(const std::vector<AttemptTally>& tallies) {
     }
     char interval[40];
     std::snprintf(interval, sizeof(interval), "[%.3f, %.3f]", ci.lo, ci.hi);
-    std::snprintf(line, sizeof(line), "%-7s %-18s %8d %9d %6.3f  %-16s  %s\n", key.first.c_str(), key.second.c_str(),
-                  row.attempts, row.successes, row.attempts ? static_cast<double>(row.successes) / row.attempts : 0.0,
-                  interval, failures.empty() ? "-" : failures.c_str());
+    const double rate = row.attempts ? static_cast<double>(row.successes) / row.attempts : 0.0;
+    std::snprintf(line, sizeof(line), "%-7s %-18s %8d %9d %6.3f  %-16s  %s\n", key.first.c_str(),
+                  key.second.c_str(), row.attempts, row.successes, rate, interval,
+                  failures.empty() ? "-" : failures.c_str());
     s << line;
   }
   return s.str();

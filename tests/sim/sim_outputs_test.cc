@@ -149,7 +149,8 @@ TEST_F(SimOutputs, PrintsASummaryTableAndJsonLinesOnlyWithJsonl) {
   EXPECT_NE(r.out.find("successful attempts"), std::string::npos) << r.out;
 
   const SimRun j =
-      Sim(dir_, "--out jsonl --scenes 1 --attempts 2 --seed 3 --method top-down --jsonl 2> jsonl.err; exit $?");
+      Sim(dir_, "--out jsonl --scenes 1 --attempts 2 --seed 3 --method top-down --jsonl "
+                "2> jsonl.err; exit $?");
   ASSERT_EQ(j.code, 0) << j.out;
   std::istringstream lines(j.out);
   int records = 0;
