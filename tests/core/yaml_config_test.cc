@@ -1,4 +1,6 @@
+#include <cmath>
 #include <fstream>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -152,6 +154,35 @@ TEST(PlannerYaml, ShippedDeployConfigsAreValid) {
   const auto config = yaml::ReadPlannerConfigFile(std::string(GADS_SOURCE_DIR) + "/deploy/primesense.yaml");
   ASSERT_TRUE(config.scene.table.workspace.has_value());
   EXPECT_LT(config.scene.table.workspace->min_B.y(), 0.0);
+}
+
+}  // namespace
+}  // namespace gads
+
+namespace gads {
+namespace {
+
+// Dumps print numbers shortest-round-trip: 0.1, not 0.10000000000000001.
+TEST(YamlNumbers, ShortestTextThatReadsBackExactly) {
+  EXPECT_EQ(yaml::FormatNumber(0.1), "0.1");
+  EXPECT_EQ(yaml::FormatNumber(0.1f), "0.1");
+  EXPECT_EQ(yaml::FormatNumber(1.0), "1");
+  EXPECT_EQ(yaml::FormatNumber(-2.5e-7), "-2.5e-07");
+  EXPECT_EQ(yaml::FormatNumber(std::numeric_limits<double>::infinity()), ".inf");
+  EXPECT_EQ(yaml::FormatNumber(-std::numeric_limits<double>::infinity()), "-.inf");
+  EXPECT_EQ(yaml::FormatNumber(std::nan("")), ".nan");
+  for (const double x : {0.1, 1.0 / 3.0, 6.02214076e23, 5e-324, 0.085, -0.0, M_PI / 7}) {
+    const double back = YAML::Load(yaml::FormatNumber(x)).as<double>();
+    EXPECT_EQ(back, x) << yaml::FormatNumber(x);
+  }
+  EXPECT_TRUE(std::isinf(YAML::Load(yaml::FormatNumber(-HUGE_VAL)).as<double>()));
+}
+
+TEST(YamlNumbers, PlannerDumpHasNoFloatNoise) {
+  const std::string dump = yaml::DumpPlannerConfig(PlannerConfig{});
+  EXPECT_NE(dump.find("pregrasp_distance: 0.1\n"), std::string::npos) << dump;
+  EXPECT_EQ(dump.find("00000000"), std::string::npos) << dump;
+  EXPECT_EQ(dump.find("99999999"), std::string::npos) << dump;
 }
 
 }  // namespace

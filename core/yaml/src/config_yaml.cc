@@ -1,6 +1,8 @@
 #include "gads/yaml/config_yaml.h"
 
 #include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -86,6 +88,23 @@ YAML::Node LoadFile(const std::string& path) {
     GADS_THROW(path << ": YAML syntax error at line " << e.mark.line + 1 << ": " << e.msg);
   }
 }
+
+namespace {
+
+template <typename F>
+std::string FormatShortest(F value) {
+  if (std::isnan(value)) return ".nan";
+  if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
+  char buf[64];
+  const auto result = std::to_chars(buf, buf + sizeof buf, value);
+  return std::string(buf, result.ptr);
+}
+
+}  // namespace
+
+std::string FormatNumber(double value) { return FormatShortest(value); }
+
+std::string FormatNumber(float value) { return FormatShortest(value); }
 
 std::string Dump(const YAML::Node& node) {
   YAML::Emitter out;

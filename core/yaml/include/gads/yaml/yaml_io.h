@@ -78,6 +78,13 @@ YAML::Node SaveToNode(const T& value) {
 /// Parses a YAML file; throws InputError naming the file on syntax errors.
 YAML::Node LoadFile(const std::string& path);
 
+/// The shortest text that reads back as exactly `value` (std::to_chars:
+/// 0.1 -> "0.1", not "0.10000000000000001"); ".inf", "-.inf", ".nan" for
+/// the non-finite values (YAML 1.2 core schema).
+std::string FormatNumber(double value);
+/// The same for a float (shortest text that reads back as this float).
+std::string FormatNumber(float value);
+
 /// Emits a node as block-style YAML text.
 std::string Dump(const YAML::Node& node);
 
@@ -161,7 +168,9 @@ void Reader::Visit(const char* key, T* value) {
 
 template <typename T>
 YAML::Node Writer::ToNode(T* value) {
-  if constexpr (kIsScalar<T>) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return YAML::Node(FormatNumber(*value));
+  } else if constexpr (kIsScalar<T>) {
     return YAML::Node(*value);
   } else if constexpr (std::is_enum_v<T>) {
     return YAML::Node(EnumToYaml(*value));
@@ -176,7 +185,8 @@ YAML::Node Writer::ToNode(T* value) {
   } else if constexpr (std::is_base_of_v<Eigen::MatrixBase<T>, T>) {
     YAML::Node seq(YAML::NodeType::Sequence);
     seq.SetStyle(YAML::EmitterStyle::Flow);
-    for (int i = 0; i < T::SizeAtCompileTime; ++i) seq.push_back(static_cast<double>((*value)(i)));
+    for (int i = 0; i < T::SizeAtCompileTime; ++i)
+      seq.push_back(FormatNumber(static_cast<double>((*value)(i))));
     return seq;
   } else {
     return SaveToNode(*value);
