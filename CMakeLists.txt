@@ -48,6 +48,22 @@ find_package(Threads REQUIRED)
 
 # Dependencies point down: core <- lcm_client <- daemon, client, sim.
 add_subdirectory(core)
+# The version every program prints (--version, gadsd's status): project()'s
+# VERSION and `git describe` of the source tree at configure time, "unknown"
+# outside a git checkout or without git.
+find_package(Git QUIET)
+set(GADS_GIT_DESCRIBE "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE gads_git_out OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE gads_git_rc ERROR_QUIET)
+  if(gads_git_rc EQUAL 0 AND gads_git_out)
+    set(GADS_GIT_DESCRIBE "${gads_git_out}")
+  endif()
+endif()
+# One config file for every program (planner:, daemon:, sim:): gads::config.
+add_subdirectory(config)
 
 # LCM: the messages (proto_lcm/) and the LCM client library (lcm_client/:
 # conversions + PlannerClient) are built whenever LCM is installed, with or

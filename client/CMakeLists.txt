@@ -25,7 +25,7 @@ target_include_directories(gads_cli_vis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(gads_cli_vis PUBLIC gads::core opencv_imgproc)
 add_executable(gads src/main.cc src/offline_commands.cc src/target_mask.cc)
 gads_target_defaults(gads)
-target_link_libraries(gads PRIVATE gads_cli_vis gads::core gads::yaml gads::plan_json CLI11::CLI11
+target_link_libraries(gads PRIVATE gads_cli_vis gads::core gads::yaml gads::config gads::cli_common gads::plan_json CLI11::CLI11
                       opencv_imgproc)  # PNGs through gads::core's lazily loaded imgcodecs
 if(TARGET gads::lcm_client)
   target_sources(gads PRIVATE src/lcm_commands.cc)

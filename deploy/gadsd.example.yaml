@@ -1,5 +1,5 @@
 # Example gadsd configuration (gadsd --config FILE). Every key is optional;
-# missing keys keep their built-in defaults (`gadsd --dump-config` prints
+# missing keys keep their built-in defaults (`gadsd --print-config` prints
 # them all). Unknown keys and out-of-range values stop gadsd with a message
 # naming the key.
 

@@ -13,7 +13,7 @@ OUT=${GADS_DEMO_OUT:-out/demo}
 mkdir -p "$OUT"
 
 echo "== synthetic scene"
-$GADS synth --out "$OUT/scene" --objects 10 --seed 3 --tilt 0.25
+$GADS synth --out "$OUT/scene" --num-objects 10 --seed 3 --tilt 0.25
 IN=(--depth "$OUT/scene/depth.npy" --intrinsics "$OUT/scene/intrinsics.json"
     --camera-pose "$OUT/scene/camera_pose.json")
 

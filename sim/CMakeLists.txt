@@ -41,19 +41,19 @@ endif()
 gads_target_defaults(gads_sim)
 target_include_directories(gads_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(gads_sim
-  PUBLIC gads::core gads::yaml mujoco::mujoco opencv_core
+  PUBLIC gads::core gads::yaml gads::config mujoco::mujoco opencv_core
   PRIVATE ${gads_sim_gl_libs} opencv_imgproc opencv_imgcodecs yaml-cpp
           gads::json nlohmann_json::nlohmann_json Threads::Threads)
 
 
 add_executable(gads-bench apps/gads_bench.cc)
 gads_target_defaults(gads-bench)
-target_link_libraries(gads-bench PRIVATE gads::sim CLI11::CLI11)
+target_link_libraries(gads-bench PRIVATE gads::sim gads::cli_common CLI11::CLI11)
 install(TARGETS gads-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(gads-sim apps/gads_sim.cc)
 gads_target_defaults(gads-sim)
-target_link_libraries(gads-sim PRIVATE gads::sim gads::json CLI11::CLI11
+target_link_libraries(gads-sim PRIVATE gads::sim gads::cli_common gads::json CLI11::CLI11
                       nlohmann_json::nlohmann_json opencv_imgcodecs)
 if(TARGET gads::lcm_client)
   # LCM mode: plans from a running gadsd (gads::lcm_client's PlannerClient).

@@ -28,6 +28,18 @@ add_test(NAME lint.core_has_no_lcm_or_mujoco
           "-DFORBIDDEN=lcm/|mujoco/|mujoco\\.h|gads_lcm/|gads/[a-z_]+_t\\.hpp"
           "-DRULE=core/ must not include LCM or MuJoCo headers"
           -P ${GADS_INCLUDE_LINT})
+# ... nor the programs' layers above it (dependencies point down).
+add_test(NAME lint.core_has_no_daemon_sim_config
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/core
+          "-DFORBIDDEN=gads/daemon/|gads/sim/|gads/config/|gads/lcm_client/"
+          "-DRULE=core/ must not include daemon, sim, config or lcm_client headers"
+          -P ${GADS_INCLUDE_LINT})
+# config/ (the one config file of every program) stays free of LCM and MuJoCo.
+add_test(NAME lint.config_has_no_lcm_or_mujoco
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/config
+          "-DFORBIDDEN=lcm/|mujoco/|mujoco\\.h|gads/lcm_client/|gads/daemon/|gads/[a-z_]+_t\\.hpp"
+          "-DRULE=config/ must not include LCM, MuJoCo, lcm_client or daemon headers"
+          -P ${GADS_INCLUDE_LINT})
 
 # Start-up lint: gads and gadsd load no heavy library before main().
 find_program(GADS_READELF readelf)
@@ -50,6 +62,7 @@ if(GADS_PYTHON3)
 endif()
 
 add_subdirectory(core)
+add_subdirectory(config)
 add_subdirectory(bench)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/client/CMakeLists.txt)
   add_subdirectory(client)

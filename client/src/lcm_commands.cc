@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "gads/config/cli_flags.h"
 #include "gads/core/check.h"
 #include "gads/core/depth_io.h"
 #include "gads/grasp_command_t.hpp"
@@ -335,7 +336,7 @@ struct StatusOptions {
   std::string lcm_url;
   std::string channel = kStatusChannel;
   double timeout = 3.0;
-  bool json = false;
+  std::string json;  // --json [FILE]: empty = text; "-" = stdout
 };
 
 int RunStatus(const StatusOptions& o) {
@@ -358,7 +359,7 @@ int RunStatus(const StatusOptions& o) {
     return kExitFailure;
   }
   const status_t& s = *latest;
-  if (o.json) {
+  if (!o.json.empty()) {
     nlohmann::ordered_json j = {  // in this order, floats short (plan_json.h)
         {"daemon_version", s.daemon_version}, {"uptime_s", s.uptime_s},
         {"start_utime", s.start_utime},
@@ -379,7 +380,7 @@ int RunStatus(const StatusOptions& o) {
         {"num_workers", s.num_workers}, {"planning_threads", s.planning_threads},
         {"config_digest", s.config_digest}};
     ShortenFloats(&j);
-    std::cout << j.dump(2) << "\n";
+    WriteJson(j, o.json);
     return kExitOk;
   }
   std::cout << std::fixed << std::setprecision(1);
@@ -426,7 +427,8 @@ void RegisterLcmCommands(CLI::App* app, std::vector<Command>* commands) {
     sub->add_option("--second-sight-pose", o->second_sight_pose,
                     "where the camera really was (default: the daemon's viewpoint X_WV)");
     sub->add_option("--lcm-url", o->lcm_url, "LCM URL (default: $LCM_DEFAULT_URL or udpm)");
-    sub->add_option("--prefix", o->prefix, "channel prefix of this robot (e.g. ARM1_)");
+    sub->add_option("--channel-prefix", o->prefix, "channel prefix of this robot (e.g. ARM1_)");
+    AddDeprecatedOption(sub, "--prefix", "--channel-prefix", &o->prefix);
     sub->add_option("--robot", o->robot, "robot name in the frame")->capture_default_str();
     sub->add_option("--timeout", o->timeout, "seconds to wait for each answer")->capture_default_str();
     sub->add_option("--json", o->json, "write the plan JSON here (- = stdout)")->capture_default_str();
@@ -469,7 +471,9 @@ void RegisterLcmCommands(CLI::App* app, std::vector<Command>* commands) {
     sub->add_option("--lcm-url", o->lcm_url, "LCM URL (default: $LCM_DEFAULT_URL or udpm)");
     sub->add_option("--channel", o->channel, "heartbeat channel")->capture_default_str();
     sub->add_option("--timeout", o->timeout, "seconds to wait")->capture_default_str();
-    sub->add_flag("--json", o->json, "print the heartbeat as JSON");
+    sub->add_option("--json", o->json, "write the heartbeat as JSON to FILE, or - (also with no FILE) for stdout")
+        ->expected(0, 1)
+        ->default_str("-");
     commands->push_back({sub, [o] { return RunStatus(*o); }});
   }
 }

@@ -5,12 +5,14 @@
 #include <vector>
 
 #include "command.h"
+#include "gads/config/cli_flags.h"
 #include "gads/core/check.h"
 #include "gads/core/scene.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"gads: hierarchical 6-DoF grasp planning with approach direction selection"};
   app.require_subcommand(1);
+  gads::cli::AddVersionFlag(&app, "gads");
   std::vector<gads::cli::Command> commands;
   gads::cli::RegisterOfflineCommands(&app, &commands);
   gads::cli::RegisterLcmCommands(&app, &commands);

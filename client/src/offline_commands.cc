@@ -12,6 +12,8 @@
 
 
 #include "command.h"
+#include "gads/config/cli_flags.h"
+#include "gads/config/file_config.h"
 #include "gads/core/check.h"
 #include "gads/core/depth_io.h"
 #include "gads/core/hemisphere.h"
@@ -44,13 +46,14 @@ struct InputFlags {
         ->required();
     app->add_option("--intrinsics", intrinsics, "intrinsics JSON or Berkeley .intr")->required();
     app->add_option("--camera-pose", camera_pose, "camera pose X_WC: JSON or Berkeley .tf");
-    app->add_option("--config", config, "YAML planner config (see gads config --dump)");
+    app->add_option("--config", config,
+                    "GADS config file (uses planner:, checks daemon: and sim:; gads config --print-config)");
     app->add_option("--png-scale", png_scale, "metres per unit of a 16-bit PNG")
         ->capture_default_str();
   }
 
   PlannerConfig LoadConfig() const {
-    return config.empty() ? PlannerConfig{} : yaml::ReadPlannerConfigFile(config);
+    return config.empty() ? PlannerConfig{} : config::ReadConfigFile(config).planner;
   }
 
   DepthImage LoadImage(const PlannerConfig& planner) const {
@@ -106,7 +109,8 @@ Command AddSynth(CLI::App* app) {
   auto height = std::make_shared<double>(0.65);
   auto tilt = std::make_shared<double>(0.0);
   sub->add_option("--out", *out, "output folder")->required();
-  sub->add_option("--objects", *objects, "number of objects")->capture_default_str()->check(CLI::Range(0, 40));
+  sub->add_option("--num-objects", *objects, "number of objects")->capture_default_str()->check(CLI::Range(0, 40));
+  AddDeprecatedOption(sub, "--objects", "--num-objects", objects.get())->check(CLI::Range(0, 40));
   sub->add_option("--seed", *seed, "scene seed")->capture_default_str();
   sub->add_option("--height", *height, "camera height above the table [m]")->capture_default_str()
       ->check(CLI::Range(0.2, 3.0));
@@ -289,8 +293,10 @@ Command AddPlan(CLI::App* app) {
                   "gads | cem-random | smoothed-normals | normal-histogram | random | top-down");
   sub->add_option("--k", *k, "top-k for direction quality")->check(CLI::Range(1, 1000000));
   sub->add_option("--seed", *seed, "random seed");
-  sub->add_option("--workers", *workers, "worker threads (default: config; 0 = hardware threads)")
+  sub->add_option("--planner-workers", *workers,
+                  "planner worker threads (default: config; 0 = hardware threads)")
       ->check(CLI::Range(0, 256));
+  AddDeprecatedOption(sub, "--workers", "--planner-workers", workers.get())->check(CLI::Range(0, 256));
   sub->add_option("--json", *json, "write the plan JSON to FILE, or - for stdout");
   sub->add_option("--vis", *vis, "write a PNG figure of the plan");
   return {sub, [=] {
@@ -351,15 +357,17 @@ Command AddPlan(CLI::App* app) {
 
 // ----------------------------------------------------------------- config --
 Command AddConfig(CLI::App* app) {
-  auto* sub = app->add_subcommand("config", "print or check the planner configuration");
+  auto* sub = app->add_subcommand("config", "print or check the configuration file");
   auto dump = std::make_shared<bool>(false);
   auto file = std::make_shared<std::string>();
-  sub->add_flag("--dump", *dump, "print the configuration as YAML (defaults, or --config applied)");
-  sub->add_option("--config", *file, "YAML file to check and apply");
+  sub->add_flag("--print-config", *dump,
+                "print the whole config file (all sections) as YAML (defaults, or --config applied)");
+  AddDeprecatedFlag(sub, "--dump", "--print-config", dump.get());
+  sub->add_option("--config", *file, "GADS config file to check (every section) and apply");
   return {sub, [=] {
-            const PlannerConfig config = file->empty() ? PlannerConfig{} : yaml::ReadPlannerConfigFile(*file);
+            const config::FileConfig config = file->empty() ? config::FileConfig{} : config::ReadConfigFile(*file);
             if (*dump || file->empty()) {
-              std::cout << yaml::DumpPlannerConfig(config);
+              std::cout << config::DumpConfig(config);
             } else {
               std::cout << *file << ": valid\n";
             }

@@ -72,10 +72,16 @@ bool GadsdConfig::IsValid(std::string* error) const {
 
 namespace yaml {
 
-GadsdConfig GadsdConfigFromNode(const YAML::Node& node, const std::string& path) {
+GadsdConfig GadsdConfigOf(const config::FileConfig& file) {
   GadsdConfig config;
+  config.planner = file.planner;
+  config.daemon = DaemonConfig(file.daemon);
+  return config;
+}
+
+GadsdConfig GadsdConfigFromNode(const YAML::Node& node, const std::string& path) {
+  const GadsdConfig config = GadsdConfigOf(config::ConfigFromNode(node, path));
   try {
-    LoadFromNode(node, "", &config);
     ThrowIfInvalid(config, "invalid config");
   } catch (const InputError& e) {
     throw InputError(path + ": " + e.what());

@@ -16,6 +16,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "gads/config/cli_flags.h"
+#include "gads/config/file_config.h"
 #include "gads/core/check.h"
 #include "gads/core/scene.h"
 #include "gads/core/validate.h"
@@ -25,13 +27,17 @@
 int main(int argc, char** argv) {
   CLI::App app{"gadsd: the GADS grasp-planner daemon (LCM)"};
   std::string config_path, lcm_url, log_level;
-  bool dump_config = false;
-  app.add_option("--config", config_path, "YAML file with planner: and daemon: sections")
+  bool print_config = false;
+  app.add_option("--config", config_path,
+                 "GADS config file (uses planner: and daemon:, checks sim:; docs/configuration.md)")
       ->check(CLI::ExistingFile);
   app.add_option("--lcm-url", lcm_url, "LCM URL (overrides daemon.lcm_url)");
   app.add_option("--log-level", log_level,
                  "trace, debug, info, warn, error or off (overrides daemon.log_level)");
-  app.add_flag("--dump-config", dump_config, "print the effective config as YAML and exit");
+  app.add_flag("--print-config", print_config,
+               "print the effective config file (all sections) as YAML and exit");
+  gads::cli::AddDeprecatedFlag(&app, "--dump-config", "--print-config", &print_config);
+  gads::cli::AddVersionFlag(&app, "gadsd");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -39,22 +45,25 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
-  // Logs go to stderr so that stdout stays free for --dump-config.
+  // Logs go to stderr so that stdout stays free for --print-config.
   spdlog::set_default_logger(spdlog::stderr_color_mt("gadsd"));
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
   gads::QuietPclConsole();
 
+  gads::config::FileConfig file;  // the whole file, for --print-config
   gads::GadsdConfig config;
   const int setup = gads::RunWithExitCodes("gadsd", [&] {
-    if (!config_path.empty()) config = gads::yaml::ReadGadsdConfigFile(config_path);
+    if (!config_path.empty()) file = gads::config::ReadConfigFile(config_path);
+    config = gads::yaml::GadsdConfigOf(file);
     if (!lcm_url.empty()) config.daemon.lcm_url = lcm_url;
     if (!log_level.empty()) config.daemon.log_level = log_level;
     gads::ThrowIfInvalid(config, "config");
     return 0;
   });
   if (setup != 0) return setup;
-  if (dump_config) {
-    std::cout << gads::yaml::DumpGadsdConfig(config);
+  if (print_config) {
+    file.daemon = config.daemon;
+    std::cout << gads::config::DumpConfig(file);
     return 0;
   }
   gads::SetDaemonLogLevel(config.daemon.log_level);

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "gads/config/cli_flags.h"
 #include "gads/core/check.h"
 #include "gads/core/scene.h"
 #include "gads/sim/bench.h"
@@ -82,7 +83,12 @@ int main(int argc, char** argv) {
   app.add_option("--planner-workers", workers, "planner worker threads (default: config)");
   app.add_option("--pictures", options.pictures, "scenes per condition with pictures")
       ->capture_default_str();
-  app.add_option("--config", config_path, "YAML file with planner: and sim: keys");
+  app.add_option("--config", config_path,
+                 "GADS config file (uses planner: and sim:, checks daemon:; docs/configuration.md)");
+  bool print_config = false;
+  app.add_flag("--print-config", print_config,
+               "print the effective config file (all sections) as YAML and exit");
+  gads::cli::AddVersionFlag(&app, "gads-bench");
   app.add_option("--light-attempts", options.light_attempts, "attempt budget per light scene")
       ->capture_default_str();
   app.add_option("--dense-attempts", options.dense_attempts, "attempt budget per dense scene")
@@ -110,6 +116,15 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   gads::QuietPclConsole();
   if (merge->parsed()) return RunMerge(merge_out, shard_dirs);
+  if (print_config) {
+    return gads::RunWithExitCodes("gads-bench", [&] {
+      gads::sim::SimFileConfig config;
+      if (!config_path.empty()) config = gads::sim::ReadSimConfigFile(config_path);
+      if (workers >= 0) config.planner.num_workers = workers;
+      std::cout << gads::sim::DumpSimConfig(config);
+      return 0;
+    });
+  }
   if (options.out_dir.empty()) {
     std::cerr << "gads-bench: --out is required\n" << app.help();
     return 2;

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "gads/config/cli_flags.h"
 #include "gads/core/check.h"
 #include "gads/json/pose_json.h"
 #include "gads/sim/attempt.h"
@@ -47,13 +48,14 @@ struct SimOptions {
       method, lcm_url, robot = "gads_sim", prefix;
   int scenes = 1, first_scene = 0, attempts = 0, k = 0;
   std::uint64_t seed = 0;
-  bool no_second_sight = false, quiet = false, dump_config = false, jsonl = false;
+  bool no_second_sight = false, quiet = false, print_config = false, jsonl = false;
   double timeout = 60.0;
 };
 
 /// Declares every flag of gads-sim on `app`, writing into `o` (both borrowed).
 void AddOptions(CLI::App* app, SimOptions* o) {
-  app->add_option("--config", o->config_path, "YAML file with planner: and sim: keys");
+  app->add_option("--config", o->config_path,
+                  "GADS config file (uses planner: and sim:, checks daemon:; docs/configuration.md)");
   app->add_option("--clutter", o->clutter, "light | dense | pile")->capture_default_str();
   app->add_option("--scenes", o->scenes, "number of scenes")->capture_default_str();
   app->add_option("--first-scene", o->first_scene, "index of the first scene")->capture_default_str();
@@ -73,7 +75,10 @@ void AddOptions(CLI::App* app, SimOptions* o) {
   app->add_option("--timeout", o->timeout, "seconds to wait for one plan (LCM)")->capture_default_str();
   app->add_flag("--quiet", o->quiet, "print only the summary");
   app->add_flag("--jsonl", o->jsonl, "attempts as JSON lines on stdout (the summary goes to stderr)");
-  app->add_flag("--dump-config", o->dump_config, "print the effective planner: and sim: YAML and exit");
+  app->add_flag("--print-config", o->print_config,
+                "print the effective config file (all sections) as YAML and exit");
+  gads::cli::AddDeprecatedFlag(app, "--dump-config", "--print-config", &o->print_config);
+  gads::cli::AddVersionFlag(app, "gads-sim");
 }
 
 /// The files and folders a run writes under --out. Unless Commit() is
@@ -317,7 +322,7 @@ void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vecto
 int Run(const SimOptions& o) {
   SimFileConfig config;
   if (!o.config_path.empty()) config = ReadSimConfigFile(o.config_path);
-  if (o.dump_config) {
+  if (o.print_config) {
     std::cout << DumpSimConfig(config);
     return 0;
   }

@@ -35,7 +35,7 @@ def synthetic_frames(gads, n, work):
     for seed in range(1, n + 1):
         d = os.path.join(work, "synth-%d" % seed)
         objects = 8 if seed % 2 else 16  # light and dense clutter alternate
-        subprocess.run([gads, "synth", "--out", d, "--seed", str(seed), "--objects", str(objects),
+        subprocess.run([gads, "synth", "--out", d, "--seed", str(seed), "--num-objects", str(objects),
                         "--tilt", "0.2"], check=True, stdout=subprocess.DEVNULL)
         frames.append({"name": "synth-%d-%dobj" % (seed, objects),
                        "depth": os.path.join(d, "depth.npy"),

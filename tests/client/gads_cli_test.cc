@@ -37,7 +37,7 @@ class GadsCli : public ::testing::Test {
     // One folder per process: ctest runs each case as its own process, in
     // parallel, and each one writes the scene here.
     dir_ = new std::string(testing::TempDir() + "/cli_" + std::to_string(getpid()));
-    const CliRun r = Gads("synth --out " + *dir_ + " --objects 6 --seed 4");
+    const CliRun r = Gads("synth --out " + *dir_ + " --num-objects 6 --seed 4");
     ASSERT_EQ(r.code, 0) << r.out;
   }
   static std::string In() {
@@ -150,14 +150,14 @@ TEST_F(GadsCli, PlanWritesTheDocumentedJson) {
 
 TEST_F(GadsCli, NothingGraspableExitsZeroWithAStatus) {
   const std::string empty = *dir_ + "/empty";
-  ASSERT_EQ(Gads("synth --out " + empty + " --objects 0").code, 0);
+  ASSERT_EQ(Gads("synth --out " + empty + " --num-objects 0").code, 0);
   const CliRun r = Gads("plan --depth " + empty + "/depth.npy --intrinsics " + empty + "/intrinsics.json --json -");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "no_objects");
 }
 
 TEST_F(GadsCli, ConfigDumpRoundTripsAndBadConfigsNameTheKey) {
-  const CliRun dump = Gads("config --dump");
+  const CliRun dump = Gads("config --print-config");
   ASSERT_EQ(dump.code, 0);
   const std::string path = *dir_ + "/defaults.yaml";
   std::ofstream(path) << dump.out;
@@ -172,6 +172,69 @@ TEST_F(GadsCli, ConfigDumpRoundTripsAndBadConfigsNameTheKey) {
   const CliRun unknown = Gads("plan " + In() + " --config " + bad);
   EXPECT_EQ(unknown.code, 2);
   EXPECT_NE(unknown.out.find("unknown key 'gripper.max_openin'"), std::string::npos) << unknown.out;
+}
+
+// The one config file (docs/configuration.md): gads plan reads planner:,
+// checks daemon: and sim:, and a typo anywhere is an error naming the path.
+TEST_F(GadsCli, ConfigFileSectionsOfOtherProgramsAreCheckedAndIgnored) {
+  const std::string all = *dir_ + "/all.yaml";
+  std::ofstream(all) << "planner:\n  k: 3\ndaemon:\n  heartbeat_period: 2\nsim:\n  camera: {z_far: 3.5}\n";
+  const CliRun printed = Gads("config --config " + all + " --print-config");
+  ASSERT_EQ(printed.code, 0) << printed.out;
+  for (const std::string key : {"planner:", "daemon:", "sim:", "heartbeat_period: 2", "z_far: 3.5", "k: 3"})
+    EXPECT_NE(printed.out.find(key), std::string::npos) << key << "\n" << printed.out;
+  // Floats print shortest-round-trip.
+  EXPECT_NE(printed.out.find("pregrasp_distance: 0.1\n"), std::string::npos) << printed.out;
+  EXPECT_EQ(printed.out.find("0.1000000"), std::string::npos) << printed.out;
+  // What --print-config prints reads back to the same text.
+  const std::string again = *dir_ + "/again.yaml";
+  std::ofstream(again) << printed.out;
+  EXPECT_EQ(Gads("config --config " + again + " --print-config").out, printed.out);
+  const CliRun plan = Gads("plan " + In() + " --config " + all + " --json -");
+  ASSERT_EQ(plan.code, 0) << plan.out;
+  EXPECT_EQ(nlohmann::json::parse(plan.out)["k"], 3);
+  struct Case {
+    std::string text, expect;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"planner:\n  k: 3\ndeamon:\n  heartbeat_period: 2\n",
+            "unknown top-level key 'deamon' (expected planner, daemon, sim)"},
+           {"daemon:\n  heartbeat_perod: 2\n", "unknown key 'daemon.heartbeat_perod'"},
+           {"sim:\n  camera: {fxx: 1}\n", "unknown key 'sim.camera.fxx'"},
+           {"planner:\n  gads_cem: {q: 1}\n", "unknown key 'planner.gads_cem.q'"},
+           {"daemon:\n  max_robots: many\n", "daemon.max_robots: expected an integer"},
+           {"k: 3\ndeamon: {}\n", "unknown top-level key 'deamon'"}}) {
+    const std::string bad = *dir_ + "/typo.yaml";
+    std::ofstream(bad) << c.text;
+    const CliRun r = Gads("plan " + In() + " --config " + bad);
+    EXPECT_EQ(r.code, 2) << c.text << r.out;
+    EXPECT_EQ(Lines(r.out), 1) << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.text << r.out;
+  }
+}
+
+TEST_F(GadsCli, VersionNamesTheProgramAndTheProjectVersion) {
+  const CliRun r = Gads("--version");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.rfind("gads 0.", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("(git "), std::string::npos) << r.out;
+}
+
+// Renamed flags keep working and say so in one line on stderr (docs/cli.md).
+TEST_F(GadsCli, DeprecatedAliasesWorkWithOneWarningLine) {
+  const std::string old_synth = *dir_ + "/old_synth";
+  const CliRun synth = Gads("synth --out " + old_synth + " --objects 2 --seed 4");
+  ASSERT_EQ(synth.code, 0) << synth.out;
+  EXPECT_NE(synth.out.find("warning: --objects is deprecated; use --num-objects\n"), std::string::npos)
+      << synth.out;
+  EXPECT_NE(synth.out.find("(2 objects)"), std::string::npos) << synth.out;
+  const CliRun plan = Gads("plan " + In() + " --workers 1 --json -");
+  ASSERT_EQ(plan.code, 0) << plan.out;
+  EXPECT_EQ(plan.out.rfind("warning: --workers is deprecated; use --planner-workers\n", 0), 0u) << plan.out;
+  const CliRun dump = Gads("config --dump");
+  ASSERT_EQ(dump.code, 0) << dump.out;
+  EXPECT_EQ(dump.out.rfind("warning: --dump is deprecated; use --print-config\n", 0), 0u) << dump.out;
+  EXPECT_NE(dump.out.find("planner:"), std::string::npos) << dump.out;
 }
 
 TEST_F(GadsCli, BadInputExitsTwoWithOneLineNamingTheProblem) {

@@ -67,8 +67,12 @@ TEST(DaemonConfig, ErrorsNameFileAndKey) {
   EXPECT_NE(e.find("daemon.max_frame_bytes"), std::string::npos) << e;
   e = ErrorOf("planner:\n  k: 0\n");
   EXPECT_NE(e.find("planner.k"), std::string::npos) << e;
-  e = ErrorOf("k: 3\n");
-  EXPECT_NE(e.find("unknown key 'k'"), std::string::npos) << e;
+  e = ErrorOf("daemon: {}\nk: 3\n");
+  EXPECT_NE(e.find("unknown top-level key 'k' (expected planner, daemon, sim)"), std::string::npos) << e;
+  e = ErrorOf("daemon:\n  heartbeat_perod: 2\n");
+  EXPECT_NE(e.find("unknown key 'daemon.heartbeat_perod'"), std::string::npos) << e;
+  e = ErrorOf("sim:\n  camera: {fxx: 1}\n");
+  EXPECT_NE(e.find("unknown key 'sim.camera.fxx'"), std::string::npos) << e;
   e = ErrorOf("daemon:\n  session_timeout: 0\n");
   EXPECT_NE(e.find("daemon.session_timeout = 0"), std::string::npos) << e;
   EXPECT_NE(e.find("[0.05, 86400] s"), std::string::npos) << e;
@@ -90,6 +94,25 @@ TEST(DaemonConfig, DumpRoundTripsAndDigestTracksChanges) {
   GadsdConfig d = c;
   d.daemon.max_robots = 4;
   EXPECT_NE(ConfigDigest(d), ConfigDigest(c));
+}
+
+// The one config file: gadsd checks but ignores the simulator's section,
+// and reads a planner-only file (deploy/primesense.yaml) as its planner.
+TEST(DaemonConfig, AcceptsTheSimSectionAndPlannerOnlyFiles) {
+  const GadsdConfig c = yaml::ReadGadsdConfigFile(
+      Write("with_sim.yaml", "daemon:\n  max_robots: 2\nsim:\n  camera: {z_far: 3.5}\n"));
+  EXPECT_EQ(c.daemon.max_robots, 2);
+  const GadsdConfig flat = yaml::ReadGadsdConfigFile(std::string(GADS_SOURCE_DIR) + "/deploy/primesense.yaml");
+  EXPECT_TRUE(flat.planner.scene.table.workspace.has_value());
+  EXPECT_EQ(yaml::ReadGadsdConfigFile(Write("flat.yaml", "k: 3\n")).planner.k, 3);
+}
+
+// DaemonSection (LCM-free, gads::config) spells the channel defaults out;
+// they must stay lcm_client's.
+TEST(DaemonConfig, ChannelDefaultsAreTheProtocolChannels) {
+  EXPECT_EQ(DaemonConfig{}.depth_channel, kDepthChannel);
+  EXPECT_EQ(DaemonConfig{}.plan_channel, kPlanChannel);
+  EXPECT_EQ(DaemonConfig{}.status_channel, kStatusChannel);
 }
 
 TEST(DaemonConfig, EmptyFileGivesDefaults) {

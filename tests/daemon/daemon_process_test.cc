@@ -77,7 +77,7 @@ start_gadsd
   --camera-pose pose.json --seed 3 --json send.json
 echo "send_rc=$?"
 "$GADS" send --lcm-url "$URL" --depth depth.npy --intrinsics intrinsics.json \
-  --camera-pose pose.json --seed 3 --encoding uint16 --zlib --prefix ARM2_ --robot arm2 --json send_zlib.json
+  --camera-pose pose.json --seed 3 --encoding uint16 --zlib --prefix ARM2_ --robot arm2 --json send_zlib.json  # --prefix: the deprecated alias of --channel-prefix, kept working
 echo "send_zlib_rc=$?"
 "$GADS" send --lcm-url "$URL" --depth depth.npy --intrinsics intrinsics.json --method nonsense
 echo "send_bad_rc=$?"
@@ -333,7 +333,7 @@ start_gadsd
 lcm-logger --lcm-url="$URL" -q -c '.*GADS_GRASP_COMMAND|GADS_STATUS' -f commands.lcm &
 L=$!
 wait_file commands.lcm
-"$DRIVER" --lcm-url "$URL" --folder frames --rate 2 --executor lcm --prefix CELL1_ \
+"$DRIVER" --lcm-url "$URL" --folder frames --rate 2 --executor lcm --channel-prefix CELL1_ \
   --pregrasp-offset 0.08 > driver.txt
 echo "driver_rc=$?"
 sleep 0.3

@@ -10,7 +10,7 @@
 //
 // Property besides "no crash, no exception but InputError": a gadsd or sim
 // config that loads dumps to YAML that loads again to the same config
-// (equal dumps), which is what `gadsd --dump-config` and the config digest
+// (equal dumps), which is what `gadsd --print-config` and the config digest
 // rely on. (Both dumps hold the planner's; its own loader is only loaded:
 // the round trips are most of the cost of an input.)
 #include <cstddef>

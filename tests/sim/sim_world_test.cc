@@ -466,5 +466,36 @@ TEST(SimConfigYaml, ReadsPlannerAndSimKeys) {
   }
 }
 
+// The one config file: gads-sim and gads-bench check but ignore the daemon's
+// section; unknown top-level keys (ignored before) and typos in the daemon's
+// section are errors; the values of sim: are validated.
+TEST(SimConfigYaml, ChecksEverySectionOfTheFile) {
+  const std::string path = testing::TempDir() + "/sim_all.yaml";
+  const auto error_of = [&](const std::string& text) -> std::string {
+    std::ofstream(path) << text;
+    try {
+      ReadSimConfigFile(path);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  std::ofstream(path) << "planner:\n  k: 3\ndaemon:\n  max_robots: 2\nsim:\n  attempt: {lift_height: 0.3}\n";
+  const SimFileConfig c = ReadSimConfigFile(path);
+  EXPECT_EQ(c.planner.k, 3);
+  EXPECT_EQ(c.daemon.max_robots, 2);
+  EXPECT_DOUBLE_EQ(c.sim.attempt.lift_height, 0.3);
+  const std::string dump = DumpSimConfig(c);
+  EXPECT_NE(dump.find("max_robots: 2"), std::string::npos) << dump;
+  std::ofstream(path) << dump;
+  EXPECT_EQ(DumpSimConfig(ReadSimConfigFile(path)), dump);
+  EXPECT_NE(error_of("planner: {k: 3}\nbogus_key: 1\n").find("unknown top-level key 'bogus_key'"),
+            std::string::npos);
+  EXPECT_NE(error_of("daemon:\n  heartbeat_perod: 2\n").find("unknown key 'daemon.heartbeat_perod'"),
+            std::string::npos);
+  EXPECT_NE(error_of("sim:\n  camera: {z_far: -1}\n").find("sim"), std::string::npos);
+  EXPECT_EQ(error_of("k: 4\n"), "");  // a planner-only file
+}
+
 }  // namespace
 }  // namespace gads::sim

@@ -84,7 +84,7 @@ public class GadsSendExample {
   public static void main(String[] args) throws Exception {
     String url = null, depth = null, intrinsics = null, robot = "java-example", prefix = "";
     double timeout = 10.0;
-    final String usage = "usage: GadsSendExample [--lcm-url URL] --depth F.npy --intrinsics F.json [--robot R] [--prefix P] [--timeout S]";
+    final String usage = "usage: GadsSendExample [--lcm-url URL] --depth F.npy --intrinsics F.json [--robot R] [--channel-prefix P] [--timeout S]";
     for (String a : args) {
       if (a.equals("--help") || a.equals("-h")) {
         System.out.println(usage);
@@ -102,7 +102,7 @@ public class GadsSendExample {
         case "--depth": depth = args[i + 1]; break;
         case "--intrinsics": intrinsics = args[i + 1]; break;
         case "--robot": robot = args[i + 1]; break;
-        case "--prefix": prefix = args[i + 1]; break;
+        case "--channel-prefix": case "--prefix": prefix = args[i + 1]; break;
         case "--timeout": timeout = Double.parseDouble(args[i + 1]); break;
         default: System.err.println("unknown option " + args[i]); System.exit(2);
       }

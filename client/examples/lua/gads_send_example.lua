@@ -35,7 +35,7 @@ while i <= #arg do
   elseif key == '--depth' then args.depth = value
   elseif key == '--intrinsics' then args.intrinsics = value
   elseif key == '--robot' then args.robot = value
-  elseif key == '--prefix' then args.prefix = value
+  elseif key == '--channel-prefix' or key == '--prefix' then args.prefix = value
   elseif key == '--timeout' then args.timeout = tonumber(value)
   else fail(2, 'unknown option ' .. key) end
   i = i + 2

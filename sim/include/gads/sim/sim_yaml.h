@@ -1,11 +1,13 @@
 #pragma once
 /// @file
 /// YAML for the simulator: Serialize() overloads of the sim config structs
-/// (gads/yaml/yaml_io.h) and a file with top-level `planner:` and `sim:`
-/// keys (docs/simulation.md).
+/// (gads/yaml/yaml_io.h; header-only, so gads::config reads the `sim:`
+/// section without MuJoCo) and the simulator's view of the one GADS config
+/// file (docs/configuration.md, docs/simulation.md).
 
 #include <string>
 
+#include "gads/config/daemon_section.h"
 #include "gads/core/planner.h"
 #include "gads/sim/sim_config.h"
 #include "gads/yaml/config_yaml.h"
@@ -95,18 +97,23 @@ template <class A> void Serialize(A* a, SimConfig* c) {
   a->Visit("picture_size", &c->picture_size);
 }
 
-/// Both configurations of a simulator run.
+/// The configuration of a simulator run: the sections of the one GADS
+/// config file (gads/config/file_config.h) the simulator uses, and the
+/// daemon's, kept to print the whole file again.
 struct SimFileConfig {
   PlannerConfig planner;  ///< `planner:` (defaults when absent)
   SimConfig sim;          ///< `sim:` (defaults when absent)
+  DaemonSection daemon = {};  ///< `daemon:` (checked, unused by the simulator)
 };
 
-/// Reads a YAML file with optional top-level `planner:` and `sim:` keys
-/// (other top-level keys, e.g. `daemon:`, are ignored), starting from the
-/// defaults; validates both. Throws InputError naming the file and key.
+/// Reads a GADS config file (config::ReadConfigFile: optional `planner:`,
+/// `daemon:` and `sim:` sections, or a planner-only file), starting from the
+/// defaults; unknown keys in any section are errors; validates `planner`
+/// and `sim`. Throws InputError naming the file and the full key path.
 SimFileConfig ReadSimConfigFile(const std::string& path);
 
-/// Both configurations as YAML text (`planner:` and `sim:`).
+/// The whole file as YAML text (`planner:`, `daemon:`, `sim:`; what
+/// `--print-config` prints, readable again by ReadSimConfigFile).
 std::string DumpSimConfig(const SimFileConfig& config);
 
 }  // namespace gads::sim

@@ -179,7 +179,7 @@ PlannerConfig ReadPlannerConfigFile(const std::string& path);
 /// Reads a planner config from a node (starting from defaults) and validates.
 PlannerConfig PlannerConfigFromNode(const YAML::Node& node, const std::string& path);
 
-/// The config as YAML text (what `gads config --dump` prints).
+/// The config as YAML text (the planner part of what `gads config --print-config` prints).
 std::string DumpPlannerConfig(const PlannerConfig& config);
 
 }  // namespace yaml

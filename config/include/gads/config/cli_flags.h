@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// Flags every GADS program shares (docs/cli.md): `--version`, and renamed
+/// flags kept as deprecated aliases that print one warning line on stderr.
+/// Header-only (CLI11); the programs link gads::cli_common.
+
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "gads/config/version.h"
+
+namespace gads::cli {
+
+/// "<program> 0.1.0 (git d2ada1d)": the project version of the top-level
+/// CMakeLists.txt and `git describe` at configure time ("unknown" outside a
+/// git checkout).
+inline std::string VersionLine(const std::string& program) {
+  return program + " " + kGadsVersion + " (git " + kGadsGitDescribe + ")";
+}
+
+/// Adds `--version` (prints VersionLine(program), exit status 0).
+inline void AddVersionFlag(CLI::App* app, const std::string& program) {
+  app->set_version_flag("--version", VersionLine(program), "print the version and exit");
+}
+
+/// The one line a deprecated alias prints on stderr.
+inline void WarnDeprecated(const std::string& old_name, const std::string& new_name) {
+  std::cerr << "warning: " << old_name << " is deprecated; use " << new_name << "\n";
+}
+
+/// `old_name` as a deprecated alias of the option `new_name` that writes
+/// `*target`: same value, one warning line when used; listed under
+/// "Deprecated" in --help.
+template <typename T>
+CLI::Option* AddDeprecatedOption(CLI::App* app, const std::string& old_name,
+                                 const std::string& new_name, T* target) {
+  return app
+      ->add_option_function<T>(
+          old_name,
+          [=](const T& value) {
+            WarnDeprecated(old_name, new_name);
+            *target = value;
+          },
+          "deprecated alias of " + new_name)
+      ->group("Deprecated");
+}
+
+/// `old_name` as a deprecated alias of the switch `new_name` (sets
+/// `*target` to true, one warning line).
+inline CLI::Option* AddDeprecatedFlag(CLI::App* app, const std::string& old_name,
+                                      const std::string& new_name, bool* target) {
+  return app
+      ->add_flag_callback(
+          old_name,
+          [=] {
+            WarnDeprecated(old_name, new_name);
+            *target = true;
+          },
+          "deprecated alias of " + new_name)
+      ->group("Deprecated");
+}
+
+}  // namespace gads::cli

@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// One configuration file for every GADS program (docs/configuration.md):
+/// the sections `planner:` (PlannerConfig), `daemon:` (gadsd) and `sim:`
+/// (gads-sim, gads-bench), all optional. Every program reads the whole file:
+/// unknown keys and wrong types in any section are errors naming the full
+/// key path; a program validates the values of the sections it uses and
+/// ignores the others. A file without any section name at its top level is
+/// a planner-only file: PlannerConfig's keys at the top level (as before
+/// sections existed).
+
+#include <string>
+#include <vector>
+
+#include "gads/config/daemon_section.h"
+#include "gads/core/planner.h"
+#include "gads/sim/sim_config.h"
+#include "gads/sim/sim_yaml.h"
+#include "gads/yaml/config_yaml.h"
+
+namespace gads::config {
+
+/// Everything a GADS config file holds.
+struct FileConfig {
+  PlannerConfig planner;  ///< `planner:` (or the top level of a planner-only file)
+  DaemonSection daemon;   ///< `daemon:` (gadsd)
+  sim::SimConfig sim;     ///< `sim:` (gads-sim, gads-bench)
+};
+
+/// The sections, in the order DumpConfig writes them.
+template <class A> void Serialize(A* a, FileConfig* c) {
+  a->Visit("planner", &c->planner);
+  a->Visit("daemon", &c->daemon);
+  a->Visit("sim", &c->sim);
+}
+
+/// The section names: planner, daemon, sim.
+const std::vector<std::string>& SectionNames();
+
+/// Reads a parsed config file: defaults for what is missing, every key of
+/// every section checked, `planner` validated (PlannerConfig bounds). Errors
+/// are InputErrors prefixed with `path`, e.g. "c.yaml: unknown key
+/// 'daemon.heartbeat_perod'" or "c.yaml: unknown top-level key 'deamon'
+/// (expected planner, daemon, sim)".
+FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path);
+
+/// Parses and reads a config file (ConfigFromNode).
+FileConfig ReadConfigFile(const std::string& path);
+
+/// The whole config (all sections) as YAML text: what `--print-config`
+/// prints, readable again by ReadConfigFile.
+std::string DumpConfig(const FileConfig& config);
+
+}  // namespace gads::config

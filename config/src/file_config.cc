@@ -1,0 +1,93 @@
+#include "gads/config/file_config.h"
+
+#include <sstream>
+
+#include "gads/core/validate.h"
+
+namespace gads::config {
+namespace {
+
+// "planner, daemon, sim".
+std::string SectionList() {
+  std::ostringstream out;
+  for (size_t i = 0; i < SectionNames().size(); ++i) out << (i ? ", " : "") << SectionNames()[i];
+  return out.str();
+}
+
+bool IsSection(const std::string& key) {
+  for (const auto& name : SectionNames())
+    if (key == name) return true;
+  return false;
+}
+
+// The top-level keys of a mapping; a key that is no name is an InputError
+// (as in yaml::Reader::Finish).
+std::vector<std::string> TopLevelKeys(const YAML::Node& root) {
+  std::vector<std::string> keys;
+  for (const auto& item : root) {
+    GADS_THROW_UNLESS(item.first.IsScalar(), "config: every key must be a name");
+    keys.push_back(item.first.as<std::string>());
+  }
+  return keys;
+}
+
+// A planner-only file: PlannerConfig's keys at the top level.
+FileConfig FromPlannerOnly(const YAML::Node& root, const std::vector<std::string>& keys) {
+  const YAML::Node planner_keys = yaml::SaveToNode(PlannerConfig{});
+  for (const auto& key : keys) {
+    GADS_THROW_UNLESS(planner_keys[key],
+                      "unknown top-level key '" << key << "' (expected " << SectionList()
+                                                << ", or the planner keys of a planner-only file)");
+  }
+  FileConfig config;
+  config.planner = yaml::PlannerConfigFromNode(root, "");
+  return config;
+}
+
+}  // namespace
+
+const std::vector<std::string>& SectionNames() {
+  static const std::vector<std::string> names{"planner", "daemon", "sim"};
+  return names;
+}
+
+FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path) {
+  try {
+    GADS_THROW_UNLESS(!root || root.IsNull() || root.IsMap(),
+                      "expected a mapping of section names (" << SectionList() << ") to sections");
+    FileConfig config;
+    if (!root || root.IsNull()) return config;
+    const std::vector<std::string> keys = TopLevelKeys(root);
+    bool sectioned = false;
+    for (const auto& key : keys) sectioned = sectioned || IsSection(key);
+    if (!sectioned && !keys.empty()) return FromPlannerOnly(root, keys);
+    for (const auto& key : keys) {
+      GADS_THROW_UNLESS(IsSection(key), "unknown top-level key '" << key << "' (expected "
+                                                                  << SectionList() << ")");
+    }
+    // Every section's keys and types; the planner's values too (every
+    // program plans or passes the planner on).
+    if (const YAML::Node daemon = root["daemon"]) yaml::LoadFromNode(daemon, "daemon", &config.daemon);
+    if (const YAML::Node sim = root["sim"]) yaml::LoadFromNode(sim, "sim", &config.sim);
+    if (const YAML::Node planner = root["planner"]) {
+      yaml::LoadFromNode(planner, "planner", &config.planner);
+      std::string error;
+      Checker checker(&error);
+      checker.Nested("planner.", config.planner);  // "planner.k = 0: must be ..."
+      GADS_THROW_UNLESS(checker.ok(), "invalid config: " << error);
+    }
+    return config;
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+FileConfig ReadConfigFile(const std::string& path) {
+  return ConfigFromNode(yaml::LoadFile(path), path);
+}
+
+std::string DumpConfig(const FileConfig& config) {
+  return yaml::Dump(yaml::SaveToNode(config));
+}
+
+}  // namespace gads::config

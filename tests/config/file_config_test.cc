@@ -1,0 +1,106 @@
+// The one config file of every program (gads::config,
+// docs/configuration.md): sections planner:, daemon:, sim:, a planner-only
+// file, unknown keys anywhere named by their full path, the dump round trip.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "gads/config/file_config.h"
+#include "gads/core/check.h"
+#include "test_util.h"
+
+namespace gads::config {
+namespace {
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    ReadConfigFile(Write("bad.yaml", text));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(FileConfig, ReadsEverySection) {
+  const FileConfig c = ReadConfigFile(Write(
+      "all.yaml",
+      "planner:\n  k: 4\ndaemon:\n  max_robots: 3\n  lcm_url: memq://\nsim:\n  camera: {z_far: 3.5}\n"));
+  EXPECT_EQ(c.planner.k, 4);
+  EXPECT_EQ(c.daemon.max_robots, 3);
+  EXPECT_EQ(c.daemon.lcm_url, "memq://");
+  EXPECT_DOUBLE_EQ(c.sim.camera.z_far, 3.5);
+  EXPECT_EQ(c.planner.top_n, PlannerConfig{}.top_n);  // defaults kept
+}
+
+TEST(FileConfig, APlannerOnlyFileHoldsThePlannerKeysAtTheTopLevel) {
+  const FileConfig c = ReadConfigFile(Write("flat.yaml", "k: 3\ngads_cem: {c: 9}\n"));
+  EXPECT_EQ(c.planner.k, 3);
+  EXPECT_EQ(c.planner.gads_cem.c, 9);
+  EXPECT_EQ(ReadConfigFile(Write("empty.yaml", "")).planner.k, PlannerConfig{}.k);
+}
+
+TEST(FileConfig, UnknownKeysAnywhereNameTheFullPath) {
+  EXPECT_NE(ErrorOf("daemon:\n  heartbeat_perod: 2\n").find("bad.yaml: unknown key 'daemon.heartbeat_perod'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("sim:\n  attempt: {lift_hieght: 1}\n").find("unknown key 'sim.attempt.lift_hieght'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("planner:\n  gripper: {max_openin: 1}\n").find("unknown key 'planner.gripper.max_openin'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("planner: {k: 3}\ndeamon: {}\n")
+                .find("unknown top-level key 'deamon' (expected planner, daemon, sim)"),
+            std::string::npos)
+      << ErrorOf("planner: {k: 3}\ndeamon: {}\n");
+  // A planner key beside sections: the file is sectioned, the key unknown.
+  EXPECT_NE(ErrorOf("planner: {k: 3}\nk: 4\n").find("unknown top-level key 'k'"), std::string::npos);
+  // A planner-only file with a typo'd section name.
+  EXPECT_NE(ErrorOf("k: 3\ndeamon: {}\n").find("unknown top-level key 'deamon' (expected planner, daemon, sim, "
+                                               "or the planner keys of a planner-only file)"),
+            std::string::npos)
+      << ErrorOf("k: 3\ndeamon: {}\n");
+  EXPECT_NE(ErrorOf("[1, 2]\n").find("expected a mapping"), std::string::npos);
+}
+
+TEST(FileConfig, TypesAreCheckedInEverySectionValuesInThePlannerOnly) {
+  EXPECT_NE(ErrorOf("daemon:\n  max_robots: many\n").find("daemon.max_robots: expected an integer"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("sim:\n  noise: {enabled: maybe}\n").find("sim.noise.enabled: expected true or false"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("planner:\n  k: 0\n").find("planner.k"), std::string::npos);
+  // Value bounds of daemon: and sim: are checked by the program that uses
+  // them (gadsd, gads-sim), not here.
+  EXPECT_EQ(ReadConfigFile(Write("range.yaml", "daemon:\n  max_robots: 0\n")).daemon.max_robots, 0);
+}
+
+TEST(FileConfig, DumpHasEverySectionAndRoundTrips) {
+  FileConfig c;
+  c.planner.k = 5;
+  c.planner.min_quality = 0.1;
+  c.daemon.heartbeat_period = 0.3;
+  c.sim.camera.z_far = 3.3;
+  const std::string text = DumpConfig(c);
+  for (const std::string key : {"planner:", "daemon:", "sim:", "heartbeat_period: 0.3", "min_quality: 0.1\n",
+                                "z_far: 3.3"})
+    EXPECT_NE(text.find(key), std::string::npos) << key << "\n" << text;
+  EXPECT_EQ(text.find("000000"), std::string::npos) << text;  // shortest round trip
+  const FileConfig back = ReadConfigFile(Write("dump.yaml", text));
+  EXPECT_EQ(DumpConfig(back), text);
+  EXPECT_EQ(back.planner.k, 5);
+  EXPECT_EQ(back.planner.min_quality, 0.1);
+  EXPECT_EQ(back.daemon.heartbeat_period, 0.3);
+  EXPECT_EQ(back.sim.camera.z_far, 3.3);
+}
+
+TEST(FileConfig, TheDeployExamplesAreValid) {
+  for (const std::string name : {"gadsd.example.yaml", "primesense.yaml", "sim-legacy-physics.yaml"}) {
+    EXPECT_NO_THROW(ReadConfigFile(std::string(GADS_SOURCE_DIR) + "/deploy/" + name)) << name;
+  }
+}
+
+}  // namespace
+}  // namespace gads::config
