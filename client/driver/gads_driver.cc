@@ -29,6 +29,8 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "executor.h"
+#include "frame_folder.h"
+#include "gads/config/cli_flags.h"
 #include "gads/core/check.h"
 #include "gads/core/depth_io.h"
 #include "gads/depth_frame_t.hpp"
@@ -55,24 +57,15 @@ class FrameSource {
   virtual void Rewind() = 0;
 };
 
-// depth_N.{npy,png,tif,tiff,exr} of a folder, in order of N, with one
-// intrinsics file and an optional camera pose (per frame pose_N.json wins).
+// The depth files of a folder (frame_folder.h: depth_N.<ext> in order of N,
+// or the depth.<ext> of `gads synth`), with one intrinsics file and an
+// optional camera pose (per frame pose_N.json wins).
 class FolderSource : public FrameSource {
  public:
   FolderSource(const std::string& dir, std::string intrinsics, std::string pose,
                FrameEncoding encoding)
       : encoding_(encoding) {
-    GADS_THROW_UNLESS(fs::is_directory(dir), "--folder " << dir << ": not a directory");
-    const std::regex depth_re(R"(depth_(\d+)\.(npy|png|tif|tiff|exr))");
-    std::vector<std::pair<long, fs::path>> found;
-    for (const auto& entry : fs::directory_iterator(dir)) {
-      std::smatch m;
-      const std::string name = entry.path().filename().string();
-      if (std::regex_match(name, m, depth_re)) found.emplace_back(std::stol(m[1]), entry.path());
-    }
-    std::sort(found.begin(), found.end());
-    for (auto& f : found) frames_.push_back(f.second);
-    GADS_THROW_UNLESS(!frames_.empty(), "--folder " << dir << ": no depth_N.npy/.png/.tif/.exr files");
+    for (const auto& path : ListDepthFrames(dir)) frames_.push_back(path);
     if (intrinsics.empty()) intrinsics = FindOne(dir, "intrinsics.json", ".intr");
     GADS_THROW_UNLESS(!intrinsics.empty(), "--folder " << dir
                                               << ": no intrinsics.json or *.intr (use --intrinsics)");
@@ -86,8 +79,9 @@ class FolderSource : public FrameSource {
     const fs::path path = frames_[next_++];
     const DepthImage image = ReadDepthImage(path.string(), intrinsics_, DepthReadOptions{});
     std::optional<Pose> X_WC = X_WC_;
-    const std::string stem = path.stem().string();  // depth_N
-    const fs::path pose_file = path.parent_path() / ("pose_" + stem.substr(6) + ".json");
+    const std::string index = FrameIndexOf(path.string());  // depth_N, or depth
+    const fs::path pose_file =
+        path.parent_path() / (index.empty() ? std::string("pose.json") : "pose_" + index + ".json");
     if (fs::exists(pose_file)) X_WC = ReadPose(pose_file.string());
     depth_frame_t f = MakeDepthFrame(image, X_WC ? &*X_WC : nullptr, encoding_, 0, "");
     f.camera = path.filename().string();
@@ -147,7 +141,7 @@ struct Options {
   std::string lcm_url, prefix, robot = "driver";
   std::string executor = "log";
   std::string command_channel = kGraspCommandChannel;
-  std::string encoding = "uint16";
+  std::string encoding = "float32";  // lossless, as `gads send` (docs/cli.md)
   bool zlib = false;
   bool loop = false;
   double rate = 1.0;
@@ -340,12 +334,14 @@ int Run(const Options& o) {
 int main(int argc, char** argv) {
   gads::driver::Options o;
   CLI::App app{"gads-driver: publish depth frames to gadsd and execute the grasps it plans"};
-  app.add_option("--folder", o.folder, "folder of depth_N.npy/.png/.tif/.exr (+ intrinsics, pose)");
+  app.add_option("--folder", o.folder,
+                 "folder of depth_N.npy/.png/.tif/.exr, or the depth.npy of `gads synth` (+ intrinsics, pose)");
   app.add_option("--log", o.log, "LCM log with depth_frame_t events (e.g. from lcm-logger)");
   app.add_option("--intrinsics", o.intrinsics, "intrinsics file (default: DIR/intrinsics.json or DIR/*.intr)");
   app.add_option("--camera-pose", o.camera_pose, "camera pose X_WC (default: DIR/camera_pose.json or DIR/*.tf)");
   app.add_option("--lcm-url", o.lcm_url, "LCM URL (default: $LCM_DEFAULT_URL or udpm)");
-  app.add_option("--prefix", o.prefix, "channel prefix of this robot (e.g. ARM1_)");
+  app.add_option("--channel-prefix", o.prefix, "channel prefix of this robot (e.g. ARM1_)");
+  gads::cli::AddDeprecatedOption(&app, "--prefix", "--channel-prefix", &o.prefix);
   app.add_option("--robot", o.robot, "robot name in the frames")->capture_default_str();
   app.add_option("--rate", o.rate, "frames per second")->capture_default_str();
   app.add_option("--count", o.count, "frames to send (0: each frame once, or forever with --loop)");
@@ -369,6 +365,7 @@ int main(int argc, char** argv) {
                  "seconds to wait for each answer (a frame older is reported unanswered)")
       ->capture_default_str();
   app.add_option("--first-id", o.first_id, "request id of the first frame")->capture_default_str();
+  gads::cli::AddVersionFlag(&app, "gads-driver");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -8,9 +8,13 @@ add_test(NAME client.golden_plans
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden_plans.sh $<TARGET_FILE:gads>)
 set_tests_properties(client.golden_plans PROPERTIES TIMEOUT 300)
 
-# gads-driver's grasp choice: reach check and fallback to alternatives.
+# gads-driver's grasp choice: reach check and fallback to alternatives; its
 if(TARGET gads_driver_choice)
   gads_add_test(driver_grasp_choice_test driver/grasp_choice_test.cc LIBS gads_driver_choice)
+  # --folder listing, on the output of `gads synth`.
+  gads_add_test(driver_frame_folder_test driver/frame_folder_test.cc LIBS gads_driver_choice)
+  target_compile_definitions(driver_frame_folder_test PRIVATE GADS_CLI="$<TARGET_FILE:gads>")
+  add_dependencies(driver_frame_folder_test gads)
 endif()
 
 # The plan JSON's key order and float printing.
