@@ -51,7 +51,7 @@ endif()
 # The YAML loaders. The daemon's and the simulator's config parts are
 # compiled in from their sources (no spdlog, LCM bus or MuJoCo needed).
 set(yaml_sources "")
-set(yaml_libs gads::yaml)
+set(yaml_libs gads::yaml gads::config)
 set(yaml_defs "")
 if(TARGET gads::lcm_client)
   list(APPEND yaml_sources ${PROJECT_SOURCE_DIR}/daemon/src/daemon_config.cc)

@@ -2,9 +2,11 @@
 // through its production file entry point on the same input file:
 //  * yaml::ReadPlannerConfigFile (`gads plan --config`; PlannerConfig at the
 //    top level or under `planner:`),
-//  * yaml::ReadGadsdConfigFile (gadsd --config; `planner:` + `daemon:`),
-//  * sim::ReadSimConfigFile (gads-sim / gads-bench --config; `planner:` +
-//    `sim:`; its config part only, built here without MuJoCo).
+//  * yaml::ReadGadsdConfigFile (gadsd --config; the one config file of
+//    gads::config, using `planner:` + `daemon:`),
+//  * sim::ReadSimConfigFile (gads-sim / gads-bench --config; the same file,
+//    using `planner:` + `sim:`; its config part only, built here without
+//    MuJoCo).
 // yaml-cpp's parser, every Serialize() field list, type conversions, enum
 // names, unknown-key detection, and every IsValid() bound.
 //
@@ -51,8 +53,7 @@ void Load(const std::string& input, Read read) {
 
 // Loads `input` with `read`; when it loads, dumps, reloads the dump and
 // compares the dumps. A dump already checked is not checked again: most
-// inputs load to a config seen before (a sim file ignores unknown top-level
-// keys, so most mutants load to the defaults), and the reload is most of
+// inputs load to a config seen before, and the reload is most of
 // the cost of an input.
 template <typename Read, typename Dump>
 void LoadAndRoundTrip(const std::string& input, Read read, Dump dump, const char* what) {
