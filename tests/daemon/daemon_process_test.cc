@@ -138,6 +138,7 @@ sleep 0.3
 kill -INT $W; wait $W; echo "watch_rc=$?"
 "$GADS" status --lcm-url "$URL" --timeout 5 > status_after.txt; echo "status_rc=$?"
 "$GADS" status --lcm-url "$URL" --timeout 5 --json > status.json
+"$GADS" status --lcm-url "$URL" --timeout 5 --json status_file.json; echo "status_file_rc=$?"
 stop_gadsd
 "$GADS" status --lcm-url "$URL" --timeout 0.5; echo "status_gone_rc=$?"
 )SH");
@@ -161,6 +162,14 @@ stop_gadsd
   const auto status = nlohmann::json::parse(Read(dir_ + "/status.json"));
   EXPECT_EQ(status["frames_ok"], 2);
   EXPECT_EQ(status["frames_rejected"], 0);
+  // --json FILE as in gads plan/send (docs/cli.md); the daemon's version
+  // carries the git describe of --version.
+  EXPECT_NE(out.find("status_file_rc=0"), std::string::npos) << out;
+  const auto status_file = nlohmann::json::parse(Read(dir_ + "/status_file.json"));
+  EXPECT_EQ(status_file["frames_ok"], 2);
+  EXPECT_NE(status_file["daemon_version"].get<std::string>().find("(git "), std::string::npos)
+      << status_file["daemon_version"];
+  EXPECT_NE(Read(dir_ + "/status_after.txt").find("gadsd 0."), std::string::npos);
 }
 
 TEST_F(DaemonProcess, SigtermDuringAPlanAnswersItAndExitsWithinASecond) {
