@@ -173,7 +173,10 @@ namespace yaml {
 /// Reads a planner config from a YAML file (keys at top level; see file
 /// comment), starting from the defaults, and validates it. Throws
 /// InputError naming the file and key on unknown keys, bad types and
-/// violated bounds.
+/// violated bounds. With a `planner:` section only that section is read:
+/// the programs read the whole file, every section checked, with
+/// gads::config::ReadConfigFile (config/include/gads/config/file_config.h),
+/// which core cannot depend on.
 PlannerConfig ReadPlannerConfigFile(const std::string& path);
 
 /// Reads a planner config from a node (starting from defaults) and validates.
