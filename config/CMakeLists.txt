@@ -16,7 +16,9 @@ target_include_directories(gads_config PUBLIC
 target_link_libraries(gads_config PUBLIC gads::yaml)
 
 gads_install_library(gads_config)
-install(DIRECTORY include/gads DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# cli_flags.h belongs to the programs (gads::cli_common, not installed).
+install(DIRECTORY include/gads DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN cli_flags.h EXCLUDE)
 install(FILES ${PROJECT_SOURCE_DIR}/sim/include/gads/sim/sim_config.h
               ${PROJECT_SOURCE_DIR}/sim/include/gads/sim/sim_yaml.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gads/sim)
