@@ -56,10 +56,11 @@ target_include_directories(gads_yaml PUBLIC
 target_link_libraries(gads_yaml PUBLIC gads::core yaml-cpp)
 
 # gads::json — the JSON form of vectors, rotations and poses (one convention:
-# position + quaternion_wxyz with w >= 0) for the plan JSON of `gads` and the
-# simulator's reports. Separate, like gads::yaml, for the same reason.
+# position + quaternion_wxyz with w >= 0) and of floats (shortest form) for
+# the plan JSON of `gads` and the simulator's reports. Separate, like
+# gads::yaml, for the same reason.
 find_package(nlohmann_json 3 REQUIRED)
-add_library(gads_json json/src/pose_json.cc)
+add_library(gads_json json/src/pose_json.cc json/src/float_json.cc)
 add_library(gads::json ALIAS gads_json)
 gads_target_defaults(gads_json)
 target_include_directories(gads_json PUBLIC

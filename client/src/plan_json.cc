@@ -1,9 +1,6 @@
 #include "gads/plan_json/plan_json.h"
 
-#include <charconv>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -48,25 +45,6 @@ void WriteText(const Json& json, const std::string& path) {
 }
 
 }  // namespace
-
-double ShortestFloatValue(double x) {
-  if (!std::isfinite(x)) return x;
-  const float f = static_cast<float>(x);
-  if (static_cast<double>(f) != x) return x;  // a genuine double: printed as it is
-  char text[64];
-  const auto [end, ec] = std::to_chars(text, text + sizeof(text) - 1, f);
-  if (ec != std::errc()) return x;
-  *end = '\0';
-  return std::strtod(text, nullptr);
-}
-
-void ShortenFloats(nlohmann::ordered_json* json) {
-  if (json->is_number_float()) {
-    *json = ShortestFloatValue(json->get<double>());
-  } else if (json->is_structured()) {
-    for (auto& child : *json) ShortenFloats(&child);
-  }
-}
 
 ojson GraspToJson(const Grasp6& g) {
   ojson j = {

@@ -55,19 +55,6 @@ TEST(PlanJson, FloatsPrintAsTheirShortestFormAndDoublesRoundTrip) {
   // Read back, a shortened float is the same float.
   const auto back = nlohmann::json::parse(text);
   EXPECT_EQ(static_cast<float>(back["grasp"]["width"].get<double>()), static_cast<float>(0.085));
-  // A double that is not exactly a float is left exactly as it is.
-  EXPECT_EQ(ShortestFloatValue(0.1), 0.1);
-  EXPECT_EQ(ShortestFloatValue(1.4677618458938955), 1.4677618458938955);
-  EXPECT_EQ(ShortestFloatValue(static_cast<float>(0.1)), 0.1);
-  EXPECT_EQ(ShortestFloatValue(0.5), 0.5);
-  EXPECT_EQ(ShortestFloatValue(3.0), 3.0);
-}
-
-TEST(PlanJson, ShortenFloatsLeavesIntegersAndStringsAlone) {
-  nlohmann::ordered_json j = {{"n", 7}, {"s", "x"}, {"a", {static_cast<double>(0.085f), 2}}};
-  ShortenFloats(&j);
-  EXPECT_EQ(j.dump(), R"({"n":7,"s":"x","a":[0.085,2]})");
-  EXPECT_TRUE(j["n"].is_number_integer());
 }
 
 }  // namespace

@@ -11,26 +11,16 @@
 /// that are single-precision values in the planner (qualities, pixels,
 /// depths from the float views) are written as their shortest float form
 /// (0.085, not 0.08500000089406967); other numbers as the shortest text that
-/// reads back as the same double (ShortenFloats).
+/// reads back as the same double (ShortenFloats, gads/json/float_json.h).
 
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "gads/core/planner.h"
+#include "gads/json/float_json.h"  // ShortestFloatValue, ShortenFloats
 
 namespace gads {
-
-/// The JSON value of `x`: when `x` is exactly a float (a widened
-/// single-precision value), the double nearest to the float's shortest
-/// decimal form (so it prints as e.g. 0.085 and reads back as the same
-/// float); otherwise `x` unchanged (printed shortest-round-trip as a double).
-/// NaN and infinities are left as they are (the caller maps them to null).
-double ShortestFloatValue(double x);
-
-/// Applies ShortestFloatValue to every floating-point number in `json`,
-/// recursively (integers, strings and the structure are untouched).
-void ShortenFloats(nlohmann::ordered_json* json);
 
 /// JSON of one grasp (keys, in order: position_world, quaternion_world_wxyz,
 /// position_camera, quaternion_camera_wxyz, width, quality, input_pixel,
