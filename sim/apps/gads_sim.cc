@@ -27,6 +27,7 @@
 
 #include "gads/config/cli_flags.h"
 #include "gads/core/check.h"
+#include "gads/json/float_json.h"
 #include "gads/json/pose_json.h"
 #include "gads/sim/attempt.h"
 #include "gads/sim/renderer.h"
@@ -178,38 +179,45 @@ std::unique_ptr<World> MakeScene(const SimOptions& o, const SimFileConfig& confi
   return GenerateScene(config.sim, config.planner.gripper, objects, req, spec);
 }
 
-/// One attempt as a JSON line of attempts.json.
-nlohmann::json AttemptJson(const AttemptRecord& r, const World& world, const std::string& scene,
-                           int attempt, const std::string& picture) {
-  nlohmann::json j = {{"scene", scene}, {"attempt", attempt}, {"outcome", ToString(r.outcome)},
-                      {"plan_status", r.plan_status}, {"plan_message", r.plan_message},
-                      {"second_status", r.second_status}, {"second_sight_view", r.second_sight_view},
-                      {"theta", r.direction.theta}, {"phi", r.direction.phi},
-                      {"approach_blocked", r.approach_blocked},
-                      {"approach_depth", r.approach_depth},
-                      {"closed_width", r.closed_width}, {"lifted_width", r.lifted_width},
-                      {"plan_ms", r.plan_ms}, {"second_ms", r.second_ms},
-                      {"sim_ms", r.sim_wall_ms}, {"picture", picture}};
+/// One attempt as a JSON line of attempts.json (keys in the order of
+/// docs/simulation.md: identity and outcome first, then plan, grasp,
+/// execution, picture and the times; floats shortened as in the plan JSON).
+nlohmann::ordered_json AttemptJson(const AttemptRecord& r, const World& world,
+                                   const std::string& scene, int attempt,
+                                   const std::string& picture) {
   std::vector<std::string> held;
   for (int i : r.held) held.push_back(world.objects()[i].name);
-  j["held"] = held;
-  j["failure"] = ToString(r.failure);
-  j["target"] = r.target >= 0 ? world.objects()[r.target].name : std::string();
-  if (r.blocked)
-    j["blocked"] = {{"part", r.blocked->part}, {"obstacle", r.blocked->obstacle},
-                    {"object", r.blocked->object}, {"shortfall", r.blocked->shortfall}};
-  j["slip"] = r.slip;
-  j["phase_ms"] = {{"render", r.phase_ms.render}, {"plan", r.phase_ms.plan},
-                   {"approach", r.phase_ms.approach}, {"close", r.phase_ms.close},
-                   {"lift", r.phase_ms.lift}, {"settle", r.phase_ms.settle}};
+  nlohmann::ordered_json j = {
+      {"scene", scene}, {"attempt", attempt}, {"outcome", ToString(r.outcome)},
+      {"failure", ToString(r.failure)},
+      {"target", r.target >= 0 ? world.objects()[r.target].name : std::string()},
+      {"held", held}, {"plan_status", r.plan_status}, {"plan_message", r.plan_message},
+      {"second_status", r.second_status}, {"second_sight_view", r.second_sight_view},
+      {"theta", r.direction.theta}, {"phi", r.direction.phi}};
   if (r.grasp) {
     const auto& X = r.grasp->X_WG;
+    j["quality"] = r.grasp_quality;
+    j["width"] = r.grasp->width;
     j["grasp_position"] = gads::Vector3ToJson(X.translation());
     j["grasp_approach"] = gads::Vector3ToJson(X.linear().col(2));  // z_G
     j["grasp_closing"] = gads::Vector3ToJson(X.linear().col(0));   // x_G
-    j["width"] = r.grasp->width;
-    j["quality"] = r.grasp_quality;
   }
+  j["approach_blocked"] = r.approach_blocked;
+  if (r.blocked)
+    j["blocked"] = {{"part", r.blocked->part}, {"obstacle", r.blocked->obstacle},
+                    {"object", r.blocked->object}, {"shortfall", r.blocked->shortfall}};
+  j["approach_depth"] = r.approach_depth;
+  j["closed_width"] = r.closed_width;
+  j["lifted_width"] = r.lifted_width;
+  j["slip"] = r.slip;
+  j["picture"] = picture;
+  j["plan_ms"] = r.plan_ms;
+  j["second_ms"] = r.second_ms;
+  j["sim_ms"] = r.sim_wall_ms;
+  j["phase_ms"] = {{"render", r.phase_ms.render}, {"plan", r.phase_ms.plan},
+                   {"approach", r.phase_ms.approach}, {"close", r.phase_ms.close},
+                   {"lift", r.phase_ms.lift}, {"settle", r.phase_ms.settle}};
+  gads::ShortenFloats(&j);
   return j;
 }
 
@@ -284,7 +292,7 @@ std::string AttemptLine(const AttemptRecord& r, const World& world, const std::s
 /// `log` and `tallies`.
 void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vector<ObjectSpec>& objects,
               const std::optional<SceneSpec>& scene_file, int s, PlannerBackend* backend,
-              RunOutputs* outputs, nlohmann::json* log, std::vector<AttemptTally>* tallies) {
+              RunOutputs* outputs, nlohmann::ordered_json* log, std::vector<AttemptTally>* tallies) {
   SceneSpec spec;
   const std::unique_ptr<World> world = MakeScene(o, config, objects, scene_file, s, &spec);
   const std::string name =
@@ -308,7 +316,7 @@ void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vecto
     GADS_THROW_UNLESS(cv::imwrite(picture_path, r.picture), picture_path << ": cannot write PNG");
     tallies->push_back({ToString(spec.request.clutter), MethodName(o, config), r.outcome == Outcome::kSuccess,
                         ToString(r.failure)});
-    const nlohmann::json j = AttemptJson(r, *world, name, a, picture);
+    const nlohmann::ordered_json j = AttemptJson(r, *world, name, a, picture);
     if (o.jsonl) {
       std::cout << j.dump() << "\n" << std::flush;
     } else if (!o.quiet) {
@@ -336,7 +344,7 @@ int Run(const SimOptions& o) {
   // Every input read: now the outputs (removed again if the run fails).
   RunOutputs outputs(o.out_dir);
   outputs.CreateFolder();
-  nlohmann::json log = nlohmann::json::array();
+  nlohmann::ordered_json log = nlohmann::ordered_json::array();
   std::vector<AttemptTally> tallies;
   for (int s = 0; s < (scene_file ? 1 : o.scenes); ++s)
     RunScene(o, config, objects, scene_file, s, backend.get(), &outputs, &log, &tallies);

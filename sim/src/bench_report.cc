@@ -14,11 +14,13 @@
 #include <nlohmann/json.hpp>
 
 #include "gads/core/check.h"
+#include "gads/json/float_json.h"
 #include "gads/json/pose_json.h"
 
 namespace gads::sim {
 namespace fs = std::filesystem;
 using nlohmann::json;
+using ojson = nlohmann::ordered_json;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -35,6 +37,12 @@ bool HasMethod(const BenchResult& r, Method m) {
   return std::find(r.options.methods.begin(), r.options.methods.end(), m) !=
          r.options.methods.end();
 }
+
+/// `x` as results.json prints it and a merge reads it back (a widened float
+/// as its shortest form, ShortestFloatValue). The aggregates are computed
+/// from these values, so that cells recomputed from a results.json (a
+/// merge, ReadBenchResult) are bit for bit those of the run that wrote it.
+double AsWritten(double x) { return ShortestFloatValue(x); }
 
 bool InCell(const BenchAttempt& a, const BenchCell& c) {
   return a.method == c.method && a.variant == c.variant && a.condition == c.condition;
@@ -79,11 +87,12 @@ BenchCell AggregateCell(const BenchResult& result, Method m, const std::string& 
       ++cell.fallbacks;
       if (r.outcome == Outcome::kSuccess) ++cell.fallback_successes;
     }
-    if (r.approach_blocked && r.blocked) shortfalls.push_back(r.blocked->shortfall);
-    if (StillGripped(r)) slips.push_back(r.slip);
-    cell.mean_selection_s += r.selection_ms / 1000.0;
-    cell.mean_plan_s += r.plan_ms / 1000.0;
-    cell.mean_attempt_s += (r.sim_wall_ms + r.plan_ms + r.second_ms) / 1000.0;
+    if (r.approach_blocked && r.blocked) shortfalls.push_back(AsWritten(r.blocked->shortfall));
+    if (StillGripped(r)) slips.push_back(AsWritten(r.slip));
+    const double plan_ms = AsWritten(r.plan_ms);
+    cell.mean_selection_s += AsWritten(r.selection_ms) / 1000.0;
+    cell.mean_plan_s += plan_ms / 1000.0;
+    cell.mean_attempt_s += (AsWritten(r.sim_wall_ms) + plan_ms + AsWritten(r.second_ms)) / 1000.0;
   }
   for (const auto& [scene, n] : first_objects) cell.objects += n;
   if (cell.attempts) {
@@ -152,19 +161,20 @@ const std::vector<Method>& TableOrder() {
 
 // -------------------------------------------------------------- time profile
 
-/// Total wall time per phase [ms]: scene generation, then the attempts'.
+/// Total wall time per phase [ms]: scene generation, then the attempts'
+/// (summed as written: AsWritten).
 std::vector<std::pair<std::string, double>> TimeProfile(const BenchResult& r) {
   double gen = 0;
-  for (const auto& s : r.scenes) gen += s.generation_ms;
+  for (const auto& s : r.scenes) gen += AsWritten(s.generation_ms);
   PhaseTimes sum;
   for (const auto& a : r.attempts) {
     const PhaseTimes& p = a.record.phase_ms;
-    sum.render += p.render;
-    sum.plan += p.plan;
-    sum.approach += p.approach;
-    sum.close += p.close;
-    sum.lift += p.lift;
-    sum.settle += p.settle;
+    sum.render += AsWritten(p.render);
+    sum.plan += AsWritten(p.plan);
+    sum.approach += AsWritten(p.approach);
+    sum.close += AsWritten(p.close);
+    sum.lift += AsWritten(p.lift);
+    sum.settle += AsWritten(p.settle);
   }
   return {{"scene_generation", gen}, {"render", sum.render}, {"plan", sum.plan},
           {"approach", sum.approach}, {"close", sum.close}, {"lift", sum.lift},
@@ -172,85 +182,103 @@ std::vector<std::pair<std::string, double>> TimeProfile(const BenchResult& r) {
 }
 
 // ---------------------------------------------------------------------- JSON
+//
+// Keys in the order they are built in (ordered_json), numbers through
+// ShortenFloats (gads/json/float_json.h, the plan JSON's convention).
+// docs/simulation.md lists the order: what identifies an entry first, then
+// its outcome, then the details, the wall times last.
 
-json Nullable(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
+ojson Nullable(double v) { return std::isnan(v) ? ojson(nullptr) : ojson(v); }
 
 // gads::json's pose (position, quaternion_wxyz with w >= 0: the plan JSON's
 // convention) plus the row-major rotation matrix, which is what is read back.
-json PoseJson(const Pose& X) {
-  json pose = PoseToJson(X);
-  json rotation = json::array();
+// Both from the entries as written (AsWritten): the quaternion of a pose read
+// back is then the one written.
+ojson PoseJson(const Pose& X) {
+  Pose X_written = X;
+  for (int i = 0; i < 3; ++i) {
+    X_written.translation()(i) = AsWritten(X.translation()(i));
+    for (int j = 0; j < 3; ++j) X_written.linear()(i, j) = AsWritten(X.linear()(i, j));
+  }
+  ojson pose = PoseToJson(X_written);
+  ojson rotation = ojson::array();
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) rotation.push_back(X.linear()(i, j));
+    for (int j = 0; j < 3; ++j) rotation.push_back(X_written.linear()(i, j));
   pose["rotation"] = rotation;
   return pose;
 }
 
-json ShardJson(const BenchShard& s) {
-  return s.count > 1 ? json{{"index", s.index}, {"count", s.count}} : json(nullptr);
+ojson ShardJson(const BenchShard& s) {
+  return s.count > 1 ? ojson{{"index", s.index}, {"count", s.count}} : ojson(nullptr);
 }
 
-json PhaseJson(const PhaseTimes& p) {
+ojson PhaseJson(const PhaseTimes& p) {
   return {{"render", p.render}, {"plan", p.plan}, {"approach", p.approach},
           {"close", p.close}, {"lift", p.lift}, {"settle", p.settle}};
 }
 
-json BlockedJson(const std::optional<Blockage>& b) {
+ojson BlockedJson(const std::optional<Blockage>& b) {
   if (!b) return nullptr;
   return {{"part", b->part}, {"obstacle", b->obstacle}, {"object", b->object},
           {"shortfall", b->shortfall}};
 }
 
-json AttemptJson(const BenchAttempt& a) {
+ojson GraspJson(const AttemptRecord& r) {
+  if (!r.grasp) return nullptr;
+  ojson grasp = PoseJson(r.grasp->X_WG);
+  grasp["width"] = r.grasp->width;
+  grasp["quality"] = r.grasp_quality;
+  return grasp;
+}
+
+/// Identity (the attempts' sort order: unit, method, variant, attempt) and
+/// outcome: what the attempt was and how it ended.
+ojson AttemptHead(const BenchAttempt& a) {
   const auto& r = a.record;
-  json x = {{"condition", a.condition}, {"scene", a.scene}, {"method", ToString(a.method)},
-            {"variant", a.variant}, {"attempt", a.attempt}, {"outcome", ToString(r.outcome)},
-            {"failure", ToString(r.failure)}, {"plan_status", r.plan_status},
-            {"plan_message", r.plan_message}, {"second_status", r.second_status},
-            {"used_second_sight", r.used_second_sight}, {"alternative", r.alternative},
-            {"second_sight_view", r.second_sight_view},
-            {"direction", {{"theta", r.direction.theta}, {"phi", r.direction.phi}}},
-            {"direction_quality", r.direction_quality},
-            {"target", a.target.empty() ? json(nullptr) : json(a.target)},
-            {"target_index", r.target},
-            {"held", a.held}, {"held_indices", r.held},
-            {"fallen", a.fallen}, {"fallen_indices", r.fallen},
-            {"approach_blocked", r.approach_blocked}, {"blocked", BlockedJson(r.blocked)},
-            {"approach_depth", r.approach_depth}, {"closed_width", r.closed_width},
-            {"lifted_width", r.lifted_width}, {"slip", r.slip},
-            {"objects_before", r.objects_before}, {"objects_after", r.objects_after},
-            {"times_ms", {{"selection", r.selection_ms}, {"plan", r.plan_ms},
-                          {"second_sight", r.second_ms}, {"simulation", r.sim_wall_ms}}},
-            {"phase_ms", PhaseJson(r.phase_ms)}};
-  if (r.grasp) {
-    x["grasp"] = PoseJson(r.grasp->X_WG);
-    x["grasp"]["width"] = r.grasp->width;
-    x["grasp"]["quality"] = r.grasp_quality;
-  } else {
-    x["grasp"] = nullptr;
-  }
-  x["p_GCm"] = r.p_GCm ? json::array({(*r.p_GCm)(0), (*r.p_GCm)(1), (*r.p_GCm)(2)}) : json(nullptr);
+  return {{"condition", a.condition}, {"scene", a.scene}, {"method", ToString(a.method)},
+          {"variant", a.variant}, {"attempt", a.attempt}, {"outcome", ToString(r.outcome)},
+          {"failure", ToString(r.failure)},
+          {"target", a.target.empty() ? ojson(nullptr) : ojson(a.target)},
+          {"target_index", r.target}, {"held", a.held}, {"held_indices", r.held},
+          {"fallen", a.fallen}, {"fallen_indices", r.fallen},
+          {"objects_before", r.objects_before}, {"objects_after", r.objects_after}};
+}
+
+ojson AttemptJson(const BenchAttempt& a) {
+  const auto& r = a.record;
+  ojson x = AttemptHead(a);
+  // The plan and the grasp executed.
+  x["plan_status"] = r.plan_status;
+  x["plan_message"] = r.plan_message;
+  x["second_status"] = r.second_status;
+  x["used_second_sight"] = r.used_second_sight;
+  x["second_sight_view"] = r.second_sight_view;
+  x["alternative"] = r.alternative;
+  x["direction"] = {{"theta", r.direction.theta}, {"phi", r.direction.phi}};
+  x["direction_quality"] = r.direction_quality;
+  x["grasp"] = GraspJson(r);
+  x["p_GCm"] = r.p_GCm ? ojson::array({(*r.p_GCm)(0), (*r.p_GCm)(1), (*r.p_GCm)(2)})
+                       : ojson(nullptr);
+  // The execution.
+  x["approach_blocked"] = r.approach_blocked;
+  x["blocked"] = BlockedJson(r.blocked);
+  x["approach_depth"] = r.approach_depth;
+  x["closed_width"] = r.closed_width;
+  x["lifted_width"] = r.lifted_width;
+  x["slip"] = r.slip;
   if (!a.picture.empty()) x["picture"] = a.picture;
+  x["times_ms"] = {{"selection", r.selection_ms}, {"plan", r.plan_ms},
+                   {"second_sight", r.second_ms}, {"simulation", r.sim_wall_ms}};
+  x["phase_ms"] = PhaseJson(r.phase_ms);
   return x;
 }
 
-json CellJson(const BenchCell& c, const BenchComparison* cmp) {
+ojson CellJson(const BenchCell& c, const BenchComparison* cmp) {
   const double paper = PaperSuccessRate(c.method, c.variant, c.condition);
-  json blocked = {{"count", c.blocked}, {"palm", c.blocked_palm}, {"finger", c.blocked_finger},
-                  {"target", c.blocked_target}, {"neighbour", c.blocked_neighbour},
-                  {"table", c.blocked_table}, {"successes", c.blocked_successes},
-                  {"unblocked", c.attempts - c.blocked},
-                  {"unblocked_successes", c.successes - c.blocked_successes},
-                  {"median_shortfall", Nullable(c.median_shortfall)}};
-  json x = {{"method", ToString(c.method)}, {"variant", c.variant}, {"condition", c.condition},
-            {"attempts", c.attempts}, {"successes", c.successes}, {"success_rate", c.rate()},
-            {"success_rate_ci95", {c.rate_ci.lo, c.rate_ci.hi}},
-            {"paper_rate", paper < 0 ? json(nullptr) : json(paper)},
-            {"mean_selection_s", c.mean_selection_s}, {"mean_plan_s", c.mean_plan_s},
-            {"mean_attempt_s", c.mean_attempt_s}, {"objects", c.objects}, {"cleared", c.cleared},
-            {"failures", c.failures}, {"blocked", blocked},
-            {"fallbacks", {{"count", c.fallbacks}, {"successes", c.fallback_successes}}},
-            {"median_slip", Nullable(c.median_slip)}};
+  ojson x = {{"method", ToString(c.method)}, {"variant", c.variant}, {"condition", c.condition},
+             {"attempts", c.attempts}, {"successes", c.successes}, {"success_rate", c.rate()},
+             {"success_rate_ci95", {c.rate_ci.lo, c.rate_ci.hi}},
+             {"paper_rate", paper < 0 ? ojson(nullptr) : ojson(paper)}};
   x["difference_vs_top_down"] = nullptr;
   if (cmp) {
     const auto& d = cmp->difference;
@@ -259,12 +287,31 @@ json CellJson(const BenchCell& c, const BenchComparison* cmp) {
                                    {"significant", d.significant()},
                                    {"scenes", d.scenes}, {"resamples", d.resamples}};
   }
+  x["failures"] = ojson::object();
+  for (const Failure f : AllFailures()) {  // declaration order, every kind
+    const auto n = c.failures.find(ToString(f));
+    x["failures"][ToString(f)] = n == c.failures.end() ? 0 : n->second;
+  }
+  x["objects"] = c.objects;
+  x["cleared"] = c.cleared;
+  x["blocked"] = {{"count", c.blocked}, {"palm", c.blocked_palm}, {"finger", c.blocked_finger},
+                  {"target", c.blocked_target}, {"neighbour", c.blocked_neighbour},
+                  {"table", c.blocked_table}, {"successes", c.blocked_successes},
+                  {"unblocked", c.attempts - c.blocked},
+                  {"unblocked_successes", c.successes - c.blocked_successes},
+                  {"median_shortfall", Nullable(c.median_shortfall)}};
+  x["fallbacks"] = {{"count", c.fallbacks}, {"successes", c.fallback_successes}};
+  x["median_slip"] = Nullable(c.median_slip);
+  x["mean_selection_s"] = c.mean_selection_s;
+  x["mean_plan_s"] = c.mean_plan_s;
+  x["mean_attempt_s"] = c.mean_attempt_s;
   return x;
 }
 
-json ResultJson(const BenchResult& r) {
+/// What identifies the run: command, protocol, options, methods, variants.
+ojson RunJson(const BenchResult& r) {
   const BenchOptions& o = r.options;
-  json j;
+  ojson j;
   j["command"] = r.command;
   j["protocol"] = o.protocol;
   j["seed"] = o.seed;
@@ -275,27 +322,33 @@ json ResultJson(const BenchResult& r) {
   j["pictures"] = o.pictures;
   j["jobs"] = o.jobs;
   j["shard"] = ShardJson(o.shard);
-  j["wall_s"] = r.wall_s;
-  j["shard_wall_s"] = r.shard_wall_s;
-  j["methods"] = json::array();
+  j["methods"] = ojson::array();
   for (const Method m : o.methods) j["methods"].push_back(ToString(m));
-  j["variants"] = json::array();
+  j["variants"] = ojson::array();
   for (const auto& v : o.variants)
     j["variants"].push_back({{"name", v.name}, {"k", v.k}, {"second_sight", v.second_sight}});
-  j["config_yaml"] = r.config_yaml;
-  j["units"] = json::array();
-  for (const auto& s : r.scenes)
-    j["units"].push_back({{"condition", s.condition}, {"scene", s.scene}, {"file", s.file},
-                          {"generation_ms", s.generation_ms}});
-  j["time_profile_ms"] = json::object();
-  for (const auto& [phase, ms] : TimeProfile(r)) j["time_profile_ms"][phase] = ms;
+  return j;
+}
+
+ojson ResultJson(const BenchResult& r) {
+  ojson j = RunJson(r);
   const auto comparisons = CompareWithTopDown(r);
-  j["cells"] = json::array();
+  j["cells"] = ojson::array();
   for (const auto& c : r.cells)
     j["cells"].push_back(
         CellJson(c, FindComparison(comparisons, c.method, c.variant, c.condition)));
-  j["attempts"] = json::array();
+  j["wall_s"] = r.wall_s;
+  j["shard_wall_s"] = r.shard_wall_s;
+  j["time_profile_ms"] = ojson::object();
+  for (const auto& [phase, ms] : TimeProfile(r)) j["time_profile_ms"][phase] = ms;
+  j["config_yaml"] = r.config_yaml;
+  j["units"] = ojson::array();
+  for (const auto& s : r.scenes)
+    j["units"].push_back({{"condition", s.condition}, {"scene", s.scene}, {"file", s.file},
+                          {"generation_ms", s.generation_ms}});
+  j["attempts"] = ojson::array();
   for (const auto& a : r.attempts) j["attempts"].push_back(AttemptJson(a));
+  ShortenFloats(&j);
   return j;
 }
 

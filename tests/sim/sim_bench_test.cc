@@ -411,6 +411,90 @@ TEST(SimBench, MergeOfShardsWritesTheUnshardedReports) {
   EXPECT_NE(seed.find("'seed'"), std::string::npos) << seed;
 }
 
+/// SyntheticResult() with numbers as the planner gives them: single-precision
+/// values widened to double (qualities, widths, poses, times from float32 fields)
+/// and shortfalls that differ per scene, so that medians and means mix them.
+BenchResult WidenedFloatResult() {
+  BenchResult r = SyntheticResult();
+  for (auto& a : r.attempts) {
+    AttemptRecord& rec = a.record;
+    rec.grasp_quality = static_cast<float>(0.7467409);
+    rec.grasp->width = static_cast<float>(0.085);
+    // A pose from float32 fields (LCM's plan_t): a rotation of widened floats.
+    Pose& X = rec.grasp->X_WG;
+    X.linear() = X.linear().cast<float>().cast<double>().eval();
+    X.translation() = X.translation().cast<float>().cast<double>().eval();
+    rec.direction_quality = static_cast<float>(0.6 + 0.01 * a.attempt);
+    rec.selection_ms = static_cast<float>(10.3 + a.attempt);
+    rec.slip = static_cast<float>(0.0011 * (a.attempt + 1) + 0.0001 * a.scene);
+    if (rec.blocked) rec.blocked->shortfall = static_cast<float>(0.0125 + 0.001 * a.scene);
+  }
+  r.cells = AggregateCells(r);
+  return r;
+}
+
+std::vector<std::string> Keys(const nlohmann::ordered_json& j) {
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  return keys;
+}
+
+TEST(SimBench, ResultsJsonKeysComeInTheirDocumentedOrder) {
+  const auto j = nlohmann::ordered_json::parse(BenchResultJson(SyntheticResult()));
+  EXPECT_EQ(Keys(j), (std::vector<std::string>{
+                         "command", "protocol", "seed", "scenes", "light_attempts",
+                         "dense_attempts", "max_round_attempts", "pictures", "jobs", "shard",
+                         "methods", "variants", "cells", "wall_s", "shard_wall_s",
+                         "time_profile_ms", "config_yaml", "units", "attempts"}));
+  const std::vector<std::string> attempt = Keys(j["attempts"][0]);
+  ASSERT_GE(attempt.size(), 9u);
+  EXPECT_EQ(std::vector<std::string>(attempt.begin(), attempt.begin() + 9),
+            (std::vector<std::string>{"condition", "scene", "method", "variant", "attempt",
+                                      "outcome", "failure", "target", "target_index"}));
+  EXPECT_EQ(std::vector<std::string>(attempt.end() - 3, attempt.end()),
+            (std::vector<std::string>{"picture", "times_ms", "phase_ms"}));
+  const std::vector<std::string> cell = Keys(j["cells"][0]);
+  ASSERT_GE(cell.size(), 6u);
+  EXPECT_EQ(std::vector<std::string>(cell.begin(), cell.begin() + 6),
+            (std::vector<std::string>{"method", "variant", "condition", "attempts", "successes",
+                                      "success_rate"}));
+  EXPECT_EQ(cell.back(), "mean_attempt_s");
+  // The failure kinds in the breakdown's order, not alphabetically.
+  EXPECT_EQ(Keys(j["cells"][0]["failures"]),
+            (std::vector<std::string>{"none", "plan_failed", "pregrasp_collision",
+                                      "closed_on_nothing", "slipped_in_lift", "not_lifted"}));
+}
+
+TEST(SimBench, WidenedFloatsPrintShortAndStillRoundTripAndMerge) {
+  const BenchResult full = WidenedFloatResult();
+  const std::string text = BenchResultJson(full);
+  EXPECT_NE(text.find("\"quality\": 0.7467409\n"), std::string::npos) << text.substr(0, 4000);
+  EXPECT_NE(text.find("\"width\": 0.085,"), std::string::npos);
+  EXPECT_NE(text.find("\"selection\": 10.3,"), std::string::npos);
+  EXPECT_EQ(text.find("0.08500000"), std::string::npos);
+  EXPECT_EQ(text.find("0.74674093"), std::string::npos);
+  // Read back, a shortened float is the same float.
+  const auto j = nlohmann::json::parse(text);
+  EXPECT_EQ(static_cast<float>(j["attempts"][0]["grasp"]["quality"].get<double>()),
+            static_cast<float>(0.7467409));
+  // The cells recomputed from the file are bit for bit the written ones
+  // (means and medians over shortened floats), and so is the merge.
+  const fs::path whole = fs::path(testing::TempDir()) / "widened_whole";
+  WriteBenchReports(full, whole.string());
+  const BenchResult back = ReadBenchResult((whole / "results.json").string());
+  EXPECT_EQ(BenchResultJson(back), ReadFile(whole / "results.json"));
+  const fs::path s0 = WriteShard(full, 0, 2, "widened_part0");
+  const fs::path s1 = WriteShard(full, 1, 2, "widened_part1");
+  const fs::path merged = fs::path(testing::TempDir()) / "widened_merged";
+  MergeBenchShards({s0.string(), s1.string()}, merged.string());
+  ExpectSameReports(whole, merged);
+  // Even the wall-time fields agree: the merge recomputes them from the same numbers.
+  const auto jw = nlohmann::json::parse(ReadFile(whole / "results.json"));
+  const auto jm = nlohmann::json::parse(ReadFile(merged / "results.json"));
+  EXPECT_EQ(jm["cells"], jw["cells"]);
+  EXPECT_EQ(jm["attempts"], jw["attempts"]);
+}
+
 /// A CI-sized run: top-down, 1 scene per condition, `light_attempts` light
 /// and 1 dense attempt, 1 job, no pictures, seed `seed`.
 BenchOptions TinyOptions(int light_attempts, std::uint64_t seed) {

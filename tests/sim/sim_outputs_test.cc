@@ -17,7 +17,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include "gads/json/float_json.h"
 #include "test_util.h"
 
 namespace gads {
@@ -133,6 +135,23 @@ TEST_F(SimOutputs, AGoodRunLeavesItsOutputsAndNoTempFile) {
   std::sort(files.begin(), files.end());
   EXPECT_EQ(files, (std::vector<std::string>{"attempts.json", "light_0.yaml",
                                              "light_0_attempt0.png"}));
+  // attempts.json: identity and outcome first, the times last (not
+  // alphabetically), and the planner's floats in their shortest form.
+  std::ifstream in(dir_ + "/good/attempts.json");
+  const auto log = nlohmann::ordered_json::parse(in);
+  ASSERT_EQ(log.size(), 1u);
+  std::vector<std::string> keys;
+  for (auto it = log[0].begin(); it != log[0].end(); ++it) keys.push_back(it.key());
+  ASSERT_GE(keys.size(), 6u);
+  EXPECT_EQ(std::vector<std::string>(keys.begin(), keys.begin() + 6),
+            (std::vector<std::string>{"scene", "attempt", "outcome", "failure", "target", "held"}));
+  EXPECT_EQ(keys.back(), "phase_ms");
+  ASSERT_TRUE(log[0].contains("quality")) << log[0].dump();  // seed 3 plans a grasp
+  for (const char* key : {"quality", "width"}) {
+    // A float32 value: printed as the float's shortest form, not widened.
+    const double x = log[0][key].get<double>();
+    EXPECT_EQ(ShortestFloatValue(static_cast<float>(x)), x) << key << " " << log[0][key].dump();
+  }
 }
 
 // A person gets a line per attempt and a summary table (rate with its 95 %
@@ -156,7 +175,11 @@ TEST_F(SimOutputs, PrintsASummaryTableAndJsonLinesOnlyWithJsonl) {
   int records = 0;
   for (std::string line; std::getline(lines, line);) {
     ASSERT_TRUE(line.front() == '{' && line.back() == '}') << "not a JSON record: " << line;
-    EXPECT_NE(line.find("\"outcome\":"), std::string::npos) << line;
+    EXPECT_EQ(line.rfind("{\"scene\":\"light_0\",\"attempt\":" + std::to_string(records) +
+                             ",\"outcome\":",
+                         0),
+              0u)
+        << line;
     ++records;
   }
   EXPECT_GE(records, 1);
