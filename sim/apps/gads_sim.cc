@@ -202,6 +202,7 @@ nlohmann::ordered_json AttemptJson(const AttemptRecord& r, const World& world,
     j["grasp_approach"] = gads::Vector3ToJson(X.linear().col(2));  // z_G
     j["grasp_closing"] = gads::Vector3ToJson(X.linear().col(0));   // x_G
   }
+  if (r.p_GCm) j["p_GCm"] = gads::Vector3ToJson(*r.p_GCm);
   j["approach_blocked"] = r.approach_blocked;
   if (r.blocked)
     j["blocked"] = {{"part", r.blocked->part}, {"obstacle", r.blocked->obstacle},
