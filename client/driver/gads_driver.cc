@@ -366,6 +366,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--first-id", o.first_id, "request id of the first frame")->capture_default_str();
   gads::cli::AddVersionFlag(&app, "gads-driver");
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -373,7 +375,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    return gads::RunWithExitCodes("gads-driver", [&] { return gads::driver::Run(o); });
+    return gads::RunWithExitCodes("gads-driver", [&] { return gads::driver::Run(o); }, verbose);
   } catch (const std::exception& e) {
     std::cerr << "gads-driver: internal error: " << e.what() << "\n";
     return 1;

@@ -13,6 +13,10 @@ int main(int argc, char** argv) {
   CLI::App app{"gads: hierarchical 6-DoF grasp planning with approach direction selection"};
   app.require_subcommand(1);
   gads::cli::AddVersionFlag(&app, "gads");
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "errors also name the failed check's source location")
+      ->configurable(false);
+  app.fallthrough();  // --verbose may follow the subcommand
   std::vector<gads::cli::Command> commands;
   gads::cli::RegisterOfflineCommands(&app, &commands);
   gads::cli::RegisterLcmCommands(&app, &commands);
@@ -26,7 +30,7 @@ int main(int argc, char** argv) {
   for (const auto& command : commands) {
     if (command.app->parsed()) {
       try {
-        return gads::RunWithExitCodes("gads " + command.app->get_name(), command.run);
+        return gads::RunWithExitCodes("gads " + command.app->get_name(), command.run, verbose);
       } catch (const std::exception& e) {
         std::cerr << "gads " << command.app->get_name() << ": internal error: " << e.what() << "\n";
         return gads::cli::kExitFailure;

@@ -38,6 +38,8 @@ int main(int argc, char** argv) {
                "print the effective config file (all sections) as YAML and exit");
   gads::cli::AddDeprecatedFlag(&app, "--dump-config", "--print-config", &print_config);
   gads::cli::AddVersionFlag(&app, "gadsd");
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -59,7 +61,7 @@ int main(int argc, char** argv) {
     if (!log_level.empty()) config.daemon.log_level = log_level;
     gads::ThrowIfInvalid(config, "config");
     return 0;
-  });
+  }, verbose);
   if (setup != 0) return setup;
   if (print_config) {
     file.daemon = config.daemon;
@@ -90,7 +92,7 @@ int main(int argc, char** argv) {
       daemon = std::make_unique<gads::Daemon>(config, &bus);
       daemon->Start();
       return 0;
-    });
+    }, verbose);
     if (started != 0) return started;
   } catch (const std::exception& e) {
     std::cerr << "gadsd: internal error: " << e.what() << "\n";

@@ -54,11 +54,11 @@ void PrintSummary(const gads::sim::BenchResult& result, const std::string& out_d
 }
 
 /// `gads-bench merge --out DIR SHARD_DIR...`.
-int RunMerge(const std::string& out_dir, const std::vector<std::string>& shard_dirs) {
+int RunMerge(const std::string& out_dir, const std::vector<std::string>& shard_dirs, bool verbose) {
   return gads::RunWithExitCodes("gads-bench", [&] {
     PrintSummary(gads::sim::MergeBenchShards(shard_dirs, out_dir), out_dir);
     return 0;
-  });
+  }, verbose);
 }
 
 }  // namespace
@@ -106,6 +106,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", options.out_dir, "results folder (required)");
   app.add_flag("!--no-progress", options.progress,
                "no progress bar (there is none either when stderr is not a terminal)");
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
   std::string merge_out;
   std::vector<std::string> shard_dirs;
   CLI::App* merge = app.add_subcommand(
@@ -115,7 +117,7 @@ int main(int argc, char** argv) {
   merge->add_option("shard_dirs", shard_dirs, "the shard results folders")->required();
   CLI11_PARSE(app, argc, argv);
   gads::QuietPclConsole();
-  if (merge->parsed()) return RunMerge(merge_out, shard_dirs);
+  if (merge->parsed()) return RunMerge(merge_out, shard_dirs, verbose);
   if (print_config) {
     return gads::RunWithExitCodes("gads-bench", [&] {
       gads::sim::SimFileConfig config;
@@ -123,7 +125,7 @@ int main(int argc, char** argv) {
       if (workers >= 0) config.planner.num_workers = workers;
       std::cout << gads::sim::DumpSimConfig(config);
       return 0;
-    });
+    }, verbose);
   }
   if (options.out_dir.empty()) {
     std::cerr << "gads-bench: --out is required\n" << app.help();
@@ -151,5 +153,5 @@ int main(int argc, char** argv) {
         gads::sim::RunBench(config.planner, config.sim, objects, options, command);
     PrintSummary(result, options.out_dir);
     return 0;
-  });
+  }, verbose);
 }

@@ -368,10 +368,12 @@ int main(int argc, char** argv) {
   CLI::App app{"gads-sim: grasp attempts in the MuJoCo clutter world"};
   SimOptions options;
   AddOptions(&app, &options);
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
   CLI11_PARSE(app, argc, argv);
   gads::QuietPclConsole();  // process-wide: set here, never in the libraries
   try {
-    return gads::RunWithExitCodes("gads-sim", [&] { return Run(options); });
+    return gads::RunWithExitCodes("gads-sim", [&] { return Run(options); }, verbose);
   } catch (const std::exception& e) {
     // Not an InputError or InvariantError (the bus failed, the disk is
     // full, ...): one line and exit 1; the outputs were removed on the way.

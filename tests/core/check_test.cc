@@ -23,15 +23,46 @@ bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
-TEST(CheckTest, ThrowUnlessIsAnInputErrorNamingValuesConditionAndLine) {
+TEST(CheckTest, ThrowUnlessIsAnInputErrorWithUserTextAndTheLocationApart) {
   const int fx = -3;
   const int line = __LINE__ + 1;
   auto f = [&] { GADS_THROW_UNLESS(fx > 0, "fx = " << fx << " must be > 0"); };
   EXPECT_THROW(f(), InputError);
-  const std::string m = MessageOf<InputError>(f);
-  EXPECT_TRUE(Contains(m, "fx = -3 must be > 0")) << m;
-  EXPECT_TRUE(Contains(m, "[failed: fx > 0 at check_test.cc:" + std::to_string(line) + "]")) << m;
+  try {
+    f();
+  } catch (const InputError& e) {
+    // what(): the user's text only; the location is in where().
+    EXPECT_EQ(std::string(e.what()), "fx = -3 must be > 0");
+    const std::string where = "failed: fx > 0 at check_test.cc:" + std::to_string(line);
+    EXPECT_EQ(e.where(), where);
+    EXPECT_EQ(e.Describe(false), "fx = -3 must be > 0");
+    EXPECT_EQ(e.Describe(true), "fx = -3 must be > 0 [" + where + "]");
+  }
   EXPECT_NO_THROW(GADS_THROW_UNLESS(fx < 0, "never"));
+}
+
+TEST(CheckTest, RunWithExitCodesPrintsTheLocationOnlyWhenVerbose) {
+  auto fail = [] {
+    GADS_THROW_UNLESS(1 + 1 == 3, "depth.npy: bad shape");
+    return 0;
+  };
+  for (const bool verbose : {false, true}) {
+    ::testing::internal::CaptureStderr();
+    EXPECT_EQ(RunWithExitCodes("prog", fail, verbose), kExitBadInput);
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_TRUE(Contains(err, "prog: depth.npy: bad shape")) << err;
+    EXPECT_EQ(Contains(err, "check_test.cc:"), verbose) << err;
+    EXPECT_EQ(Contains(err, "[failed: 1 + 1 == 3 at "), verbose) << err;
+  }
+  // A GADS_THROW has no location: nothing is appended, verbose or not.
+  ::testing::internal::CaptureStderr();
+  RunWithExitCodes("prog", [] () -> int { GADS_THROW("plain"); }, true);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "prog: plain\n");
+  // An InvariantError (a bug) keeps its location in the message.
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(RunWithExitCodes("prog", [] () -> int { GADS_INVARIANT(false, "oops"); return 0; }),
+            kExitInternalError);
+  EXPECT_TRUE(Contains(::testing::internal::GetCapturedStderr(), "check_test.cc:"));
 }
 
 TEST(CheckTest, ThrowIsAnInputErrorWithTheStreamedMessage) {

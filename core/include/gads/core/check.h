@@ -13,12 +13,18 @@
 ///   type. Programs exit 3 (kExitInternalError) with "internal error (a
 ///   bug)"; gadsd answers STATUS_INTERNAL_ERROR.
 ///
-/// Both messages end with the failed condition and its file:line.
+/// An InputError's message (what()) is for the user: the file, the field,
+/// what was expected and a hint. The developer location of a failed
+/// GADS_THROW_UNLESS ("failed: <condition> at <file>:<line>") is kept apart
+/// in InputError::where(); programs print it only with --verbose. An
+/// InvariantError's message ends with its condition and file:line (a bug
+/// report needs them).
 
 #include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace gads {
 
@@ -26,7 +32,20 @@ namespace gads {
 /// The message names the offending field and the limit it broke.
 class InputError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  /// `message`: the user-facing text; `where`: the developer location
+  /// ("failed: <condition> at <file>:<line>"), or "" when there is none.
+  explicit InputError(const std::string& message, std::string where = "")
+      : std::runtime_error(message), where_(std::move(where)) {}
+
+  /// The developer location of the check that failed ("" when unknown).
+  const std::string& where() const { return where_; }
+
+  /// what(), followed by " [<where()>]" when `verbose` and where() is not
+  /// empty: the text a program prints.
+  std::string Describe(bool verbose) const;
+
+ private:
+  std::string where_;
 };
 
 /// Thrown when an internal invariant does not hold: a bug in the program
@@ -45,14 +64,17 @@ inline constexpr int kExitInternalError = 3;
 
 /// Runs `body` (a program's work after its flags are parsed) and maps the two
 /// error kinds to exit statuses, one line on stderr each: an InputError
-/// prints "<program>: <message>" and returns kExitBadInput; an
+/// prints "<program>: <message>" (with its where() location appended when
+/// `verbose`, the programs' --verbose) and returns kExitBadInput; an
 /// InvariantError prints "<program>: internal error (a bug): <message>" and
 /// returns kExitInternalError. Anything else propagates. Otherwise returns
 /// what `body` returns.
-int RunWithExitCodes(const std::string& program, const std::function<int()>& body);
+int RunWithExitCodes(const std::string& program, const std::function<int()>& body,
+                     bool verbose = false);
 
 namespace internal {
-/// Throws InputError("<details> [failed: <condition> at <file>:<line>]").
+/// Throws InputError(<details>) with where() = "failed: <condition> at
+/// <file>:<line>".
 [[noreturn]] void ThrowCheckFailure(const char* condition, const char* file,
                                     int line, const std::string& details);
 /// Throws InvariantError("<details> [invariant failed: <condition> at
