@@ -25,13 +25,18 @@ add_library(gads_core
   src/image_codecs.cc
 )
 add_library(gads::core ALIAS gads_core)
+# The file readers (depth_io.cc) parse JSON with nlohmann-json (header-only)
+# and ROS camera_info YAML with yaml-cpp, both privately.
+find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
 gads_target_defaults(gads_core)
 target_include_directories(gads_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gads_core
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc pcl_common lz4 Threads::Threads ${CMAKE_DL_LIBS})
+  PRIVATE opencv_imgproc pcl_common lz4 Threads::Threads ${CMAKE_DL_LIBS}
+          nlohmann_json::nlohmann_json yaml-cpp)
 # imgcodecs is opened with dlopen() on first use (image_codecs.h says why): only
 # its headers and soname are needed here.
 target_include_directories(gads_core SYSTEM PRIVATE
@@ -45,8 +50,7 @@ target_compile_definitions(gads_core PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(gads_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # gads::yaml — YAML files onto the core config structs (yaml-cpp). A separate
-# target so that gads::core itself stays Eigen/PCL/OpenCV only.
-find_package(yaml-cpp REQUIRED)
+# target so that gads::core's public interface stays Eigen/OpenCV only.
 add_library(gads_yaml yaml/src/config_yaml.cc)
 add_library(gads::yaml ALIAS gads_yaml)
 gads_target_defaults(gads_yaml)
@@ -59,7 +63,6 @@ target_link_libraries(gads_yaml PUBLIC gads::core yaml-cpp)
 # position + quaternion_wxyz with w >= 0) and of floats (shortest form) for
 # the plan JSON of `gads` and the simulator's reports. Separate, like
 # gads::yaml, for the same reason.
-find_package(nlohmann_json 3 REQUIRED)
 add_library(gads_json json/src/pose_json.cc json/src/float_json.cc)
 add_library(gads::json ALIAS gads_json)
 gads_target_defaults(gads_json)

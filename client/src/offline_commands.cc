@@ -40,6 +40,7 @@ struct InputFlags {
   std::string camera_pose;
   std::string config;
   double png_scale = 0.001;
+  double depth_scale = 0.0;  // 0: each format's default
 
   void Add(CLI::App* app) {
     app->add_option("--depth", depth, "depth map: .png (16-bit), .tif/.exr (float m) or .npy")
@@ -50,6 +51,10 @@ struct InputFlags {
                     "GADS config file (uses planner:, checks daemon: and sim:; gads config --print-config)");
     app->add_option("--png-scale", png_scale, "metres per unit of a 16-bit PNG")
         ->capture_default_str();
+    app->add_option("--depth-scale", depth_scale,
+                    "metres per unit of the depth file, any format (default: 0.001 for 16-bit "
+                    "PNG and uint16 .npy, 1 for float files; 0.001 reads float millimetres)")
+        ->check(CLI::PositiveNumber);
   }
 
   PlannerConfig LoadConfig() const {
@@ -59,6 +64,9 @@ struct InputFlags {
   DepthImage LoadImage(const PlannerConfig& planner) const {
     DepthReadOptions options;
     options.png_scale = png_scale;
+    if (depth_scale > 0) {
+      options.png_scale = options.npy_uint16_scale = options.float_scale = depth_scale;
+    }
     options.range = planner.scene.range;
     return ReadDepthImage(depth, intrinsics, options);
   }
@@ -94,9 +102,22 @@ std::string StatusText(const std::string& status, const std::string& message) {
   return status + " (" + detail + ")";
 }
 
+// Checks the camera pose from `pose_path` against the table found with it
+// (CheckCameraPoseAgainstTable): throws on the x,y,z,w quaternion mistake,
+// prints a warning when the table faces down otherwise.
+void CheckPoseAgainstTable(const std::string& pose_path, const Pose& X_WC, const Pose& X_CT,
+                           const std::string& program) {
+  if (pose_path.empty()) return;
+  const std::string warning = CheckCameraPoseAgainstTable(X_WC, X_CT, pose_path);
+  if (!warning.empty()) std::cerr << program << ": " << warning << "\n";
+}
+
 Scene AnalyzeOrExplain(const DepthImage& image, const std::optional<Pose>& X_WC,
-                       const PlannerConfig& config) {
+                       const PlannerConfig& config, const InputFlags& in, const std::string& program) {
   const Scene scene = AnalyzeScene(image, X_WC ? &*X_WC : nullptr, config.scene);
+  if (X_WC && scene.status != SceneStatus::kNoTable) {
+    CheckPoseAgainstTable(in.camera_pose, *X_WC, scene.X_CT, program);
+  }
   return scene;
 }
 
@@ -157,7 +178,7 @@ Command AddView(CLI::App* app) {
             CheckExtension(*out, {".npy", ".png"}, "--out");
             const PlannerConfig config = in->LoadConfig();
             const DepthImage image = in->LoadImage(config);
-            const Scene scene = AnalyzeOrExplain(image, in->LoadPose(), config);
+            const Scene scene = AnalyzeOrExplain(image, in->LoadPose(), config, *in, "gads view");
             if (scene.status == SceneStatus::kNoTable) {
               std::cerr << "gads view: " << in->depth << ": no table plane found (" << scene.message << ")\n";
               return kExitFailure;
@@ -218,7 +239,7 @@ Command AddSeeds(CLI::App* app) {
             if (!vis->empty()) CheckExtension(*vis, {".png"}, "--vis");
             const PlannerConfig config = in->LoadConfig();
             const DepthImage image = in->LoadImage(config);
-            const Scene scene = AnalyzeOrExplain(image, in->LoadPose(), config);
+            const Scene scene = AnalyzeOrExplain(image, in->LoadPose(), config, *in, "gads seeds");
             nlohmann::ordered_json j;  // status first (docs/plan-json.md)
             j["status"] = ToString(scene.status);
             j["message"] = scene.message;
@@ -312,6 +333,10 @@ Command AddPlan(CLI::App* app) {
             const std::optional<Pose> X_WC = in->LoadPose();
             const Planner planner(config);
             const PlanResult result = planner.Plan(image, X_WC ? &*X_WC : nullptr, options);
+            if (X_WC && result.status != PlanStatus::kNoTable) {
+              CheckPoseAgainstTable(in->camera_pose, *X_WC, X_WC->inverse(Eigen::Isometry) * result.X_WT,
+                                    "gads plan");
+            }
             // Both outputs or neither: the figure is drawn before anything
             // is written, and the JSON removed again if the PNG fails.
             cv::Mat figure;

@@ -6,15 +6,19 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <vector>
 
 #include <Eigen/SVD>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>  // flag constants only; the library is loaded lazily
+#include <yaml-cpp/yaml.h>
 
 #include "gads/core/check.h"
 #include "gads/core/image_codecs.h"
@@ -34,7 +38,17 @@ std::string LowerExtension(const std::string& path) {
   return ext;
 }
 
+// Throws unless `path` names something that can be read as a file.
+void CheckReadableFile(const std::string& path) {
+  std::error_code ec;
+  GADS_THROW_UNLESS(!std::filesystem::is_directory(path, ec),
+                    path << ": is a directory; expected a file");
+  GADS_THROW_UNLESS(std::filesystem::exists(path, ec),
+                    path << ": cannot open file for reading (no such file)");
+}
+
 std::string ReadWholeFile(const std::string& path) {
+  CheckReadableFile(path);
   std::ifstream in(path, std::ios::binary);
   GADS_THROW_UNLESS(in.good(), path << ": cannot open file for reading");
   std::ostringstream bytes;
@@ -82,6 +96,7 @@ std::string DescribeMatType(const cv::Mat& m) {
 }
 
 cv::Mat ImreadOrThrow(const std::string& path) {
+  CheckReadableFile(path);
   GADS_THROW_UNLESS(FileExists(path), path << ": cannot open file for reading");
   EnableOpenExrOnce();
   cv::Mat image;
@@ -100,6 +115,17 @@ std::uint64_t LoadLE(const unsigned char* p, int bytes) {
   std::uint64_t v = 0;
   for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | p[i];
   return v;
+}
+
+constexpr double kMaxPlausibleMedianDepth = 20.0;  // [m], LooksLikeMillimetres
+
+// Throws InputError when the depths read from `name` look like millimetres.
+void CheckDepthUnits(const cv::Mat& depth_m, const DepthReadOptions& options,
+                     const std::string& name) {
+  if (const std::optional<double> median = LooksLikeMillimetres(depth_m, options.range)) {
+    GADS_THROW(name << ": " << MillimetreHint(*median, "use --depth-scale 0.001 (metres per "
+                                                     "depth unit) or write metres"));
+  }
 }
 
 // ------------------------------------------------------------ .npy header --
@@ -252,54 +278,94 @@ std::string ShapeString(const std::vector<std::uint64_t>& shape) {
 
 // --------------------------------------------------------------- JSON read --
 
-// `text`: the file's bytes; `path` names it in messages.
-cv::FileStorage OpenJson(const std::string& text, const std::string& path) {
+using Json = nlohmann::json;
+
+// "line L, column C" of the byte at 0-based offset `byte` of `text` (both
+// 1-based; a column counts bytes).
+std::string LineColumn(const std::string& text, std::size_t byte) {
+  byte = std::min(byte, text.size());
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i < byte; ++i) {
+    if (text[i] == '\n') ++line, line_start = i + 1;
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(byte - line_start + 1);
+}
+
+// nlohmann's parse error text without its "[json.exception...] parse error
+// at line L, column C: " prefix (we print our own position).
+std::string ParseErrorReason(const Json::parse_error& e) {
+  std::string what = e.what();
+  const std::size_t colon = what.find(": ");
+  if (what.rfind("[json.exception", 0) == 0 && colon != std::string::npos) {
+    what = what.substr(colon + 2);
+  }
+  return what;
+}
+
+// Parses `text` (a file's bytes; `path` names it) as one JSON object.
+// Syntax errors name the line and column.
+Json ParseJsonObject(const std::string& text, const std::string& path) {
   std::size_t first = 0;
   while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
   GADS_THROW_UNLESS(first < text.size(), path << ": file is empty; expected a JSON object");
-  GADS_THROW_UNLESS(text[first] == '{',
-                    path << ": expected a JSON object starting with '{'");
-  cv::FileStorage fs;
+  GADS_THROW_UNLESS(text[first] == '{', path << ": expected a JSON object starting with '{' at "
+                                               << LineColumn(text, first));
+  Json j;
   try {
-    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                      cv::FileStorage::FORMAT_JSON);
-  } catch (const cv::Exception& e) {
-    GADS_THROW(path << ": invalid JSON: " << OneLine(e));
+    j = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    // e.byte: 1-based index of the byte that could not be read.
+    const std::size_t at = e.byte > 0 ? static_cast<std::size_t>(e.byte) - 1 : 0;
+    GADS_THROW(path << ": invalid JSON at " << LineColumn(text, at) << ": "
+                    << ParseErrorReason(e));
   }
-  GADS_THROW_UNLESS(fs.isOpened(), path << ": invalid JSON (cannot parse)");
-  GADS_THROW_UNLESS(fs.root().isMap(), path << ": expected a JSON object at the top level");
-  return fs;
+  GADS_THROW_UNLESS(j.is_object(), path << ": expected a JSON object at the top level");
+  return j;
 }
 
-double NumberField(const cv::FileNode& node, const std::string& path,
-                   const std::string& key) {
-  GADS_THROW_UNLESS(!node.empty() && !node.isNone(), path << ": missing key '" << key << "'");
-  GADS_THROW_UNLESS(node.isInt() || node.isReal(),
-                    path << ": key '" << key << "' must be a number");
-  return node.real();
+// The member `key` of `object`, or nullptr when absent.
+const Json* Member(const Json& object, const std::string& key) {
+  const auto it = object.find(key);
+  return it == object.end() ? nullptr : &*it;
 }
 
-int IntField(const cv::FileNode& node, const std::string& path, const std::string& key) {
-  const double v = NumberField(node, path, key);
-  GADS_THROW_UNLESS(std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e9,
+// A finite number; `what` names it ("key 'fx'", "key 'K' element 3").
+double NumberValue(const Json& node, const std::string& path, const std::string& what) {
+  GADS_THROW_UNLESS(node.is_number(), path << ": " << what << " must be a number, got "
+                                           << node.type_name());
+  const double v = node.get<double>();
+  GADS_THROW_UNLESS(std::isfinite(v), path << ": " << what << " must be finite");
+  return v;
+}
+
+double NumberField(const Json& object, const std::string& path, const std::string& key) {
+  const Json* node = Member(object, key);
+  GADS_THROW_UNLESS(node != nullptr, path << ": missing key '" << key << "'");
+  return NumberValue(*node, path, "key '" + key + "'");
+}
+
+int IntField(const Json& object, const std::string& path, const std::string& key) {
+  const double v = NumberField(object, path, key);
+  GADS_THROW_UNLESS(v == std::floor(v) && std::abs(v) < 1e9,
                     path << ": key '" << key << "' = " << v << " must be an integer");
   return static_cast<int>(v);
 }
 
-std::vector<double> NumberList(const cv::FileNode& node, const std::string& path,
+// A list of `expected` finite numbers (any length when expected == 0).
+std::vector<double> NumberList(const Json* node, const std::string& path,
                                const std::string& key, std::size_t expected) {
-  GADS_THROW_UNLESS(!node.empty() && !node.isNone(), path << ": missing key '" << key << "'");
-  GADS_THROW_UNLESS(node.isSeq() && node.size() == expected,
-                    path << ": key '" << key << "' must be a list of " << expected
-                         << " numbers");
+  GADS_THROW_UNLESS(node != nullptr, path << ": missing key '" << key << "'");
+  if (expected > 0) {
+    GADS_THROW_UNLESS(node->is_array() && node->size() == expected,
+                      path << ": key '" << key << "' must be a list of " << expected
+                           << " numbers");
+  } else {
+    GADS_THROW_UNLESS(node->is_array(), path << ": key '" << key << "' must be a list of numbers");
+  }
   std::vector<double> out;
-  for (std::size_t i = 0; i < expected; ++i) {
-    const cv::FileNode item = node[static_cast<int>(i)];
-    GADS_THROW_UNLESS(item.isInt() || item.isReal(),
-                      path << ": key '" << key << "' element " << i << " must be a number");
-    out.push_back(item.real());
-    GADS_THROW_UNLESS(std::isfinite(out.back()),
-                      path << ": key '" << key << "' element " << i << " must be finite");
+  for (std::size_t i = 0; i < node->size(); ++i) {
+    out.push_back(NumberValue((*node)[i], path,
+                              "key '" + key + "' element " + std::to_string(i)));
   }
   return out;
 }
@@ -410,49 +476,212 @@ Pose ParseBerkeleyTf(const std::string& text, const std::string& path) {
   return X_to_from;
 }
 
-Pose ParseJsonPose(const std::string& text, const std::string& path) {
-  try {
-    cv::FileStorage fs = OpenJson(text, path);
-    const cv::FileNode matrix = fs["matrix"];
-    const cv::FileNode translation = fs["translation"];
-    const cv::FileNode quaternion = fs["quaternion_wxyz"];
-    const bool has_matrix = !matrix.empty() && !matrix.isNone();
-    const bool has_tq = (!translation.empty() && !translation.isNone()) ||
-                        (!quaternion.empty() && !quaternion.isNone());
-    GADS_THROW_UNLESS(!(has_matrix && has_tq),
-                      path << ": has both 'matrix' and 'translation'/'quaternion_wxyz'; "
-                              "expected exactly one form");
-    GADS_THROW_UNLESS(has_matrix || has_tq,
-                      path << ": missing key 'translation' + 'quaternion_wxyz' or 'matrix'");
-    Pose X = Pose::Identity();
-    if (has_matrix) {
-      GADS_THROW_UNLESS(matrix.isSeq() && matrix.size() == 4,
-                        path << ": key 'matrix' must be a list of 4 rows of 4 numbers");
-      Eigen::Matrix4d M;
-      for (int r = 0; r < 4; ++r) {
-        const std::vector<double> row = NumberList(matrix[r], path,
-                                                   "matrix[" + std::to_string(r) + "]", 4);
-        for (int c = 0; c < 4; ++c) M(r, c) = row[static_cast<std::size_t>(c)];
-      }
-      const double bottom_err =
-          (M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff();
-      GADS_THROW_UNLESS(bottom_err <= 1e-9, path << ": key 'matrix' row 3 must be [0, 0, 0, 1]");
-      X.linear() = CheckedRotation(M.topLeftCorner<3, 3>(), path, "key 'matrix' rotation part");
-      X.translation() = M.topRightCorner<3, 1>();
-    } else {
-      const std::vector<double> t = NumberList(translation, path, "translation", 3);
-      const std::vector<double> q = NumberList(quaternion, path, "quaternion_wxyz", 4);
-      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-      GADS_THROW_UNLESS(std::abs(norm - 1.0) <= 1e-3,
-                        path << ": key 'quaternion_wxyz' has norm " << norm
-                             << "; expected a unit quaternion (|q| = 1 within 1e-3)");
-      X = MakePose(Eigen::Vector3d(t[0], t[1], t[2]),
-                   Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
-    }
-    return X;
-  } catch (const cv::Exception& e) {
-    GADS_THROW(path << ": " << OneLine(e));
+// The position of a JSON pose: 'position' (what gads writes) or
+// 'translation' (its older name); both must agree when both are given.
+Eigen::Vector3d JsonPosition(const Json& j, const std::string& path) {
+  const Json* position = Member(j, "position");
+  const Json* translation = Member(j, "translation");
+  std::optional<Eigen::Vector3d> p, t;
+  if (position != nullptr) {
+    const std::vector<double> v = NumberList(position, path, "position", 3);
+    p = Eigen::Vector3d(v[0], v[1], v[2]);
   }
+  if (translation != nullptr) {
+    const std::vector<double> v = NumberList(translation, path, "translation", 3);
+    t = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  GADS_THROW_UNLESS(p || t, path << ": missing key 'position' (or its synonym 'translation') "
+                                    "beside 'quaternion_wxyz'");
+  GADS_THROW_UNLESS(!(p && t) || *p == *t,
+                    path << ": keys 'position' and 'translation' are synonyms but differ (["
+                         << p->x() << ", " << p->y() << ", " << p->z() << "] vs [" << t->x()
+                         << ", " << t->y() << ", " << t->z() << "]); give only one");
+  return p ? *p : *t;
+}
+
+Pose ParseJsonPose(const std::string& text, const std::string& path) {
+  const Json j = ParseJsonObject(text, path);
+  const Json* matrix = Member(j, "matrix");
+  const Json* quaternion = Member(j, "quaternion_wxyz");
+  const bool has_tq = quaternion != nullptr || Member(j, "position") != nullptr ||
+                      Member(j, "translation") != nullptr;
+  GADS_THROW_UNLESS(!(matrix != nullptr && has_tq),
+                    path << ": has both 'matrix' and 'position'/'translation'/'quaternion_wxyz'; "
+                            "expected exactly one form");
+  GADS_THROW_UNLESS(matrix != nullptr || has_tq,
+                    path << ": missing key 'position' + 'quaternion_wxyz' (or 'matrix'); "
+                            "expected {\"position\": [x, y, z], \"quaternion_wxyz\": [w, x, y, z]}");
+  Pose X = Pose::Identity();
+  if (matrix != nullptr) {
+    GADS_THROW_UNLESS(matrix->is_array() && matrix->size() == 4,
+                      path << ": key 'matrix' must be a list of 4 rows of 4 numbers");
+    Eigen::Matrix4d M;
+    for (int r = 0; r < 4; ++r) {
+      const std::vector<double> row = NumberList(&(*matrix)[static_cast<std::size_t>(r)], path,
+                                                 "matrix[" + std::to_string(r) + "]", 4);
+      for (int c = 0; c < 4; ++c) M(r, c) = row[static_cast<std::size_t>(c)];
+    }
+    const double bottom_err = (M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff();
+    GADS_THROW_UNLESS(bottom_err <= 1e-9, path << ": key 'matrix' row 3 must be [0, 0, 0, 1]");
+    X.linear() = CheckedRotation(M.topLeftCorner<3, 3>(), path, "key 'matrix' rotation part");
+    X.translation() = M.topRightCorner<3, 1>();
+    return X;
+  }
+  const Eigen::Vector3d t = JsonPosition(j, path);
+  const std::vector<double> q = NumberList(quaternion, path, "quaternion_wxyz", 4);
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  GADS_THROW_UNLESS(std::abs(norm - 1.0) <= 1e-3,
+                    path << ": key 'quaternion_wxyz' has norm " << norm
+                         << "; expected a unit quaternion [w, x, y, z] (|q| = 1 within 1e-3)");
+  return MakePose(t, Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
+}
+
+// ------------------------------------------------------------ intrinsics --
+
+// A YAML scalar as JSON: a number when the whole text reads as one, true /
+// false, null, else a string.
+Json YamlToJson(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Map: {
+      Json out = Json::object();
+      for (const auto& item : node) out[item.first.as<std::string>()] = YamlToJson(item.second);
+      return out;
+    }
+    case YAML::NodeType::Sequence: {
+      Json out = Json::array();
+      for (const auto& item : node) out.push_back(YamlToJson(item));
+      return out;
+    }
+    case YAML::NodeType::Scalar: {
+      const std::string& text = node.Scalar();
+      if (node.Tag() != "!" && !text.empty()) {  // "!": a quoted string
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end != text.c_str() && *end == '\0') return v;
+        if (text == "true" || text == "True") return true;
+        if (text == "false" || text == "False") return false;
+      }
+      return text;
+    }
+    default:
+      return nullptr;
+  }
+}
+
+// Parses a YAML mapping (a ROS camera_info file) into JSON; syntax errors
+// name the line and column.
+Json ParseYamlObject(const std::string& text, const std::string& path) {
+  try {
+    const YAML::Node root = YAML::Load(text);
+    GADS_THROW_UNLESS(root.IsMap(), path << ": expected a YAML mapping (ROS camera_info: "
+                                            "image_width, image_height, camera_matrix, ...)");
+    return YamlToJson(root);
+  } catch (const YAML::Exception& e) {
+    if (e.mark.is_null()) GADS_THROW(path << ": invalid YAML: " << e.msg);
+    GADS_THROW(path << ": invalid YAML at line " << e.mark.line + 1 << ", column "
+                    << e.mark.column + 1 << ": " << e.msg);
+  }
+}
+
+// The 3x3 camera matrix in `node`: 9 numbers row-major, or 3 rows of 3.
+Eigen::Matrix3d Matrix3(const Json* node, const std::string& path, const std::string& key) {
+  GADS_THROW_UNLESS(node != nullptr, path << ": missing key '" << key << "'");
+  std::vector<double> v;
+  if (node->is_array() && node->size() == 3 && (*node)[0].is_array()) {
+    for (std::size_t r = 0; r < 3; ++r) {
+      const std::vector<double> row =
+          NumberList(&(*node)[r], path, key + "[" + std::to_string(r) + "]", 3);
+      v.insert(v.end(), row.begin(), row.end());
+    }
+  } else {
+    GADS_THROW_UNLESS(node->is_array() && node->size() == 9,
+                      path << ": key '" << key << "' must be 3 rows of 3 numbers "
+                              "[[fx, 0, cx], [0, fy, cy], [0, 0, 1]] or 9 numbers row-major");
+    v = NumberList(node, path, key, 9);
+  }
+  Eigen::Matrix3d K;
+  K << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
+  return K;
+}
+
+// fx, fy, cx, cy of a pinhole K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]].
+void SetFromK(const Eigen::Matrix3d& K, const std::string& path, const std::string& key,
+              CameraIntrinsics* k) {
+  GADS_THROW_UNLESS(K(0, 1) == 0.0, path << ": key '" << key << "' has skew K[0][1] = " << K(0, 1)
+                                         << "; expected 0 (GADS's pinhole model has no skew)");
+  GADS_THROW_UNLESS(K(1, 0) == 0.0 && K(2, 0) == 0.0 && K(2, 1) == 0.0 &&
+                        std::abs(K(2, 2) - 1.0) <= 1e-9,
+                    path << ": key '" << key << "' must have the form [[fx, 0, cx], [0, fy, cy], "
+                            "[0, 0, 1]]; got rows 2-3 [" << K(1, 0) << ", " << K(1, 1) << ", "
+                         << K(1, 2) << "], [" << K(2, 0) << ", " << K(2, 1) << ", " << K(2, 2)
+                         << "]");
+  k->fx = K(0, 0);
+  k->fy = K(1, 1);
+  k->cx = K(0, 2);
+  k->cy = K(1, 2);
+}
+
+// Accepts distortion coefficients only when all are zero: GADS back-projects
+// with the pinhole model, so a distorted depth image needs rectifying first.
+void CheckNoDistortion(const std::vector<double>& d, const std::string& path,
+                       const std::string& key, const std::string& model) {
+  bool zero = true;
+  for (const double v : d) zero = zero && v == 0.0;
+  if (zero) return;
+  std::ostringstream list;
+  for (std::size_t i = 0; i < d.size(); ++i) list << (i ? ", " : "") << d[i];
+  GADS_THROW(path << ": key '" << key << "' has non-zero distortion coefficients [" << list.str()
+                  << "]" << (model.empty() ? "" : " (" + model + ")")
+                  << "; GADS needs a rectified depth image (D = 0): use the camera's rectified "
+                     "(registered) depth stream or undistort the depth with nearest-neighbour "
+                     "interpolation, and give the intrinsics of the rectified image");
+}
+
+std::string StringField(const Json& j, const std::string& key) {
+  const Json* node = Member(j, key);
+  return node != nullptr && node->is_string() ? node->get<std::string>() : std::string();
+}
+
+// ROS camera_info (camera_calibration_parsers YAML, or the same as JSON):
+// image_width, image_height, camera_matrix {rows, cols, data},
+// distortion_coefficients {rows, cols, data}, ...
+CameraIntrinsics CameraInfoYamlIntrinsics(const Json& j, const std::string& path) {
+  CameraIntrinsics k;
+  k.width = IntField(j, path, "image_width");
+  k.height = IntField(j, path, "image_height");
+  const Json& cm = j["camera_matrix"];
+  GADS_THROW_UNLESS(cm.is_object(), path << ": key 'camera_matrix' must be a mapping with "
+                                            "rows: 3, cols: 3, data: [9 numbers]");
+  for (const char* dim : {"rows", "cols"}) {
+    const Json* n = Member(cm, dim);
+    GADS_THROW_UNLESS(n == nullptr || (n->is_number() && n->get<double>() == 3.0),
+                      path << ": key 'camera_matrix." << dim << "' must be 3");
+  }
+  SetFromK(Matrix3(Member(cm, "data"), path, "camera_matrix.data"), path, "camera_matrix.data",
+           &k);
+  if (const Json* dc = Member(j, "distortion_coefficients")) {
+    GADS_THROW_UNLESS(dc->is_object(), path << ": key 'distortion_coefficients' must be a "
+                                               "mapping with rows, cols, data");
+    CheckNoDistortion(NumberList(Member(*dc, "data"), path, "distortion_coefficients.data", 0),
+                      path, "distortion_coefficients.data", StringField(j, "distortion_model"));
+  }
+  return k;
+}
+
+// A K-matrix JSON {"K": [[fx,0,cx],[0,fy,cy],[0,0,1]], "width", "height",
+// "D"} or a ROS CameraInfo message as JSON {"width", "height", "K": [9],
+// "D": [...], ...} (ROS 2: lower-case k, d).
+CameraIntrinsics KMatrixIntrinsics(const Json& j, const std::string& path) {
+  CameraIntrinsics k;
+  const std::string K = Member(j, "K") != nullptr ? "K" : "k";
+  const std::string D = Member(j, "D") != nullptr ? "D" : "d";
+  SetFromK(Matrix3(Member(j, K), path, K), path, K, &k);
+  k.width = IntField(j, path, "width");
+  k.height = IntField(j, path, "height");
+  if (const Json* d = Member(j, D)) {
+    CheckNoDistortion(NumberList(d, path, D, 0), path, D, StringField(j, "distortion_model"));
+  }
+  return k;
 }
 
 }  // namespace
@@ -463,11 +692,41 @@ bool DepthReadOptions::IsValid(std::string* error) const {
   Checker c(error);
   c.Positive("png_scale", png_scale);
   c.Positive("npy_uint16_scale", npy_uint16_scale);
+  c.Positive("float_scale", float_scale);
   c.Nested("range.", range);
   return c.ok();
 }
 
 // ------------------------------------------------------------------ depth --
+
+std::optional<double> LooksLikeMillimetres(const cv::Mat& depth_m, const DepthRange& range) {
+  if (depth_m.empty() || depth_m.type() != CV_32FC1) return std::nullopt;
+  // A deterministic subsample of at most ~64k pixels is enough for a median.
+  const std::size_t total = depth_m.total();
+  const std::size_t stride = std::max<std::size_t>(1, total / 65536);
+  std::vector<float> values;
+  values.reserve(total / stride + 1);
+  for (int r = 0; r < depth_m.rows; ++r) {
+    const float* row = depth_m.ptr<float>(r);
+    for (int c = 0; c < depth_m.cols; ++c) {
+      const std::size_t i = static_cast<std::size_t>(r) * depth_m.cols + c;
+      if (i % stride == 0 && std::isfinite(row[c]) && row[c] > 0.0f) values.push_back(row[c]);
+    }
+  }
+  if (values.empty()) return std::nullopt;
+  auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  const double median = *mid;
+  if (median > std::max(kMaxPlausibleMedianDepth, range.z_max)) return median;
+  return std::nullopt;
+}
+
+std::string MillimetreHint(double median, const std::string& fix) {
+  std::ostringstream s;
+  s << "depth looks like millimetres (median " << std::fixed << std::setprecision(1) << median
+    << " 'm'): " << fix;
+  return s.str();
+}
 
 cv::Mat ParseNpyDepth(const std::string& bytes, const std::string& name,
                       const DepthReadOptions& options) {
@@ -520,20 +779,21 @@ cv::Mat ParseNpyDepth(const std::string& bytes, const std::string& name,
   GADS_THROW_UNLESS(!h.fortran_order,
                     name << ": fortran_order is True; expected C order (fortran_order False)");
 
-  // shape.
-  const auto& shape = h.shape;
-  GADS_THROW_UNLESS(shape.size() == 2 || shape.size() == 3,
-                    name << ": shape " << ShapeString(shape)
-                         << " has " << shape.size()
-                         << " dimensions; expected (H, W) or (H, W, 1)");
-  GADS_THROW_UNLESS(shape.size() == 2 || shape[2] == 1,
-                    name << ": shape " << ShapeString(shape) << " has " << shape[2]
-                         << " channels; expected (H, W) or (H, W, 1)");
+  // shape: (H, W), (H, W, 1) or (1, H, W).
+  std::vector<std::uint64_t> shape = h.shape;
+  const bool hw1 = shape.size() == 3 && shape[2] == 1;
+  const bool one_hw = shape.size() == 3 && shape[0] == 1 && !hw1;
+  GADS_THROW_UNLESS(shape.size() == 2 || hw1 || one_hw,
+                    name << ": expected a 2-D depth array (H, W), (H, W, 1) or (1, H, W), got "
+                            "shape "
+                         << ShapeString(shape));
+  if (hw1) shape.pop_back();
+  if (one_hw) shape.erase(shape.begin());
   const std::uint64_t kMaxSide = 1u << 16;
   GADS_THROW_UNLESS(shape[0] > 0 && shape[1] > 0,
-                    name << ": shape " << ShapeString(shape) << " is empty; expected H, W > 0");
+                    name << ": shape " << ShapeString(h.shape) << " is empty; expected H, W > 0");
   GADS_THROW_UNLESS(shape[0] <= kMaxSide && shape[1] <= kMaxSide,
-                    name << ": shape " << ShapeString(shape) << " is too large; expected H, W <= "
+                    name << ": shape " << ShapeString(h.shape) << " is too large; expected H, W <= "
                          << kMaxSide);
   const int rows = static_cast<int>(shape[0]);
   const int cols = static_cast<int>(shape[1]);
@@ -544,11 +804,11 @@ cv::Mat ParseNpyDepth(const std::string& bytes, const std::string& name,
       static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) * item_size;
   const std::uint64_t have = bytes.size() - data_start;
   GADS_THROW_UNLESS(have >= needed, name << ": data is truncated: " << have
-                                         << " bytes for shape " << ShapeString(shape)
+                                         << " bytes for shape " << ShapeString(h.shape)
                                          << " of dtype '" << d << "', expected " << needed);
   GADS_THROW_UNLESS(have == needed, name << ": " << have - needed
                                          << " unexpected bytes after the data of shape "
-                                         << ShapeString(shape) << " of dtype '" << d
+                                         << ShapeString(h.shape) << " of dtype '" << d
                                          << "' (expected " << needed << " data bytes)");
 
   cv::Mat depth(rows, cols, CV_32FC1);
@@ -563,22 +823,24 @@ cv::Mat ParseNpyDepth(const std::string& bytes, const std::string& name,
         const auto bits = static_cast<std::uint32_t>(LoadLE(p, 4));
         float v;
         std::memcpy(&v, &bits, 4);
-        out[c] = v;
+        out[c] = static_cast<float>(static_cast<double>(v) * options.float_scale);
       } else {
         const std::uint64_t bits = LoadLE(p, 8);
         double v;
         std::memcpy(&v, &bits, 8);
         // Values beyond float range become +-inf and are then missing.
-        out[c] = static_cast<float>(v);
+        out[c] = static_cast<float>(v * options.float_scale);
       }
     }
   }
+  CheckDepthUnits(depth, options, name);
   SanitizeDepth(options.range, &depth);
   return depth;
 }
 
 cv::Mat ReadDepthMap(const std::string& path, const DepthReadOptions& options) {
   ThrowIfInvalid(options, "depth read options");
+  CheckReadableFile(path);
   const std::string ext = LowerExtension(path);
   if (ext == ".npy") return ParseNpyDepth(ReadWholeFile(path), path, options);
   cv::Mat depth;
@@ -593,11 +855,12 @@ cv::Mat ReadDepthMap(const std::string& path, const DepthReadOptions& options) {
     GADS_THROW_UNLESS(raw.type() == CV_32FC1,
                       path << ": expected a 32-bit float single-channel image (metres), got "
                            << DescribeMatType(raw));
-    depth = raw;
+    depth = options.float_scale == 1.0 ? raw : cv::Mat(raw * options.float_scale);
   } else {
     GADS_THROW(path << ": unknown depth file extension '" << ext
                     << "'; expected .png, .tif, .tiff, .exr or .npy");
   }
+  CheckDepthUnits(depth, options, path);
   SanitizeDepth(options.range, &depth);
   return depth;
 }
@@ -669,24 +932,26 @@ CameraIntrinsics ReadIntrinsics(const std::string& path) {
 }
 
 CameraIntrinsics ParseIntrinsics(const std::string& text, const std::string& path) {
+  const std::string ext = LowerExtension(path);
+  const Json j = (ext == ".yaml" || ext == ".yml") ? ParseYamlObject(text, path)
+                                                   : ParseJsonObject(text, path);
   CameraIntrinsics k;
-  try {
-    cv::FileStorage fs = OpenJson(text, path);
-    const cv::FileNode berkeley = fs["_fx"];
-    const std::string prefix = (!berkeley.empty() && !berkeley.isNone()) ? "_" : "";
-    const cv::FileNode plain = fs["fx"];
-    GADS_THROW_UNLESS(!prefix.empty() || (!plain.empty() && !plain.isNone()),
-                      path << ": missing key 'fx' (or Berkeley '_fx'); expected keys fx, fy, "
-                              "cx, cy, width, height");
-    auto key = [&](const char* k) { return prefix + k; };
-    k.fx = NumberField(fs[key("fx")], path, key("fx"));
-    k.fy = NumberField(fs[key("fy")], path, key("fy"));
-    k.cx = NumberField(fs[key("cx")], path, key("cx"));
-    k.cy = NumberField(fs[key("cy")], path, key("cy"));
-    k.width = IntField(fs[key("width")], path, key("width"));
-    k.height = IntField(fs[key("height")], path, key("height"));
-  } catch (const cv::Exception& e) {
-    GADS_THROW(path << ": " << OneLine(e));
+  if (Member(j, "_fx") != nullptr || Member(j, "fx") != nullptr) {
+    const std::string prefix = Member(j, "_fx") != nullptr ? "_" : "";
+    auto key = [&](const char* name) { return prefix + name; };
+    k.fx = NumberField(j, path, key("fx"));
+    k.fy = NumberField(j, path, key("fy"));
+    k.cx = NumberField(j, path, key("cx"));
+    k.cy = NumberField(j, path, key("cy"));
+    k.width = IntField(j, path, key("width"));
+    k.height = IntField(j, path, key("height"));
+  } else if (Member(j, "camera_matrix") != nullptr) {
+    k = CameraInfoYamlIntrinsics(j, path);
+  } else if (Member(j, "K") != nullptr || Member(j, "k") != nullptr) {
+    k = KMatrixIntrinsics(j, path);
+  } else {
+    GADS_THROW(path << ": missing key 'fx' (or Berkeley '_fx', ROS camera_info 'camera_matrix', "
+                       "or 'K'); expected intrinsics in one of the forms of docs/formats.md");
   }
   std::string error;
   GADS_THROW_UNLESS(k.IsValid(&error), path << ": invalid intrinsics: " << error);
@@ -725,12 +990,47 @@ void WritePose(const std::string& path, const Pose& X_WC) {
   const Eigen::Vector3d t = X_WC.translation();
   std::ostringstream s;
   s << "{\n"
-    << "  \"translation\": [" << ExactNumber(t.x()) << ", " << ExactNumber(t.y()) << ", "
+    << "  \"position\": [" << ExactNumber(t.x()) << ", " << ExactNumber(t.y()) << ", "
     << ExactNumber(t.z()) << "],\n"
     << "  \"quaternion_wxyz\": [" << ExactNumber(q.w()) << ", " << ExactNumber(q.x()) << ", "
     << ExactNumber(q.y()) << ", " << ExactNumber(q.z()) << "]\n"
     << "}\n";
   WriteTextFile(path, s.str());
+}
+
+std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
+                                        const std::string& pose_path) {
+  const Eigen::Vector3d n_C = X_CT.linear().col(2);  // z_T in C: toward the camera
+  const Eigen::Vector3d n_W = X_WC.linear() * n_C;
+  if (n_W.z() >= 0.0) return "";
+  std::optional<Eigen::Vector4d> numbers;  // the file's [w, x, y, z] as written
+  if (LowerExtension(pose_path) != ".tf") {
+    const std::string text = ReadWholeFile(pose_path);
+    const Json j = ParseJsonObject(text, pose_path);
+    if (const Json* q = Member(j, "quaternion_wxyz")) {
+      const std::vector<double> v = NumberList(q, pose_path, "quaternion_wxyz", 4);
+      numbers = Eigen::Vector4d(v[0], v[1], v[2], v[3]);
+    }
+  }
+  auto shown = [](double v) { return std::abs(v) < 0.005 ? 0.0 : v; };  // no "-0.00"
+  std::ostringstream normal;
+  normal << std::fixed << std::setprecision(2) << "(" << shown(n_W.x()) << ", "
+         << shown(n_W.y()) << ", " << shown(n_W.z()) << ")";
+  if (numbers) {
+    const Eigen::Vector4d& v = *numbers;
+    // The same numbers as x, y, z, w.
+    const Eigen::Quaterniond q_xyzw(v[3], v[0], v[1], v[2]);
+    const Eigen::Vector3d n_W_xyzw = q_xyzw.normalized().toRotationMatrix() * n_C;
+    GADS_THROW_UNLESS(n_W_xyzw.z() < std::cos(M_PI / 3),
+                      pose_path << ": the table faces down in the world frame (normal " << normal.str()
+                                << " in W, which has z up), and reading key 'quaternion_wxyz' as "
+                                   "[x, y, z, w] would make it face up: quaternion_wxyz looks like "
+                                   "x,y,z,w (ROS order): write [w, x, y, z] = ["
+                                << v[3] << ", " << v[0] << ", " << v[1] << ", " << v[2] << "]");
+  }
+  return pose_path + ": warning: the table faces down in the world frame (normal " + normal.str() +
+         " in W): the camera is below the table; W should have z up and the pose should be X_WC "
+         "(the camera in the world, not X_CW) (docs/frames.md)";
 }
 
 // ------------------------------------------------------------ depth image --

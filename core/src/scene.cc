@@ -26,6 +26,7 @@
 #include <pcl/sample_consensus/sac_model_plane.h>
 
 #include "gads/core/check.h"
+#include "gads/core/depth_io.h"
 #include "gads/core/validate.h"
 
 namespace gads {
@@ -665,12 +666,17 @@ class StageClock {
 };
 
 // False (status kNoTable) when the frame has fewer valid pixels than a table needs inliers.
-bool EnoughValidPixels(size_t num_valid, int min_inliers, Scene* scene) {
+// `raw_depth`: the input depth before the range check, for the unit hint
+// (depths in millimetres are all out of range).
+bool EnoughValidPixels(size_t num_valid, int min_inliers, const cv::Mat& raw_depth,
+                       const DepthRange& range, Scene* scene) {
   if (static_cast<int>(num_valid) >= min_inliers) return true;
-  SetOutcome(SceneStatus::kNoTable,
-             "no table: only " + std::to_string(num_valid) + " valid depth pixels (need at least " +
-                 std::to_string(min_inliers) + ")",
-             scene);
+  std::string message = "no table: only " + std::to_string(num_valid) +
+                        " valid depth pixels (need at least " + std::to_string(min_inliers) + ")";
+  if (const std::optional<double> median = LooksLikeMillimetres(raw_depth, range)) {
+    message += "; " + MillimetreHint(*median, "set the depth scale to 0.001 m per unit or send metres");
+  }
+  SetOutcome(SceneStatus::kNoTable, message, scene);
   return false;
 }
 
@@ -722,7 +728,9 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
   CollectValidPixels(points, &scratch.valid);
   scene.timing_ms.sanitize = clock.Lap();
   const int min_inliers = MinTableInliers(tc.min_table_fraction, valid.size());
-  if (!EnoughValidPixels(valid.size(), min_inliers, &scene)) return clock.Finish(&scene);
+  if (!EnoughValidPixels(valid.size(), min_inliers, image.depth, config.range, &scene)) {
+    return clock.Finish(&scene);
+  }
 
   SubsampleForRansac(points, valid, scratch.ransac_cloud.get(), &scratch.ransac_points);
   std::string rejection;

@@ -341,5 +341,166 @@ TEST_F(GadsCli, PlanRoiTargetsARectangleAndRejectsBadOnes) {
   }
 }
 
+// ----------------------------------------------- inputs robotics users have --
+
+// The plan JSON without its timings (which differ run to run).
+nlohmann::json WithoutTiming(nlohmann::json j) {
+  j.erase("timing_ms");
+  return j;
+}
+
+// The pose schema is one for input and output: a plan's viewpoint, written
+// to a file, reads back as a camera pose.
+TEST_F(GadsCli, APlansViewpointFeedsBackAsACameraPose) {
+  const CliRun r = Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json --seed 3 --json -");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["status"], "ok");
+  const std::string viewpoint = *dir_ + "/viewpoint.json";
+  std::ofstream(viewpoint) << j["viewpoint"].dump(2);
+  const Pose X_WV = ReadPose(viewpoint);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(X_WV.translation()[i], j["viewpoint"]["position"][i].get<double>());
+  }
+  const Eigen::Quaterniond q(X_WV.linear());
+  const auto& qj = j["viewpoint"]["quaternion_wxyz"];
+  EXPECT_LT(std::abs(std::abs(q.w() * qj[0].get<double>() + q.x() * qj[1].get<double>() +
+                              q.y() * qj[2].get<double>() + q.z() * qj[3].get<double>()) - 1.0),
+            1e-12);
+  // And `gads plan` takes it as --camera-pose (the viewpoint looks at the
+  // table from above: no pose warning).
+  const CliRun again = Gads("plan " + In() + " --camera-pose " + viewpoint + " --seed 3");
+  EXPECT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(again.out.find("warning"), std::string::npos) << again.out;
+}
+
+// The identity-looking quaternion [1, 0, 0, 0] of a straight-down camera
+// written in ROS order (x, y, z, w) puts the table 1.3 m up, facing down:
+// exit 2 with the hint, not "ok".
+TEST_F(GadsCli, RosOrderQuaternionExitsTwoWithTheHint) {
+  const nlohmann::json pose = nlohmann::json::parse(std::ifstream(*dir_ + "/camera_pose.json"));
+  const auto& q = pose["quaternion_wxyz"];
+  nlohmann::json ros = pose;
+  ros["quaternion_wxyz"] = {q[1], q[2], q[3], q[0]};
+  const std::string path = *dir_ + "/ros_order.json";
+  std::ofstream(path) << ros.dump();
+  for (const std::string cmd : {"plan", "seeds"}) {
+    const CliRun r = Gads(cmd + " " + In() + " --camera-pose " + path);
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_EQ(Lines(r.out), 1) << r.out;
+    EXPECT_NE(r.out.find(path + ": the table faces down in the world frame"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("quaternion_wxyz looks like x,y,z,w (ROS order): write [w, x, y, z]"),
+              std::string::npos)
+        << r.out;
+  }
+  // The synth pose itself (w, x, y, z) passes.
+  EXPECT_EQ(Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json").code, 0);
+}
+
+// Float depth in millimetres: exit 2 with the unit hint; --depth-scale
+// 0.001 reads it.
+TEST_F(GadsCli, MillimetreDepthExitsTwoWithTheScaleHint) {
+  const cv::Mat m = ReadDepthMap(*dir_ + "/depth.npy", DepthReadOptions{});
+  const std::string mm = *dir_ + "/depth_mm.npy";
+  WriteDepthMap(mm, cv::Mat(m * 1000.0));
+  const std::string k = " --intrinsics " + *dir_ + "/intrinsics.json";
+  const CliRun r = Gads("plan --depth " + mm + k);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find(mm + ": depth looks like millimetres (median 6"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("use --depth-scale 0.001"), std::string::npos) << r.out;
+  const CliRun scaled = Gads("plan --depth " + mm + k + " --depth-scale 0.001 --json -");
+  ASSERT_EQ(scaled.code, 0) << scaled.out;
+  EXPECT_EQ(nlohmann::json::parse(scaled.out)["status"], "ok");
+}
+
+// Messages are for users: file, field, expectation; the source location of
+// the failed check only with --verbose.
+TEST_F(GadsCli, ErrorsNameTheSourceLocationOnlyWithVerbose) {
+  const std::string bad = *dir_ + "/bad_syntax.json";
+  std::ofstream(bad) << "{\n  \"fx\": 500,\n  \"fy\": 500\n  \"cx\": 1\n}\n";
+  const std::string args = "plan --depth " + *dir_ + "/depth.npy --intrinsics " + bad;
+  const CliRun r = Gads(args);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find(bad + ": invalid JSON at line 4, column 6"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find(".cc:"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("[failed"), std::string::npos) << r.out;
+  for (const std::string& verbose : {args + " --verbose", "--verbose " + args}) {
+    const CliRun v = Gads(verbose);
+    EXPECT_EQ(v.code, 2) << v.out;
+    EXPECT_EQ(Lines(v.out), 1) << v.out;
+    EXPECT_NE(v.out.find(bad + ": invalid JSON at line 4, column 6"), std::string::npos) << v.out;
+    EXPECT_EQ(v.out.find("[failed"), std::string::npos) << v.out;  // a GADS_THROW: no check
+  }
+  const std::string dir_as_depth = "plan --depth " + *dir_ + " --intrinsics " + *dir_ + "/intrinsics.json";
+  const CliRun d = Gads(dir_as_depth);
+  EXPECT_EQ(d.code, 2) << d.out;
+  EXPECT_NE(d.out.find("is a directory"), std::string::npos) << d.out;
+  // A failed GADS_THROW_UNLESS check: its location appears only with --verbose.
+  const std::string small = *dir_ + "/small_k.json";
+  std::ofstream(small) << R"({"fx": 500, "fy": 500, "cx": 100, "cy": 100, "width": 200, "height": 200})";
+  const std::string mismatch = "plan --depth " + *dir_ + "/depth.npy --intrinsics " + small;
+  const CliRun quiet = Gads(mismatch);
+  EXPECT_EQ(quiet.code, 2) << quiet.out;
+  EXPECT_EQ(quiet.out.find(".cc:"), std::string::npos) << quiet.out;
+  const CliRun loud = Gads(mismatch + " --verbose");
+  EXPECT_EQ(loud.code, 2) << loud.out;
+  EXPECT_EQ(Lines(loud.out), 1) << loud.out;
+  EXPECT_NE(loud.out.find(" [failed: "), std::string::npos) << loud.out;
+  EXPECT_NE(loud.out.find(".cc:"), std::string::npos) << loud.out;
+}
+
+// ROS camera_info YAML and a K-matrix JSON plan exactly as the intrinsics
+// JSON they hold.
+TEST_F(GadsCli, CameraInfoAndKMatrixIntrinsicsPlanIdentically) {
+  const CameraIntrinsics k = ReadIntrinsics(*dir_ + "/intrinsics.json");
+  std::ostringstream yaml;
+  yaml.precision(17);
+  yaml << "image_width: " << k.width << "\nimage_height: " << k.height
+       << "\ncamera_name: synth\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << k.fx << ", 0, "
+       << k.cx << ", 0, " << k.fy << ", " << k.cy << ", 0, 0, 1]\ndistortion_model: plumb_bob\n"
+       << "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [0, 0, 0, 0, 0]\n";
+  const std::string info = *dir_ + "/camera_info.yaml";
+  std::ofstream(info) << yaml.str();
+  const nlohmann::json kj = {{"K", {{k.fx, 0, k.cx}, {0, k.fy, k.cy}, {0, 0, 1}}},
+                             {"width", k.width}, {"height", k.height}, {"D", {0, 0, 0, 0, 0}}};
+  const std::string kfile = *dir_ + "/k_matrix.json";
+  std::ofstream(kfile) << kj.dump();
+  const std::string rest = " --camera-pose " + *dir_ + "/camera_pose.json --seed 3 --json -";
+  const std::string depth = "plan --depth " + *dir_ + "/depth.npy --intrinsics ";
+  const CliRun base = Gads(depth + *dir_ + "/intrinsics.json" + rest);
+  ASSERT_EQ(base.code, 0) << base.out;
+  for (const std::string& file : {info, kfile}) {
+    const CliRun r = Gads(depth + file + rest);
+    ASSERT_EQ(r.code, 0) << file << "\n" << r.out;
+    EXPECT_EQ(WithoutTiming(nlohmann::json::parse(r.out)), WithoutTiming(nlohmann::json::parse(base.out)))
+        << file;
+  }
+}
+
+// One of the shared real frames: its .intr as ROS camera_info gives the
+// identical plan.
+TEST_F(GadsCli, RealFrameIntrAsCameraInfoPlansIdentically) {
+  GADS_REQUIRE_REAL_DATA(root);
+  const std::string dir = root + "/clutter-primesense";
+  const CameraIntrinsics k = ReadIntrinsics(dir + "/primesense.intr");
+  std::ostringstream yaml;
+  yaml.precision(17);
+  yaml << "image_width: " << k.width << "\nimage_height: " << k.height
+       << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, " << k.fy
+       << ", " << k.cy << ", 0, 0, 1]\ndistortion_model: plumb_bob\n"
+       << "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [0, 0, 0, 0, 0]\n";
+  const std::string info = *dir_ + "/primesense_info.yaml";
+  std::ofstream(info) << yaml.str();
+  const std::string rest = " --camera-pose " + dir + "/primesense.tf --seed 1 --json -";
+  const CliRun a = Gads("plan --depth " + dir + "/depth_0.npy --intrinsics " + dir + "/primesense.intr" + rest);
+  const CliRun b = Gads("plan --depth " + dir + "/depth_0.npy --intrinsics " + info + rest);
+  ASSERT_EQ(a.code, 0) << a.out;
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_EQ(WithoutTiming(nlohmann::json::parse(a.out)), WithoutTiming(nlohmann::json::parse(b.out)));
+  EXPECT_EQ(nlohmann::json::parse(a.out)["status"], "ok");
+}
+
 }  // namespace
 }  // namespace gads

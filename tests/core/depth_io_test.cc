@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -151,7 +152,7 @@ TEST(DepthIoDepthReadOptionsTest, ValidatesScalesAndRange) {
 TEST(DepthIoNpyTest, ParsesFloat32AllHeaderVersionsAndShapes) {
   const std::vector<float> v = {0.5f, 0.75f, 1.0f, 1.25f, 1.5f, 2.0f};
   for (int major : {1, 2, 3}) {
-    for (const std::string shape : {"(2, 3)", "(2, 3, 1)", "(2,3,1)"}) {
+    for (const std::string shape : {"(2, 3)", "(2, 3, 1)", "(2,3,1)", "(1, 2, 3)"}) {
       SCOPED_TRACE("version " + std::to_string(major) + " shape " + shape);
       const cv::Mat d = ParseNpy(MakeNpy(Dict("<f4", shape), Data(v), major));
       ASSERT_EQ(d.type(), CV_32FC1);
@@ -256,14 +257,25 @@ TEST(DepthIoNpyTest, RejectsOtherDtypes) {
 }
 
 TEST(DepthIoNpyTest, RejectsWrongShapes) {
+  const std::string expected = "expected a 2-D depth array (H, W), (H, W, 1) or (1, H, W), got ";
   ExpectInputError(
       [&] { ParseNpy(MakeNpy(Dict("<f4", "(2, 2, 3)"), std::string(48, '\0'))); },
-      {"depth.npy", "shape (2, 2, 3) has 3 channels", "expected (H, W) or (H, W, 1)"});
+      {"depth.npy", expected + "shape (2, 2, 3)"});
   ExpectInputError([&] { ParseNpy(MakeNpy(Dict("<f4", "(4,)"), std::string(16, '\0'))); },
-                   {"depth.npy", "shape (4,) has 1 dimensions"});
+                   {"depth.npy", expected + "shape (4,)"});
   ExpectInputError(
       [&] { ParseNpy(MakeNpy(Dict("<f4", "(1, 2, 2, 1)"), std::string(16, '\0'))); },
-      {"depth.npy", "has 4 dimensions"});
+      {"depth.npy", expected + "shape (1, 2, 2, 1)"});
+  // A stack of two frames is not one depth map (and no "channels" talk).
+  try {
+    ParseNpy(MakeNpy(Dict("<f4", "(2, 480, 640)"), ""));
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(Contains(e.what(), expected + "shape (2, 480, 640)"));
+    EXPECT_EQ(std::string(e.what()).find("channels"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("depth_io.cc"), std::string::npos) << e.what();
+    EXPECT_TRUE(Contains(e.where(), "depth_io.cc:"));
+  }
   ExpectInputError([&] { ParseNpy(MakeNpy(Dict("<f4", "(0, 5)"), "")); },
                    {"depth.npy", "is empty"});
 }
@@ -721,7 +733,8 @@ TEST(DepthIoPoseTest, RejectsNonRigidMatrix) {
       {R"({"translation": [1, 2], "quaternion_wxyz": [1, 0, 0, 0]})",
        "'translation' must be a list of 3"},
       {R"({"translation": [1, 2, 3]})", "missing key 'quaternion_wxyz'"},
-      {R"({"quaternion_wxyz": [1, 0, 0, 0]})", "missing key 'translation'"},
+      {R"({"quaternion_wxyz": [1, 0, 0, 0]})",
+       "missing key 'position' (or its synonym 'translation')"},
       {R"({"position": [1, 2, 3]})", "missing key"},
       {R"({"translation": [1, "a", 3], "quaternion_wxyz": [1, 0, 0, 0]})", "element 1"},
       {R"({"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
@@ -810,6 +823,303 @@ TEST(DepthIoPoseTest, RejectsMalformedTf) {
     ExpectInputError([&] { ReadPose(p); }, {p, cases[i].fragment});
   }
   ExpectInputError([&] { ReadPose(dir + "/absent.tf"); }, {"absent.tf", "cannot open"});
+}
+
+// ------------------------------------------------- user-facing messages --
+
+// The message of the InputError `fn` throws ("" when none).
+template <typename Fn>
+InputError ErrorOf(Fn fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "expected an InputError";
+  return InputError("");
+}
+
+TEST(DepthIoMessageTest, ADirectoryIsNamedAsOne) {
+  const std::string dir = testing::TempDir() + "/a_dir.npy";
+  std::filesystem::create_directories(dir);
+  ExpectInputError([&] { ReadDepthMap(dir, {}); }, {dir, "is a directory; expected a file"});
+  const std::string png = testing::TempDir() + "/a_dir.png";
+  std::filesystem::create_directories(png);
+  ExpectInputError([&] { ReadDepthMap(png, {}); }, {png, "is a directory"});
+  ExpectInputError([&] { ReadIntrinsics(dir); }, {dir, "is a directory"});
+  ExpectInputError([&] { ReadPose(dir); }, {dir, "is a directory"});
+  const InputError e = ErrorOf([&] { ReadIntrinsics(dir); });
+  EXPECT_EQ(std::string(e.what()).find("empty"), std::string::npos) << e.what();
+}
+
+TEST(DepthIoMessageTest, BadJsonNamesLineAndColumnWithoutSourceLocation) {
+  const std::string p = testing::TempDir() + "/bad_line.json";
+  // Line 3, column 9 is the ',' where a value should be.
+  WriteBytes(p, "{\n  \"fx\": 500,\n  \"fy\": ,\n  \"cx\": 1\n}\n");
+  const InputError e = ErrorOf([&] { ReadIntrinsics(p); });
+  const std::string what = e.what();
+  EXPECT_TRUE(Contains(what, p + ": invalid JSON at line 3, column 9: "));
+  EXPECT_EQ(what.find("parseMap"), std::string::npos) << what;
+  EXPECT_EQ(what.find("json.exception"), std::string::npos) << what;
+  EXPECT_EQ(what.find("depth_io.cc"), std::string::npos) << what;
+  // Poses go through the same JSON reader.
+  WriteBytes(p, "{\"position\": [1, 2, 3],\n \"quaternion_wxyz\": [1, 0, 0 0]}");
+  ExpectInputError([&] { ReadPose(p); }, {p, "invalid JSON at line 2, column 30"});
+  // A missing key's error keeps the location apart for --verbose.
+  const InputError missing = ErrorOf([] { ParseIntrinsics("{\"fx\": 1}", "k.json"); });
+  EXPECT_EQ(std::string(missing.what()), "k.json: missing key 'fy'");
+  EXPECT_TRUE(Contains(missing.Describe(true), "depth_io.cc:"));
+}
+
+// ------------------------------------------------------------ depth units --
+
+TEST(DepthIoUnitsTest, FloatMillimetresAreRejectedWithTheScaleHint) {
+  const std::string dir = testing::TempDir();
+  cv::Mat mm(6, 8, CV_32FC1, cv::Scalar(812.0f));
+  mm.at<float>(0, 0) = 0.0f;  // missing pixels do not count
+  mm.at<float>(0, 1) = std::numeric_limits<float>::quiet_NaN();
+  WriteDepthMap(dir + "/mm.npy", mm);
+  WriteDepthMap(dir + "/mm.tif", mm);
+  for (const std::string name : {"mm.npy", "mm.tif"}) {
+    SCOPED_TRACE(name);
+    const InputError e = ErrorOf([&] { ReadDepthMap(dir + "/" + name, {}); });
+    EXPECT_TRUE(Contains(e.what(), dir + "/" + name + ": depth looks like millimetres (median "
+                                                      "812.0 'm'): use --depth-scale 0.001"));
+    // The scale reads them as metres.
+    DepthReadOptions o;
+    o.float_scale = 0.001;
+    const cv::Mat m = ReadDepthMap(dir + "/" + name, o);
+    EXPECT_NEAR(m.at<float>(3, 3), 0.812f, 1e-6);
+    EXPECT_EQ(m.at<float>(0, 0), 0.0f);
+  }
+  // A 16-bit PNG read with scale 1 (millimetres as metres) too.
+  cv::Mat png_mm(4, 4, CV_16UC1, cv::Scalar(650));
+  ASSERT_TRUE(cv::imwrite(dir + "/mm16.png", png_mm));
+  DepthReadOptions unit;
+  unit.png_scale = 1.0;
+  ExpectInputError([&] { ReadDepthMap(dir + "/mm16.png", unit); },
+                   {"mm16.png", "depth looks like millimetres (median 650.0 'm')"});
+  EXPECT_NEAR(ReadDepthMap(dir + "/mm16.png", {}).at<float>(1, 1), 0.65f, 1e-6);
+}
+
+TEST(DepthIoUnitsTest, TheMillimetreRuleUsesTheMedianAndTheRange) {
+  cv::Mat d(10, 10, CV_32FC1, cv::Scalar(0.8f));
+  DepthRange range;
+  EXPECT_FALSE(LooksLikeMillimetres(d, range).has_value());
+  // A few far outliers do not move the median.
+  d.rowRange(0, 4).setTo(900.0f);
+  EXPECT_FALSE(LooksLikeMillimetres(d, range).has_value());
+  d.rowRange(0, 6).setTo(900.0f);
+  ASSERT_TRUE(LooksLikeMillimetres(d, range).has_value());
+  EXPECT_EQ(*LooksLikeMillimetres(d, range), 900.0);
+  // 25 m is implausible at the default z_max (5 m) but not with z_max 30 m.
+  d.setTo(25.0f);
+  EXPECT_TRUE(LooksLikeMillimetres(d, range).has_value());
+  range.z_max = 30.0;
+  EXPECT_FALSE(LooksLikeMillimetres(d, range).has_value());
+  EXPECT_FALSE(LooksLikeMillimetres(cv::Mat::zeros(3, 3, CV_32FC1), range).has_value());
+  EXPECT_EQ(MillimetreHint(812.0, "fix it"), "depth looks like millimetres (median 812.0 'm'): fix it");
+}
+
+// ------------------------------------------------------- intrinsics forms --
+
+// The primesense-like intrinsics of the forms below.
+CameraIntrinsics FormIntrinsics() {
+  CameraIntrinsics k;
+  k.fx = 525.5;
+  k.fy = 524.25;
+  k.cx = 319.5;
+  k.cy = 239.75;
+  k.width = 640;
+  k.height = 480;
+  return k;
+}
+
+std::string CameraInfoYaml(const std::string& d = "[0, 0, 0, 0, 0]") {
+  return "image_width: 640\n"
+         "image_height: 480\n"
+         "camera_name: depth_camera\n"
+         "camera_matrix:\n"
+         "  rows: 3\n"
+         "  cols: 3\n"
+         "  data: [525.5, 0, 319.5, 0, 524.25, 239.75, 0, 0, 1]\n"
+         "distortion_model: plumb_bob\n"
+         "distortion_coefficients:\n"
+         "  rows: 1\n"
+         "  cols: 5\n"
+         "  data: " + d + "\n"
+         "rectification_matrix:\n"
+         "  rows: 3\n"
+         "  cols: 3\n"
+         "  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
+         "projection_matrix:\n"
+         "  rows: 3\n"
+         "  cols: 4\n"
+         "  data: [525.5, 0, 319.5, 0, 0, 524.25, 239.75, 0, 0, 0, 1, 0]\n";
+}
+
+TEST(DepthIoIntrinsicsFormsTest, ReadsRosCameraInfoYaml) {
+  const std::string dir = testing::TempDir();
+  WriteBytes(dir + "/camera_info.yaml", CameraInfoYaml());
+  EXPECT_EQ(ReadIntrinsics(dir + "/camera_info.yaml"), FormIntrinsics());
+  // Block-style lists and a .yml name read the same.
+  std::string block = CameraInfoYaml();
+  const std::string flow = "  data: [525.5, 0, 319.5, 0, 524.25, 239.75, 0, 0, 1]\n";
+  block.replace(block.find(flow), flow.size(),
+                "  data:\n  - 525.5\n  - 0\n  - 319.5\n  - 0\n  - 524.25\n  - 239.75\n  - 0\n"
+                "  - 0\n  - 1\n");
+  WriteBytes(dir + "/block.yml", block);
+  EXPECT_EQ(ReadIntrinsics(dir + "/block.yml"), FormIntrinsics());
+}
+
+TEST(DepthIoIntrinsicsFormsTest, ReadsRosCameraInfoJsonAndKMatrixJson) {
+  const std::string dir = testing::TempDir();
+  // ROS 1 sensor_msgs/CameraInfo as JSON (e.g. rostopic echo -n1 --json).
+  WriteBytes(dir + "/info1.json",
+             R"({"header": {"frame_id": "depth"}, "height": 480, "width": 640,
+                 "distortion_model": "plumb_bob", "D": [0.0, 0.0, 0.0, 0.0, 0.0],
+                 "K": [525.5, 0, 319.5, 0, 524.25, 239.75, 0, 0, 1],
+                 "R": [1, 0, 0, 0, 1, 0, 0, 0, 1],
+                 "P": [525.5, 0, 319.5, 0, 0, 524.25, 239.75, 0, 0, 0, 1, 0],
+                 "binning_x": 0, "binning_y": 0})");
+  EXPECT_EQ(ReadIntrinsics(dir + "/info1.json"), FormIntrinsics());
+  // ROS 2 spells them k, d.
+  WriteBytes(dir + "/info2.json",
+             R"({"height": 480, "width": 640, "d": [],
+                 "k": [525.5, 0, 319.5, 0, 524.25, 239.75, 0, 0, 1]})");
+  EXPECT_EQ(ReadIntrinsics(dir + "/info2.json"), FormIntrinsics());
+  // A plain 3x3 K.
+  WriteBytes(dir + "/k.json",
+             R"({"K": [[525.5, 0, 319.5], [0, 524.25, 239.75], [0, 0, 1]],
+                 "width": 640, "height": 480, "D": [0, 0, 0, 0]})");
+  EXPECT_EQ(ReadIntrinsics(dir + "/k.json"), FormIntrinsics());
+}
+
+TEST(DepthIoIntrinsicsFormsTest, RejectsDistortionSkewAndMalformedMatrices) {
+  const std::string dir = testing::TempDir();
+  const std::string d = dir + "/distorted.yaml";
+  WriteBytes(d, CameraInfoYaml("[0.1, -0.2, 0, 0, 0]"));
+  ExpectInputError([&] { ReadIntrinsics(d); },
+                   {d, "'distortion_coefficients.data' has non-zero distortion coefficients "
+                       "[0.1, -0.2, 0, 0, 0] (plumb_bob)",
+                    "rectified"});
+  struct Case {
+    std::string json, fragment;
+  };
+  const std::vector<Case> cases = {
+      {R"({"K": [[500, 0, 10], [0, 500, 10], [0, 0, 1]], "width": 20, "height": 20, "D": [0.01]})",
+       "key 'D' has non-zero distortion coefficients [0.01]"},
+      {R"({"K": [[500, 2, 10], [0, 500, 10], [0, 0, 1]], "width": 20, "height": 20})",
+       "skew K[0][1] = 2"},
+      {R"({"K": [[500, 0, 10], [0, 500, 10], [0, 0, 2]], "width": 20, "height": 20})",
+       "must have the form [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]"},
+      {R"({"K": [500, 0, 10, 0, 500, 10, 0, 0], "width": 20, "height": 20})",
+       "'K' must be 3 rows of 3 numbers"},
+      {R"({"K": [[500, 0, 10], [0, 500], [0, 0, 1]], "width": 20, "height": 20})",
+       "'K[1]' must be a list of 3 numbers"},
+      {R"({"K": [[500, 0, 10], [0, 500, 10], [0, 0, 1]], "height": 20})", "missing key 'width'"},
+      {R"({"K": [[500, 0, 30], [0, 500, 10], [0, 0, 1]], "width": 20, "height": 20})", "cx = 30"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    SCOPED_TRACE(cases[i].json);
+    const std::string p = dir + "/kbad" + std::to_string(i) + ".json";
+    WriteBytes(p, cases[i].json);
+    ExpectInputError([&] { ReadIntrinsics(p); }, {p, cases[i].fragment});
+  }
+  const std::string y = dir + "/bad.yaml";
+  WriteBytes(y, "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [1, 2\n");
+  ExpectInputError([&] { ReadIntrinsics(y); }, {y, "invalid YAML at line "});
+  WriteBytes(y, "image_width: 640\nimage_height: 480\n");
+  ExpectInputError([&] { ReadIntrinsics(y); }, {y, "missing key 'fx' (or Berkeley '_fx', ROS "
+                                                   "camera_info 'camera_matrix', or 'K')"});
+  WriteBytes(y, "- 1\n- 2\n");
+  ExpectInputError([&] { ReadIntrinsics(y); }, {y, "expected a YAML mapping"});
+}
+
+// --------------------------------------------------- the pose JSON schema --
+
+TEST(DepthIoPoseSchemaTest, PositionAndTranslationAreSynonyms) {
+  const std::string dir = testing::TempDir();
+  const std::string q = R"("quaternion_wxyz": [0.70710678, 0, 0, 0.70710678])";
+  WriteBytes(dir + "/pos.json", R"({"position": [1, 2, 3], )" + q + "}");
+  WriteBytes(dir + "/tr.json", R"({"translation": [1, 2, 3], )" + q + "}");
+  WriteBytes(dir + "/both.json", R"({"translation": [1, 2, 3], "position": [1, 2, 3], )" + q + "}");
+  const Pose a = ReadPose(dir + "/pos.json");
+  EXPECT_EQ(a.matrix(), ReadPose(dir + "/tr.json").matrix());
+  EXPECT_EQ(a.matrix(), ReadPose(dir + "/both.json").matrix());
+  EXPECT_TRUE(a.translation().isApprox(Eigen::Vector3d(1, 2, 3)));
+  const std::string diff = dir + "/differ.json";
+  WriteBytes(diff, R"({"translation": [1, 2, 3], "position": [1, 2, 4], )" + q + "}");
+  ExpectInputError([&] { ReadPose(diff); },
+                   {diff, "keys 'position' and 'translation' are synonyms but differ ([1, 2, 4] "
+                          "vs [1, 2, 3])"});
+  // WritePose writes the plan JSON's key.
+  WritePose(dir + "/written.json", a);
+  EXPECT_TRUE(Contains(ReadBytes(dir + "/written.json"), "\"position\": [1, 2, 3]"));
+}
+
+// The table of a straight-down camera seen in C: z_T = -z_C.
+Pose StraightDownTable_CT() {
+  Pose X_CT = Pose::Identity();
+  X_CT.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  X_CT.translation() = Eigen::Vector3d(0, 0, 0.65);
+  return X_CT;
+}
+
+TEST(DepthIoPoseSchemaTest, RosOrderQuaternionIsCaughtByTheTable) {
+  const std::string dir = testing::TempDir();
+  const Pose X_CT = StraightDownTable_CT();
+  // Straight down at 0.65 m: R_WC = Rot(x, pi), [w, x, y, z] = [0, 1, 0, 0].
+  const std::string good = dir + "/down.json";
+  WriteBytes(good, R"({"position": [0, 0, 0.65], "quaternion_wxyz": [0, 1, 0, 0]})");
+  EXPECT_EQ(CheckCameraPoseAgainstTable(ReadPose(good), X_CT, good), "");
+  // The same rotation in ROS order [x, y, z, w] = [1, 0, 0, 0] reads as the
+  // identity: the camera looks up and the table (1.3 m up) faces down.
+  const std::string ros = dir + "/ros_order.json";
+  WriteBytes(ros, R"({"position": [0, 0, 0.65], "quaternion_wxyz": [1, 0, 0, 0]})");
+  const Pose X_WC = ReadPose(ros);
+  EXPECT_NEAR((X_WC * X_CT).translation().z(), 1.3, 1e-12);
+  ExpectInputError([&] { CheckCameraPoseAgainstTable(X_WC, X_CT, ros); },
+                   {ros, "the table faces down in the world frame",
+                    "quaternion_wxyz looks like x,y,z,w (ROS order): write [w, x, y, z] = "
+                    "[0, 1, 0, 0]"});
+  // Facing down without that explanation (a matrix, or numbers whose x,y,z,w
+  // reading faces down too): a warning, not an error.
+  const std::string m = dir + "/up.json";
+  WriteBytes(m, R"({"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.65], [0, 0, 0, 1]]})");
+  const std::string warning = CheckCameraPoseAgainstTable(ReadPose(m), X_CT, m);
+  EXPECT_TRUE(Contains(warning, m + ": warning: the table faces down in the world frame"));
+  const std::string z180 = dir + "/z180.json";  // [w,x,y,z] = [0,0,0,1]: camera looks up
+  WriteBytes(z180, R"({"position": [0, 0, 0.65], "quaternion_wxyz": [0, 0, 0, 1]})");
+  EXPECT_TRUE(Contains(CheckCameraPoseAgainstTable(ReadPose(z180), X_CT, z180), "warning"));
+  // A tilted but upward table passes.
+  const Pose tilted = MakePose(Eigen::Vector3d(0, 0, 0.65),
+                               Eigen::Quaterniond(Eigen::AngleAxisd(M_PI - 0.6, Eigen::Vector3d::UnitX())));
+  WritePose(dir + "/tilted.json", tilted);
+  EXPECT_EQ(CheckCameraPoseAgainstTable(tilted, X_CT, dir + "/tilted.json"), "");
+}
+
+// A real frame's .intr, converted to ROS camera_info YAML and to a K-matrix
+// JSON, gives the same intrinsics (exactly).
+TEST(DepthIoRealDataTest, PrimesenseIntrAsCameraInfoIsIdentical) {
+  GADS_REQUIRE_REAL_DATA(root);
+  const CameraIntrinsics k = ReadIntrinsics(root + "/clutter-primesense/primesense.intr");
+  std::ostringstream yaml;
+  yaml.precision(17);
+  yaml << "image_width: " << k.width << "\nimage_height: " << k.height
+       << "\ncamera_name: primesense\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << k.fx
+       << ", 0, " << k.cx << ", 0, " << k.fy << ", " << k.cy << ", 0, 0, 1]\n"
+       << "distortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n"
+       << "  data: [0, 0, 0, 0, 0]\n";
+  const std::string dir = testing::TempDir();
+  WriteBytes(dir + "/primesense_info.yaml", yaml.str());
+  EXPECT_EQ(ReadIntrinsics(dir + "/primesense_info.yaml"), k);
+  std::ostringstream json;
+  json.precision(17);
+  json << R"({"K": [[)" << k.fx << ", 0, " << k.cx << "], [0, " << k.fy << ", " << k.cy
+       << R"(], [0, 0, 1]], "width": )" << k.width << R"(, "height": )" << k.height << "}";
+  WriteBytes(dir + "/primesense_k.json", json.str());
+  EXPECT_EQ(ReadIntrinsics(dir + "/primesense_k.json"), k);
 }
 
 // --------------------------------------------------------- DepthImage --

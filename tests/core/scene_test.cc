@@ -270,6 +270,27 @@ TEST(AnalyzeSceneTest, StraightDownTableAndFrame) {
   EXPECT_FALSE(scene.message.empty());
 }
 
+// A frame in millimetres (as a daemon client may send it) has no valid
+// pixel at the default range: the no-table status says why.
+TEST(AnalyzeSceneTest, MillimetreDepthGetsAUnitHint) {
+  SyntheticFrame frame =
+      RenderFrame(SyntheticScene{{MakeBox({0.06, 0.08, 0.05}, 0.05, -0.03)}},
+                  StraightDownCamera(0.7));
+  frame.image.depth *= 1000.0;
+  const Scene scene = Analyze(frame);
+  EXPECT_EQ(scene.status, SceneStatus::kNoTable);
+  EXPECT_NE(scene.message.find("no table: only 0 valid depth pixels"), std::string::npos)
+      << scene.message;
+  EXPECT_NE(scene.message.find("depth looks like millimetres (median 7"), std::string::npos)
+      << scene.message;
+  EXPECT_NE(scene.message.find("set the depth scale to 0.001"), std::string::npos) << scene.message;
+  // Metres that are simply out of range get no such hint.
+  frame.image.depth /= 1000.0 * 10.0;  // 7 cm: nearer than z_min
+  const Scene near = Analyze(frame);
+  EXPECT_EQ(near.status, SceneStatus::kNoTable);
+  EXPECT_EQ(near.message.find("millimetres"), std::string::npos) << near.message;
+}
+
 class TiltedCameraTest : public ::testing::TestWithParam<Eigen::Vector3d> {};
 
 TEST_P(TiltedCameraTest, TableFrameAndObjectMask) {

@@ -1,5 +1,6 @@
-// Fuzz target: the JSON camera pose reader (ParsePose on a .json name: OpenCV's JSON
-// parser, the translation + quaternion_wxyz and matrix forms, rigidity).
+// Fuzz target: the JSON camera pose reader (ParsePose on a .json name:
+// nlohmann-json's parser, the position/translation + quaternion_wxyz and
+// matrix forms, rigidity).
 // ParsePose is the in-memory half of ReadPose.
 #include <cstddef>
 #include <cstdint>

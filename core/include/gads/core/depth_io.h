@@ -5,6 +5,7 @@
 /// gads::InputError whose message is one line naming the file, the field and
 /// what was expected.
 
+#include <optional>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -19,6 +20,9 @@ namespace gads {
 struct DepthReadOptions {
   double png_scale = 0.001;  ///< metres per unit of a 16-bit PNG (default mm)
   double npy_uint16_scale = 0.001;  ///< metres per unit of a uint16 .npy
+  /// Metres per unit of a float file (.npy float32/float64, .tif, .exr);
+  /// 0.001 reads float millimetres.
+  double float_scale = 1.0;
   DepthRange range;          ///< depths outside are set to 0 (missing)
 
   /// Checks positive finite scales and a valid range.
@@ -26,10 +30,22 @@ struct DepthReadOptions {
 };
 
 /// Reads a depth map from .png (16-bit, scaled by png_scale), .tif/.tiff/.exr
-/// (32-bit float metres) or .npy (float32/float64 metres or uint16 scaled by
-/// npy_uint16_scale; H x W or H x W x 1; little-endian; C order). Returns
-/// CV_32FC1 metres with invalid pixels set to 0.
+/// (32-bit float, scaled by float_scale) or .npy (float32/float64 scaled by
+/// float_scale, or uint16 scaled by npy_uint16_scale; H x W, H x W x 1 or
+/// 1 x H x W; little-endian; C order). Returns CV_32FC1 metres with invalid
+/// pixels set to 0. Throws InputError with the hint of MillimetreHint when
+/// the depths look like millimetres (LooksLikeMillimetres).
 cv::Mat ReadDepthMap(const std::string& path, const DepthReadOptions& options);
+
+/// Depth-unit check: the median of the finite positive values of `depth_m`
+/// (CV_32FC1, read as metres, before the range check) when it exceeds
+/// max(20 m, range.z_max): a depth camera sees no table that far, and
+/// millimetres read as metres land there (0.8 m reads as 800). nullopt when
+/// the depths look like metres (or there are none).
+std::optional<double> LooksLikeMillimetres(const cv::Mat& depth_m, const DepthRange& range);
+
+/// "depth looks like millimetres (median 812.0 'm'): <fix>".
+std::string MillimetreHint(double median, const std::string& fix);
 
 /// Parses an in-memory .npy file (same rules as ReadDepthMap); `name` is used
 /// in error messages. Returns the raw values as CV_32FC1 in the file's units
@@ -64,8 +80,22 @@ Pose ReadPose(const std::string& path);
 /// for ReadPose (.tf: Berkeley text; anything else: JSON).
 Pose ParsePose(const std::string& text, const std::string& name);
 
-/// Writes X_WC in the JSON translation + quaternion form.
+/// Writes X_WC in the JSON form {"position": [x, y, z], "quaternion_wxyz":
+/// [w, x, y, z]} (the pose schema of the plan JSON, so that ReadPose reads
+/// either).
 void WritePose(const std::string& path, const Pose& X_WC);
+
+/// Checks a camera pose X_WC read from `pose_path` against the table its
+/// frame shows (X_CT: table frame T in the camera, z_T toward the camera).
+/// The world W has z up (docs/frames.md), so the table normal in W,
+/// n_W = R_WC z_T, points up. When n_W points down (n_W.z < 0: the camera is
+/// below the table), and `pose_path` holds a 'quaternion_wxyz' whose four
+/// numbers read as x, y, z, w instead put n_W within 60 degrees of +z_W,
+/// throws InputError "quaternion_wxyz looks like x,y,z,w (ROS order): write
+/// [w, x, y, z]". When n_W points down otherwise, returns a one-line warning
+/// naming the file; "" when the pose is plausible.
+std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
+                                        const std::string& pose_path);
 
 /// Reads depth + intrinsics and checks that their sizes agree.
 DepthImage ReadDepthImage(const std::string& depth_path,
