@@ -508,6 +508,10 @@ Pose ParseJsonPose(const std::string& text, const std::string& path) {
   GADS_THROW_UNLESS(!(matrix != nullptr && has_tq),
                     path << ": has both 'matrix' and 'position'/'translation'/'quaternion_wxyz'; "
                             "expected exactly one form");
+  GADS_THROW_UNLESS(matrix != nullptr || has_tq || Member(j, "viewpoint") == nullptr,
+                    path << ": this looks like a plan JSON (it has 'viewpoint' but no pose keys); "
+                            "a camera pose is one pose object: save the plan's viewpoint alone "
+                            "(e.g. jq .viewpoint plan.json > viewpoint.json)");
   GADS_THROW_UNLESS(matrix != nullptr || has_tq,
                     path << ": missing key 'position' + 'quaternion_wxyz' (or 'matrix'); "
                             "expected {\"position\": [x, y, z], \"quaternion_wxyz\": [w, x, y, z]}");

@@ -1053,6 +1053,11 @@ TEST(DepthIoPoseSchemaTest, PositionAndTranslationAreSynonyms) {
   ExpectInputError([&] { ReadPose(diff); },
                    {diff, "keys 'position' and 'translation' are synonyms but differ ([1, 2, 4] "
                           "vs [1, 2, 3])"});
+  // A whole plan JSON is not a pose: the message says what to pass instead.
+  const std::string plan = dir + "/plan.json";
+  WriteBytes(plan, R"({"status": "ok", "viewpoint": {"position": [1, 2, 3], )" + q + "}}");
+  ExpectInputError([&] { ReadPose(plan); },
+                   {plan, "this looks like a plan JSON", "jq .viewpoint plan.json"});
   // WritePose writes the plan JSON's key.
   WritePose(dir + "/written.json", a);
   EXPECT_TRUE(Contains(ReadBytes(dir + "/written.json"), "\"position\": [1, 2, 3]"));
