@@ -45,8 +45,13 @@ struct InputFlags {
   void Add(CLI::App* app) {
     app->add_option("--depth", depth, "depth map: .png (16-bit), .tif/.exr (float m) or .npy")
         ->required();
-    app->add_option("--intrinsics", intrinsics, "intrinsics JSON or Berkeley .intr")->required();
-    app->add_option("--camera-pose", camera_pose, "camera pose X_WC: JSON or Berkeley .tf");
+    app->add_option("--intrinsics", intrinsics,
+                    "intrinsics: JSON, Berkeley .intr, ROS camera_info .yaml or CameraInfo JSON, "
+                    "K-matrix JSON (docs/formats.md)")
+        ->required();
+    app->add_option("--camera-pose", camera_pose,
+                    "camera pose X_WC: JSON {position, quaternion_wxyz [w,x,y,z]} (a plan's "
+                    "viewpoint), {matrix} or Berkeley .tf");
     app->add_option("--config", config,
                     "GADS config file (uses planner:, checks daemon: and sim:; gads config --print-config)");
     app->add_option("--png-scale", png_scale, "metres per unit of a 16-bit PNG")
