@@ -366,7 +366,7 @@ TEST_F(GadsCli, APlansViewpointFeedsBackAsACameraPose) {
   const auto& qj = j["viewpoint"]["quaternion_wxyz"];
   EXPECT_LT(std::abs(std::abs(q.w() * qj[0].get<double>() + q.x() * qj[1].get<double>() +
                               q.y() * qj[2].get<double>() + q.z() * qj[3].get<double>()) - 1.0),
-            1e-12);
+            1e-6);  // the plan JSON may print the quaternion at float precision
   // And `gads plan` takes it as --camera-pose (the viewpoint looks at the
   // table from above: no pose warning).
   const CliRun again = Gads("plan " + In() + " --camera-pose " + viewpoint + " --seed 3");
