@@ -57,9 +57,13 @@ cv::Mat ParseNpyDepth(const std::string& bytes, const std::string& name,
 /// 16-bit millimetres (rounded, clamped to 65535), .tif/.tiff/.exr as float.
 void WriteDepthMap(const std::string& path, const cv::Mat& depth_m);
 
-/// Reads intrinsics from JSON {"fx","fy","cx","cy","width","height"} or the
-/// Berkeley .intr JSON (keys "_fx", "_fy", "_cx", "_cy", "_width",
-/// "_height"); validates them.
+/// Reads intrinsics (docs/formats.md): a .yaml/.yml file as ROS camera_info
+/// YAML (image_width, image_height, camera_matrix, distortion_coefficients);
+/// anything else as JSON: {"fx","fy","cx","cy","width","height"}, the
+/// Berkeley .intr keys ("_fx", ..., "_height"), camera_info keys, or a K
+/// matrix {"K" (3x3 or 9 numbers; ROS CameraInfo JSON, or ROS 2 "k"), "width",
+/// "height", optional "D"/"d"}. Non-zero distortion coefficients and skew are
+/// rejected (GADS needs a rectified image); validates the result.
 CameraIntrinsics ReadIntrinsics(const std::string& path);
 
 /// Parses in-memory intrinsics (the bytes of a file ReadIntrinsics accepts,
@@ -69,9 +73,10 @@ CameraIntrinsics ParseIntrinsics(const std::string& text, const std::string& nam
 /// Writes intrinsics as the plain JSON form ReadIntrinsics accepts.
 void WriteIntrinsics(const std::string& path, const CameraIntrinsics& k);
 
-/// Reads a camera pose X_WC: JSON {"translation": [x,y,z],
-/// "quaternion_wxyz": [w,x,y,z]} or {"matrix": 4x4 row-major nested list},
-/// or the Berkeley .tf text format (from-frame line, to-frame line,
+/// Reads a camera pose X_WC: JSON {"position": [x,y,z], "quaternion_wxyz":
+/// [w,x,y,z]} (the plan JSON's pose schema; "translation" is a synonym of
+/// "position", both given must agree) or {"matrix": 4x4 row-major nested
+/// list}, or the Berkeley .tf text format (from-frame line, to-frame line,
 /// translation line, three rotation rows).
 Pose ReadPose(const std::string& path);
 
