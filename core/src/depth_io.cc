@@ -705,17 +705,15 @@ bool DepthReadOptions::IsValid(std::string* error) const {
 
 std::optional<double> LooksLikeMillimetres(const cv::Mat& depth_m, const DepthRange& range) {
   if (depth_m.empty() || depth_m.type() != CV_32FC1) return std::nullopt;
-  // A deterministic subsample of at most ~64k pixels is enough for a median.
+  // An evenly spaced subsample of 16k to 32k pixels is enough for a median.
   const std::size_t total = depth_m.total();
-  const std::size_t stride = std::max<std::size_t>(1, total / 65536);
+  const std::size_t stride = std::max<std::size_t>(1, total / 16384);
   std::vector<float> values;
   values.reserve(total / stride + 1);
-  for (int r = 0; r < depth_m.rows; ++r) {
-    const float* row = depth_m.ptr<float>(r);
-    for (int c = 0; c < depth_m.cols; ++c) {
-      const std::size_t i = static_cast<std::size_t>(r) * depth_m.cols + c;
-      if (i % stride == 0 && std::isfinite(row[c]) && row[c] > 0.0f) values.push_back(row[c]);
-    }
+  const std::size_t cols = static_cast<std::size_t>(depth_m.cols);
+  for (std::size_t i = 0; i < total; i += stride) {
+    const float z = depth_m.ptr<float>(static_cast<int>(i / cols))[i % cols];
+    if (std::isfinite(z) && z > 0.0f) values.push_back(z);
   }
   if (values.empty()) return std::nullopt;
   auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
