@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # config/: gads::config, the one configuration file of every GADS program
 # (docs/configuration.md): sections planner:, daemon:, sim:, each checked
 # key by key in every program. It depends only on gads::yaml and the plain

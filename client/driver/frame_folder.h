@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// @file
 /// The depth files of a gads-driver --folder (docs/cli.md): depth_N.<ext>

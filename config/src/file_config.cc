@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "gads/config/file_config.h"
 
 #include <sstream>

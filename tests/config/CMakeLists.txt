@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # gads::config: the one config file of every program.
 gads_add_test(file_config_test file_config_test.cc LIBS gads::config)
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The one config file of every program (gads::config,
 // docs/configuration.md): sections planner:, daemon:, sim:, a planner-only
 // file, unknown keys anywhere named by their full path, the dump round trip.

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-3-Clause
 # The shared flags of every program (docs/cli.md): --version, --print-config
 # (round trip of the whole file, a file with another program's section
 # accepted, a typo'd key rejected with exit 2 naming the full path), and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "gads/json/float_json.h"
 
 #include <charconv>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // gads-driver's --folder listing (client/driver/frame_folder.h): depth_N
 // frames in order, one file per frame, and the output of `gads synth` sent
 // as it is.

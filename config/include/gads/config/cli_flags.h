@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// @file
 /// Flags every GADS program shares (docs/cli.md): `--version`, and renamed

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// @file
 /// The `daemon:` section of a GADS config file (docs/configuration.md): the

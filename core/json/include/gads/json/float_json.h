@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// @file
 /// How GADS prints floating-point numbers in JSON (the plan JSON of
