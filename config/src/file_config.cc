@@ -47,10 +47,7 @@ FileConfig FromPlannerOnly(const YAML::Node& root, const std::vector<std::string
 
 }  // namespace
 
-const std::vector<std::string>& SectionNames() {
-  static const std::vector<std::string> names{"planner", "daemon", "sim"};
-  return names;
-}
+const std::vector<std::string>& SectionNames() { return yaml::ConfigSectionNames(); }
 
 FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path) {
   try {

@@ -45,6 +45,19 @@ TEST(PlannerYaml, AcceptsAPlannerSection) {
   EXPECT_EQ(config.k, 7);
 }
 
+TEST(PlannerYaml, AFileOfOtherSectionsGivesTheDefaults) {
+  // A daemon:-only or sim:-only file is a sectioned file without planner:
+  // (gads::config::ReadConfigFile accepts it too): the default planner.
+  EXPECT_EQ(ErrorOf("daemon:\n  max_robots: 4\n"), "");
+  EXPECT_EQ(ErrorOf("sim:\n  picture_size: 100\n"), "");
+  EXPECT_EQ(yaml::ReadPlannerConfigFile(WriteFile("d.yaml", "daemon: {}\n")).k, PlannerConfig{}.k);
+  EXPECT_EQ(yaml::ReadPlannerConfigFile(WriteFile("ds.yaml", "sim: {}\nplanner: {k: 6}\n")).k, 6);
+  EXPECT_EQ(yaml::ConfigSectionNames(), (std::vector<std::string>{"planner", "daemon", "sim"}));
+  // Without a section name the file is planner-only: its keys are checked.
+  EXPECT_NE(ErrorOf("deamon: {}\n").find("unknown key 'deamon'"), std::string::npos)
+      << ErrorOf("deamon: {}\n");
+}
+
 TEST(PlannerYaml, UnknownKeysAreErrorsNamingTheKey) {
   EXPECT_NE(ErrorOf("kk: 3\n").find("unknown key 'kk'"), std::string::npos);
   EXPECT_NE(ErrorOf("gads_cem: {q: 1}\n").find("'gads_cem.q'"), std::string::npos);

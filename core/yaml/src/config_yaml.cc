@@ -119,11 +119,21 @@ PlannerConfig PlannerConfigFromNode(const YAML::Node& node, const std::string& p
   return config;
 }
 
+const std::vector<std::string>& ConfigSectionNames() {
+  static const std::vector<std::string> names{"planner", "daemon", "sim"};
+  return names;
+}
+
 PlannerConfig ReadPlannerConfigFile(const std::string& path) {
   const YAML::Node root = LoadFile(path);
   try {
-    if (root.IsMap() && root["planner"]) {
-      return PlannerConfigFromNode(root["planner"], "planner");
+    bool sectioned = false;
+    if (root.IsMap()) {
+      for (const auto& name : ConfigSectionNames()) sectioned = sectioned || root[name];
+    }
+    if (sectioned) {
+      // planner: or, in a daemon:-only or sim:-only file, the defaults.
+      return root["planner"] ? PlannerConfigFromNode(root["planner"], "planner") : PlannerConfig{};
     }
     return PlannerConfigFromNode(root, "");
   } catch (const InputError& e) {

@@ -6,6 +6,7 @@
 /// the file also configures other components (the daemon, the simulator).
 
 #include <string>
+#include <vector>
 
 #include "gads/core/planner.h"
 #include "gads/yaml/yaml_io.h"
@@ -170,13 +171,18 @@ template <class A> void Serialize(A* a, PlannerConfig* c) {
 
 namespace yaml {
 
+/// The section names of the one GADS config file: planner, daemon, sim
+/// (gads::config::SectionNames() returns this list).
+const std::vector<std::string>& ConfigSectionNames();
+
 /// Reads a planner config from a YAML file (keys at top level; see file
 /// comment), starting from the defaults, and validates it. Throws
 /// InputError naming the file and key on unknown keys, bad types and
-/// violated bounds. With a `planner:` section only that section is read:
-/// the programs read the whole file, every section checked, with
-/// gads::config::ReadConfigFile (config/include/gads/config/file_config.h),
-/// which core cannot depend on.
+/// violated bounds. A file with a section name (ConfigSectionNames) at its
+/// top level is a sectioned file: only its `planner:` section is read (the
+/// defaults when it has none, e.g. a daemon:-only file): the programs read
+/// the whole file, every section checked, with gads::config::ReadConfigFile
+/// (config/include/gads/config/file_config.h), which core cannot depend on.
 PlannerConfig ReadPlannerConfigFile(const std::string& path);
 
 /// Reads a planner config from a node (starting from defaults) and validates.
