@@ -1,20 +1,23 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # config/: gads::config, the one configuration file of every GADS program
 # (docs/configuration.md): sections planner:, daemon:, sim:, each checked
-# key by key in every program. It depends only on gads::yaml and the plain
-# (MuJoCo-free, LCM-free) config-struct headers: the daemon's section is in
+# key by key in every program, and the validators of every section (`gads
+# config` checks them all). It depends only on gads::yaml and the plain
+# (MuJoCo-free, LCM-free) config structs: the daemon's section is
 # include/gads/config/daemon_section.h, the simulator's structs are
-# sim/include/gads/sim/sim_config.h and sim_yaml.h (installed with this
-# library). Dependencies point down: gads::yaml <- gads::config <- daemon,
-# client, sim.
-add_library(gads_config src/file_config.cc)
+# sim/include/gads/sim/sim_config.h and sim_yaml.h, whose definitions
+# (sim/src/sim_config.cc, sim_yaml.cc) are compiled here so that the
+# installed library has them. Dependencies point down: gads::yaml <-
+# gads::config <- daemon, client, sim.
+add_library(gads_config src/file_config.cc src/daemon_section.cc
+  ${PROJECT_SOURCE_DIR}/sim/src/sim_config.cc ${PROJECT_SOURCE_DIR}/sim/src/sim_yaml.cc)
 add_library(gads::config ALIAS gads_config)
 gads_target_defaults(gads_config)
 target_include_directories(gads_config PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/sim/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(gads_config PUBLIC gads::yaml)
+target_link_libraries(gads_config PUBLIC gads::yaml gads::core)
 
 gads_install_library(gads_config)
 # cli_flags.h belongs to the programs (gads::cli_common, not installed).

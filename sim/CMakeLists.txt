@@ -22,9 +22,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# sim_config.cc and sim_yaml.cc (MuJoCo-free) are compiled in gads::config.
 add_library(gads_sim
-  src/sim_config.cc
-  src/sim_yaml.cc
   src/objects.cc
   src/world.cc
   src/renderer.cc

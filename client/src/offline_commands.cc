@@ -23,6 +23,7 @@
 #include "gads/core/scene.h"
 #include "gads/core/seeds.h"
 #include "gads/core/synthetic_scene.h"
+#include "gads/core/validate.h"
 #include "gads/yaml/config_yaml.h"
 #include "gads/plan_json/plan_json.h"
 #include "target_mask.h"
@@ -396,6 +397,9 @@ Command AddConfig(CLI::App* app) {
   sub->add_option("--config", *file, "GADS config file to check (every section) and apply");
   return {sub, [=] {
             const config::FileConfig config = file->empty() ? config::FileConfig{} : config::ReadConfigFile(*file);
+            // Every section's values too: valid here means every program
+            // accepts the file.
+            if (!file->empty()) ThrowIfInvalid(config, *file + ": invalid config");
             if (*dump || file->empty()) {
               std::cout << config::DumpConfig(config);
             } else {

@@ -47,6 +47,14 @@ FileConfig FromPlannerOnly(const YAML::Node& root, const std::vector<std::string
 
 }  // namespace
 
+bool FileConfig::IsValid(std::string* error) const {
+  Checker c(error);
+  c.Nested("planner.", planner);
+  c.Nested("daemon.", daemon);
+  c.Nested("sim.", sim);
+  return c.ok();
+}
+
 const std::vector<std::string>& SectionNames() { return yaml::ConfigSectionNames(); }
 
 FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path) {

@@ -9,11 +9,13 @@
 
 #include <atomic>
 #include <chrono>
+#include <string>
 #include <thread>
 
 #include <lcm/lcm-cpp.hpp>
 #include <spdlog/spdlog.h>
 
+#include "gads/config/version.h"
 #include "gads/core/check.h"
 #include "gads/core/validate.h"
 #include "heartbeat.h"
@@ -25,13 +27,12 @@
 #include "session_store.h"
 #include "stats.h"
 
-#ifndef GADS_VERSION
-#define GADS_VERSION "unknown"
-#endif
-
 namespace gads {
 
-const char* DaemonVersion() { return GADS_VERSION; }
+const char* DaemonVersion() {
+  static const std::string version = std::string(kGadsVersion) + " (git " + kGadsGitDescribe + ")";
+  return version.c_str();
+}
 
 void SetDaemonLogLevel(const std::string& level) {
   DaemonConfig probe;

@@ -55,8 +55,12 @@ int main(int argc, char** argv) {
   gads::config::FileConfig file;  // the whole file, for --print-config
   gads::GadsdConfig config;
   const int setup = gads::RunWithExitCodes("gadsd", [&] {
-    if (!config_path.empty()) file = gads::config::ReadConfigFile(config_path);
-    config = gads::yaml::GadsdConfigOf(file);
+    if (!config_path.empty()) {
+      file = gads::config::ReadConfigFile(config_path);
+      config = gads::yaml::ValidGadsdConfigOf(file, config_path);  // names the file
+    } else {
+      config = gads::yaml::GadsdConfigOf(file);
+    }
     if (!lcm_url.empty()) config.daemon.lcm_url = lcm_url;
     if (!log_level.empty()) config.daemon.log_level = log_level;
     gads::ThrowIfInvalid(config, "config");

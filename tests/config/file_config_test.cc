@@ -74,8 +74,17 @@ TEST(FileConfig, TypesAreCheckedInEverySectionValuesInThePlannerOnly) {
             std::string::npos);
   EXPECT_NE(ErrorOf("planner:\n  k: 0\n").find("planner.k"), std::string::npos);
   // Value bounds of daemon: and sim: are checked by the program that uses
-  // them (gadsd, gads-sim), not here.
-  EXPECT_EQ(ReadConfigFile(Write("range.yaml", "daemon:\n  max_robots: 0\n")).daemon.max_robots, 0);
+  // them (gadsd, gads-sim) and by FileConfig::IsValid (`gads config`), not
+  // when reading.
+  const FileConfig range = ReadConfigFile(Write("range.yaml", "daemon:\n  max_robots: 0\n"));
+  EXPECT_EQ(range.daemon.max_robots, 0);
+  std::string error;
+  EXPECT_FALSE(range.IsValid(&error));
+  EXPECT_EQ(error, "daemon.max_robots = 0: must be in [1, 1024]");
+  const FileConfig sim = ReadConfigFile(Write("sim_range.yaml", "sim:\n  camera: {z_far: -1}\n"));
+  EXPECT_FALSE(sim.IsValid(&error));
+  EXPECT_EQ(error.rfind("sim.camera.", 0), 0u) << error;
+  EXPECT_TRUE(FileConfig{}.IsValid(&error)) << error;
 }
 
 TEST(FileConfig, DumpHasEverySectionAndRoundTrips) {

@@ -17,9 +17,15 @@ std::string Write(const std::string& name, const std::string& text) {
   return path;
 }
 
+// What gadsd does with --config: the whole file, then its planner and
+// daemon sections validated.
+GadsdConfig ReadGadsd(const std::string& path) {
+  return yaml::ValidGadsdConfigOf(config::ReadConfigFile(path), path);
+}
+
 std::string ErrorOf(const std::string& text) {
   try {
-    yaml::ReadGadsdConfigFile(Write("bad.yaml", text));
+    ReadGadsd(Write("bad.yaml", text));
   } catch (const InputError& e) {
     return e.what();
   }
@@ -38,7 +44,7 @@ TEST(DaemonConfig, ReadsBothSections) {
                                  "planner:\n  k: 4\n  method: top-down\n  gripper:\n    max_opening: 0.07\n"
                                  "daemon:\n  lcm_url: memq://\n  planning_threads: 2\n"
                                  "  max_frame_bytes: 1048576\n  shutdown_grace: 0.25\n  session_timeout: 5\n");
-  const GadsdConfig c = yaml::ReadGadsdConfigFile(path);
+  const GadsdConfig c = ReadGadsd(path);
   EXPECT_EQ(c.planner.k, 4);
   EXPECT_EQ(c.planner.method, Method::kTopDown);
   EXPECT_DOUBLE_EQ(c.planner.gripper.max_opening, 0.07);
@@ -86,7 +92,7 @@ TEST(DaemonConfig, DumpRoundTripsAndDigestTracksChanges) {
   c.daemon.max_robots = 3;
   const std::string text = yaml::DumpGadsdConfig(c);
   EXPECT_NE(text.find("max_robots: 3"), std::string::npos) << text;
-  const GadsdConfig back = yaml::ReadGadsdConfigFile(Write("dump.yaml", text));
+  const GadsdConfig back = ReadGadsd(Write("dump.yaml", text));
   EXPECT_EQ(back.planner.k, 5);
   EXPECT_EQ(back.daemon.max_robots, 3);
   EXPECT_EQ(ConfigDigest(back), ConfigDigest(c));
@@ -99,12 +105,12 @@ TEST(DaemonConfig, DumpRoundTripsAndDigestTracksChanges) {
 // The one config file: gadsd checks but ignores the simulator's section,
 // and reads a planner-only file (deploy/primesense.yaml) as its planner.
 TEST(DaemonConfig, AcceptsTheSimSectionAndPlannerOnlyFiles) {
-  const GadsdConfig c = yaml::ReadGadsdConfigFile(
+  const GadsdConfig c = ReadGadsd(
       Write("with_sim.yaml", "daemon:\n  max_robots: 2\nsim:\n  camera: {z_far: 3.5}\n"));
   EXPECT_EQ(c.daemon.max_robots, 2);
-  const GadsdConfig flat = yaml::ReadGadsdConfigFile(std::string(GADS_SOURCE_DIR) + "/deploy/primesense.yaml");
+  const GadsdConfig flat = ReadGadsd(std::string(GADS_SOURCE_DIR) + "/deploy/primesense.yaml");
   EXPECT_TRUE(flat.planner.scene.table.workspace.has_value());
-  EXPECT_EQ(yaml::ReadGadsdConfigFile(Write("flat.yaml", "k: 3\n")).planner.k, 3);
+  EXPECT_EQ(ReadGadsd(Write("flat.yaml", "k: 3\n")).planner.k, 3);
 }
 
 // DaemonSection (LCM-free, gads::config) spells the channel defaults out;
@@ -116,7 +122,7 @@ TEST(DaemonConfig, ChannelDefaultsAreTheProtocolChannels) {
 }
 
 TEST(DaemonConfig, EmptyFileGivesDefaults) {
-  const GadsdConfig c = yaml::ReadGadsdConfigFile(Write("empty.yaml", ""));
+  const GadsdConfig c = ReadGadsd(Write("empty.yaml", ""));
   EXPECT_EQ(ConfigDigest(c), ConfigDigest(GadsdConfig{}));
 }
 

@@ -282,7 +282,7 @@ TEST(GadsdConfigFault, MalformedMissingOrInvalidConfigExitsTwoNamingTheFile) {
   };
   for (const Case& c : {Case{"malformed.yaml", "malformed.yaml: YAML syntax error at line 3"},
                         Case{"missing.yaml", "missing.yaml"},
-                        Case{"invalid.yaml", "daemon.session_timeout = 0"},
+                        Case{"invalid.yaml", "invalid.yaml: invalid config: daemon.session_timeout = 0"},
                         Case{"unknown.yaml", "unknown key 'daemon.sesion_timeout'"}}) {
     const int before = FilesIn(dir);
     const ShellRun r = Shell(dir, std::string("timeout 20 '") + GADS_GADSD_BIN + "' --config " +

@@ -48,8 +48,8 @@ if(TARGET gads::lcm_client)
   gads_add_fuzzer(lcm_frame LIBS gads::lcm_client)
 endif()
 
-# The YAML loaders. The daemon's and the simulator's config parts are
-# compiled in from their sources (no spdlog, LCM bus or MuJoCo needed).
+# The YAML loaders. The daemon's config part is compiled in from its source
+# (no spdlog or LCM bus needed); the simulator's is in gads::config.
 set(yaml_sources "")
 set(yaml_libs gads::yaml gads::config)
 set(yaml_defs "")
@@ -58,12 +58,8 @@ if(TARGET gads::lcm_client)
   list(APPEND yaml_libs gads::lcm_client)
   list(APPEND yaml_defs GADS_FUZZ_HAVE_DAEMON_CONFIG)
 endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/sim/src/sim_yaml.cc)
-  list(APPEND yaml_sources ${PROJECT_SOURCE_DIR}/sim/src/sim_config.cc
-                           ${PROJECT_SOURCE_DIR}/sim/src/sim_yaml.cc)
-  list(APPEND yaml_defs GADS_FUZZ_HAVE_SIM_CONFIG)
-  set(GADS_FUZZ_HAVE_SIM ON)
-endif()
+list(APPEND yaml_defs GADS_FUZZ_HAVE_SIM_CONFIG)
+set(GADS_FUZZ_HAVE_SIM ON)
 gads_add_fuzzer(yaml_config LIBS ${yaml_libs} SOURCES ${yaml_sources} DEFINITIONS ${yaml_defs})
 foreach(t yaml_config_fuzz yaml_config_fuzz_replay)
   if(TARGET ${t})

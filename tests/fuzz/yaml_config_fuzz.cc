@@ -2,8 +2,8 @@
 // through its production file entry point on the same input file:
 //  * yaml::ReadPlannerConfigFile (`gads plan --config`; PlannerConfig at the
 //    top level or under `planner:`),
-//  * yaml::ReadGadsdConfigFile (gadsd --config; the one config file of
-//    gads::config, using `planner:` + `daemon:`),
+//  * config::ReadConfigFile + yaml::ValidGadsdConfigOf (gadsd --config; the
+//    one config file of gads::config, using `planner:` + `daemon:`),
 //  * sim::ReadSimConfigFile (gads-sim / gads-bench --config; the same file,
 //    using `planner:` + `sim:`; its config part only, built here without
 //    MuJoCo).
@@ -90,7 +90,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Load(input, [](const std::string& p) { return gads::yaml::ReadPlannerConfigFile(p); });
 #ifdef GADS_FUZZ_HAVE_DAEMON_CONFIG
   LoadAndRoundTrip(
-      input, [](const std::string& p) { return gads::yaml::ReadGadsdConfigFile(p); },
+      input, [](const std::string& p) {
+        return gads::yaml::ValidGadsdConfigOf(gads::config::ReadConfigFile(p), p);
+      },
       [](const gads::GadsdConfig& c) { return gads::yaml::DumpGadsdConfig(c); }, "gadsd");
 #endif
 #ifdef GADS_FUZZ_HAVE_SIM_CONFIG

@@ -57,7 +57,7 @@ install)
       || fail "gadsd.service: ExecStart does not start $prefix/bin/gadsd: $(grep ExecStart "$unit")"
   fi
   # Every exported target has the name of its build-tree alias.
-  for t in core yaml json plan_json; do
+  for t in core yaml json config plan_json; do
     grep -q "add_library(gads::$t STATIC IMPORTED)" "$lib/cmake/gads/gadsTargets.cmake" \
       || fail "gadsTargets.cmake has no gads::$t"
   done
@@ -78,6 +78,9 @@ find_package)
   out=$("$work/plan_synthetic") || fail "plan_synthetic exited $?"
   echo "$out"
   grep -q "^plan ok: " <<< "$out" || fail "plan_synthetic printed no 'plan ok'"
+  out=$(cd "$work" && ./config_file) || fail "config_file exited $?"
+  echo "$out"
+  grep -q "^config ok: " <<< "$out" || fail "config_file printed no 'config ok'"
   if [ "$GADS_WITH_LCM" = ON ]; then
     [ -x "$work/lcm_roundtrip" ] || fail "gads::lcm_client was not found: lcm_roundtrip not built"
     out=$("$work/lcm_roundtrip") || fail "lcm_roundtrip exited $?"

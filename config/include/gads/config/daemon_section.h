@@ -3,8 +3,9 @@
 /// @file
 /// The `daemon:` section of a GADS config file (docs/configuration.md): the
 /// plain settings of the planner daemon gadsd, without LCM. gads::config
-/// reads it in every program (so that a typo in it is an error everywhere);
-/// gads::daemon's DaemonConfig adds the frame limits and the validation.
+/// reads and validates it in every program (so that a typo or a value out of
+/// range in it is an error everywhere, `gads config` included); gads::daemon's
+/// DaemonConfig adds the frame limits.
 
 #include <cstdint>
 #include <string>
@@ -38,6 +39,10 @@ struct DaemonSection {
   std::string log_level = "info";  ///< trace, debug, info, warn, error, off (gadsd's
                                    ///< main() sets spdlog's process-wide level
                                    ///< with SetDaemonLogLevel; the Daemon does not)
+  /// Checks every field against the bounds above (channel names: 1 to 128 of
+  /// [A-Za-z0-9_], all three different); names the violated one, e.g.
+  /// "session_timeout = 0: must be in [0.05, 86400] s".
+  bool IsValid(std::string* error) const;
 };
 
 /// The keys of `daemon:` (gads/yaml/yaml_io.h).

@@ -26,6 +26,12 @@ struct FileConfig {
   PlannerConfig planner;  ///< `planner:` (or the top level of a planner-only file)
   DaemonSection daemon;   ///< `daemon:` (gadsd)
   sim::SimConfig sim;     ///< `sim:` (gads-sim, gads-bench)
+
+  /// Every section's bounds (PlannerConfig, DaemonSection and SimConfig
+  /// IsValid), with the section's prefix: "daemon.max_robots = 0: ...".
+  /// What `gads config --config FILE` checks; each program checks only the
+  /// sections it uses.
+  bool IsValid(std::string* error) const;
 };
 
 /// The sections, in the order DumpConfig writes them.

@@ -34,8 +34,9 @@ class LCM;
 
 namespace gads {
 
-/// The daemon's version string (the project version), sent in every
-/// plan_t and status_t.
+/// The daemon's version string, "0.1.0 (git d2ada1d)" (kGadsVersion and
+/// kGadsGitDescribe of gads/config/version.h), sent in every plan_t and
+/// status_t.
 const char* DaemonVersion();
 
 /// Sets spdlog's process-wide level to `level` (one of DaemonConfig's

@@ -19,8 +19,8 @@
 namespace gads {
 
 /// Settings of the daemon itself: the `daemon:` section of the config file
-/// (DaemonSection, gads/config/daemon_section.h), with the frame limits it
-/// implies and its validation.
+/// (DaemonSection, gads/config/daemon_section.h, which validates it), with
+/// the frame limits it implies.
 struct DaemonConfig : DaemonSection {
   DaemonConfig() = default;
   /// The settings of a file's `daemon:` section.
@@ -28,9 +28,7 @@ struct DaemonConfig : DaemonSection {
 
   /// The frame limits these settings imply.
   FrameLimits limits() const { return {max_frame_bytes, max_width, max_height}; }
-
-  /// Checks every field (channel names: [A-Za-z0-9_]+); names the violated one.
-  bool IsValid(std::string* error) const;
+  // IsValid: DaemonSection's (gads::config), every field.
 };
 
 /// Everything gadsd runs with.
@@ -57,13 +55,10 @@ namespace yaml {
 /// gadsd's part of a config file: its planner and daemon sections.
 GadsdConfig GadsdConfigOf(const config::FileConfig& file);
 
-/// Reads a gadsd config from a parsed YAML node (config::ConfigFromNode:
-/// defaults for missing keys, every section checked) and validates the
-/// planner and daemon sections; `path` names the source in error messages.
-GadsdConfig GadsdConfigFromNode(const YAML::Node& node, const std::string& path);
-
-/// Reads and validates a gadsd YAML file.
-GadsdConfig ReadGadsdConfigFile(const std::string& path);
+/// gadsd's part of a config file read from `path`, validated: the planner
+/// and daemon sections' bounds. Throws InputError "<path>: invalid config:
+/// daemon.session_timeout = 0: ..." (docs/protocol.md: file and key).
+GadsdConfig ValidGadsdConfigOf(const config::FileConfig& file, const std::string& path);
 
 /// The effective planner and daemon config as YAML text (what gadsd logs at
 /// start; ConfigDigest hashes it). `--print-config` prints the whole file
