@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # gads::config: the one config file of every program.
 gads_add_test(file_config_test file_config_test.cc LIBS gads::config)
+# The shared flag helpers (gads/config/cli_flags.h, header-only).
+gads_add_test(cli_flags_test cli_flags_test.cc LIBS gads::cli_common)
 
 # --version, --print-config and the deprecated aliases of every program
 # that is built (docs/cli.md).

@@ -33,10 +33,13 @@ inline void WarnDeprecated(const std::string& old_name, const std::string& new_n
 
 /// `old_name` as a deprecated alias of the option `new_name` that writes
 /// `*target`: same value, one warning line when used; listed under
-/// "Deprecated" in --help.
+/// "Deprecated" in --help. When both are given, the last one on the command
+/// line wins: both take their value as they are parsed (CLI11's
+/// trigger_on_parse; `new_name`, when already on `app`, is switched to it).
 template <typename T>
 CLI::Option* AddDeprecatedOption(CLI::App* app, const std::string& old_name,
                                  const std::string& new_name, T* target) {
+  if (CLI::Option* current = app->get_option_no_throw(new_name)) current->trigger_on_parse();
   return app
       ->add_option_function<T>(
           old_name,
@@ -45,6 +48,7 @@ CLI::Option* AddDeprecatedOption(CLI::App* app, const std::string& old_name,
             *target = value;
           },
           "deprecated alias of " + new_name)
+      ->trigger_on_parse()
       ->group("Deprecated");
 }
 
