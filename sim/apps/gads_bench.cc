@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
                  "0 <= I < N; combine the shards with `gads-bench merge`");
   app.add_option("--out", options.out_dir, "results folder (required)");
   app.add_flag("!--no-progress", options.progress,
-               "no progress bar (there is none either when stderr is not a terminal)");
+                "no progress on stderr (a bar on a terminal, else a line per tenth of the runs)");
   bool verbose = false;
   app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
   std::string merge_out;
@@ -115,7 +115,12 @@ int main(int argc, char** argv) {
                "writes");
   merge->add_option("--out", merge_out, "merged results folder")->required();
   merge->add_option("shard_dirs", shard_dirs, "the shard results folders")->required();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints --help / the error
+    return code == 0 ? 0 : 2;      // docs/cli.md: bad flags exit 2
+  }
   gads::QuietPclConsole();
   if (merge->parsed()) return RunMerge(merge_out, shard_dirs, verbose);
   if (print_config) {

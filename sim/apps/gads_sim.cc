@@ -308,7 +308,7 @@ void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vecto
     if (!o.method.empty()) ao.plan.method = gads::ParseMethod(o.method);
     if (o.k > 0) ao.plan.k = o.k;
     ao.plan.seed = o.seed * 1000003ull + static_cast<std::uint64_t>(s * 100 + a);
-    ao.second_sight = config.sim.attempt.second_sight && !o.no_second_sight;
+    ao.second_sight = config.sim.attempt.second_sight;  // --no-second-sight applied in Run
     ao.noise_seed = *ao.plan.seed;
     ao.picture = true;
     const AttemptRecord r = RunAttempt(world.get(), &renderer, backend, ao);
@@ -331,6 +331,7 @@ void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vecto
 int Run(const SimOptions& o) {
   SimFileConfig config;
   if (!o.config_path.empty()) config = ReadSimConfigFile(o.config_path);
+  if (o.no_second_sight) config.sim.attempt.second_sight = false;  // shown by --print-config
   if (o.print_config) {
     std::cout << DumpSimConfig(config);
     return 0;
@@ -370,7 +371,12 @@ int main(int argc, char** argv) {
   AddOptions(&app, &options);
   bool verbose = false;
   app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints --help / the error
+    return code == 0 ? 0 : 2;      // docs/cli.md: bad flags exit 2
+  }
   gads::QuietPclConsole();  // process-wide: set here, never in the libraries
   try {
     return gads::RunWithExitCodes("gads-sim", [&] { return Run(options); }, verbose);
