@@ -155,12 +155,15 @@ Command AddSynth(CLI::App* app) {
             const std::string base = (fs::path(*out)).string() + "/";
             WriteDepthMap(base + "depth.npy", render.depth);
             WriteDepthMap(base + "depth.png", render.depth);
+            // 16-bit mm PNGs look black in viewers: a colour picture beside
+            // them (as `gads view` writes; gads-driver --folder skips it).
+            WritePng(ColorPreviewPath(base + "depth.png"), RenderDepthPreview(render.depth));
             WriteIntrinsics(base + "intrinsics.json", k);
             WritePose(base + "camera_pose.json", X_WC);
             cv::Mat ids;
             render.object_id.convertTo(ids, CV_8UC1, 255.0 / std::max(1, *objects));
             WritePng(base + "object_ids.png", ids);
-            std::cout << "wrote " << base << "depth.npy, depth.png (16-bit mm), intrinsics.json, "
+            std::cout << "wrote " << base << "depth.npy, depth.png (16-bit mm), depth.color.png, intrinsics.json, "
                       << "camera_pose.json, object_ids.png (" << scene.objects.size() << " objects)\n";
             return kExitOk;
           }};

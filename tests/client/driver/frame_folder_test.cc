@@ -28,7 +28,7 @@ std::string Folder(const std::string& name) {
 TEST(DriverFolder, FramesInOrderOfNOneFilePerFrame) {
   const std::string dir = Folder("frames");
   for (const std::string name : {"depth_2.png", "depth_10.npy", "depth_1.npy", "depth_1.png", "notes.txt",
-                                 "depth_x.npy"})
+                                 "depth_x.npy", "depth_1.color.png", "depth.color.png"})
     std::ofstream(dir + "/" + name) << "x";
   const std::vector<std::string> frames = ListDepthFrames(dir);
   ASSERT_EQ(frames.size(), 3u);
@@ -51,13 +51,16 @@ TEST(DriverFolder, AnEmptyOrMissingFolderNamesIt) {
   EXPECT_THROW(ListDepthFrames(dir + "/missing"), InputError);
 }
 
-// `gads synth` writes depth.npy and depth.png (the same frame): the driver
-// sends depth.npy once, and the frame it builds decodes to the image.
+// `gads synth` writes depth.npy and depth.png (the same frame) and the
+// picture depth.color.png: the driver sends depth.npy once (not the
+// picture), and the frame it builds decodes to the image.
 TEST(DriverFolder, SendsTheOutputOfGadsSynth) {
   const std::string dir = Folder("synth");
   const testing::CommandRun r =
       testing::RunCommand(std::string(GADS_CLI) + " synth --out " + dir + " --num-objects 3 --seed 2");
   ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(fs::exists(dir + "/depth.color.png")) << r.out;
+  EXPECT_GT(fs::file_size(dir + "/depth.color.png"), 100u);
   const std::vector<std::string> frames = ListDepthFrames(dir);
   ASSERT_EQ(frames.size(), 1u);
   EXPECT_EQ(fs::path(frames[0]).filename(), "depth.npy");
