@@ -18,7 +18,7 @@ local function fail(code, message)
 end
 
 local USAGE = 'usage: gads_send_example.lua [--lcm-url URL] --depth F.npy --intrinsics F.json\n' ..
-              '                             [--robot R] [--prefix P] [--timeout S]'
+              '                             [--robot R] [--channel-prefix P] [--timeout S]'
 
 local args = {url = nil, depth = nil, intrinsics = nil, robot = 'lua-example', prefix = '',
               timeout = 10.0}
