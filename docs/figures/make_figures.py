@@ -89,7 +89,8 @@ class Svg:
             f'markerHeight="7" orient="auto-start-reverse"><path d="M 0 0 L 10 5 L 0 10 z" fill="{c}"/></marker>'
             for c in sorted(colors))
         body = "\n".join(self.items)
-        return (f'<svg xmlns="http://www.w3.org/2000/svg" width="{self.w}" height="{self.h}" '
+        return ('<!-- SPDX-License-Identifier: BSD-3-Clause -->\n'
+                f'<svg xmlns="http://www.w3.org/2000/svg" width="{self.w}" height="{self.h}" '
                 f'viewBox="0 0 {self.w} {self.h}">\n<defs>{markers}</defs>\n'
                 f'<rect width="100%" height="100%" fill="white"/>\n{body}\n</svg>\n')
 
