@@ -246,7 +246,7 @@ stop_gadsd
   // The new instance planned the driver's frame and the served send.
   EXPECT_GE(after["frames_ok"].get<int>(), 2) << after.dump();
   const std::string text = Read(dir_ + "/after.txt");
-  EXPECT_TRUE(std::regex_search(text, std::regex(R"(^gadsd \S+, started \d{4}-\d\d-\d\d \d\d:\d\d:\d\d\.\d{3} \(up )")))
+  EXPECT_TRUE(std::regex_search(text, std::regex(R"(^gadsd \d+\.\d+\.\d+ \(git \S+\), started \d{4}-\d\d-\d\d \d\d:\d\d:\d\d\.\d{3} \(up )")))
       << text;
   EXPECT_NE(out.find("gadsd_rc=0"), std::string::npos) << out;
 }
