@@ -445,7 +445,12 @@ void RegisterLcmCommands(CLI::App* app, std::vector<Command>* commands) {
                                           "request id (default: the current time in us)");
     sub->add_option("--encoding", o->encoding, "pixel encoding: uint16 or float32")
         ->capture_default_str();
-    sub->add_option("--depth-scale", o->depth_scale, "uint16: metres per unit")->capture_default_str();
+    sub->add_option("--uint16-scale", o->depth_scale,
+                    "--encoding uint16: metres per unit on the wire")
+        ->capture_default_str();
+    // It was --depth-scale, which gads plan/view/seeds use for the scale of
+    // the depth file (docs/cli.md).
+    AddDeprecatedOption(sub, "--depth-scale", "--uint16-scale", &o->depth_scale);
     sub->add_flag("--zlib", o->zlib, "compress the pixels with zlib");
     commands->push_back({sub, [o, seed, request_id, seed_opt, id_opt] {
                            if (seed_opt->count()) o->seed = *seed;

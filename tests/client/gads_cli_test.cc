@@ -235,6 +235,13 @@ TEST_F(GadsCli, DeprecatedAliasesWorkWithOneWarningLine) {
   ASSERT_EQ(dump.code, 0) << dump.out;
   EXPECT_EQ(dump.out.rfind("warning: --dump is deprecated; use --print-config\n", 0), 0u) << dump.out;
   EXPECT_NE(dump.out.find("planner:"), std::string::npos) << dump.out;
+  // gads send's wire scale was --depth-scale (the depth file's scale in gads
+  // plan): the alias warns first, then the send runs (no daemon: no answer).
+  const CliRun send = Gads("send --lcm-url memq:// " + In() +
+                           " --encoding uint16 --depth-scale 0.002 --timeout 0.2");
+  EXPECT_NE(send.code, 0) << send.out;
+  EXPECT_EQ(send.out.rfind("warning: --depth-scale is deprecated; use --uint16-scale\n", 0), 0u)
+      << send.out;
 }
 
 TEST_F(GadsCli, BadInputExitsTwoWithOneLineNamingTheProblem) {
