@@ -1002,8 +1002,7 @@ void WritePose(const std::string& path, const Pose& X_WC) {
 
 std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
                                         const std::string& pose_path) {
-  const Eigen::Vector3d n_C = X_CT.linear().col(2);  // z_T in C: toward the camera
-  const Eigen::Vector3d n_W = X_WC.linear() * n_C;
+  const Eigen::Vector3d n_W = X_WC.linear() * X_CT.linear().col(2);
   if (n_W.z() >= 0.0) return "";
   std::optional<Eigen::Vector4d> numbers;  // the file's [w, x, y, z] as written
   if (LowerExtension(pose_path) != ".tf") {
@@ -1014,23 +1013,32 @@ std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
       numbers = Eigen::Vector4d(v[0], v[1], v[2], v[3]);
     }
   }
+  return CheckCameraPoseAgainstTable(X_WC, X_CT, numbers, pose_path, "quaternion_wxyz");
+}
+
+std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
+                                        const std::optional<Eigen::Vector4d>& written_wxyz,
+                                        const std::string& source, const std::string& key) {
+  const Eigen::Vector3d n_C = X_CT.linear().col(2);  // z_T in C: toward the camera
+  const Eigen::Vector3d n_W = X_WC.linear() * n_C;
+  if (n_W.z() >= 0.0) return "";
   auto shown = [](double v) { return std::abs(v) < 0.005 ? 0.0 : v; };  // no "-0.00"
   std::ostringstream normal;
   normal << std::fixed << std::setprecision(2) << "(" << shown(n_W.x()) << ", "
          << shown(n_W.y()) << ", " << shown(n_W.z()) << ")";
-  if (numbers) {
-    const Eigen::Vector4d& v = *numbers;
+  if (written_wxyz && written_wxyz->allFinite() && written_wxyz->norm() > 0) {
+    const Eigen::Vector4d& v = *written_wxyz;
     // The same numbers as x, y, z, w.
     const Eigen::Quaterniond q_xyzw(v[3], v[0], v[1], v[2]);
     const Eigen::Vector3d n_W_xyzw = q_xyzw.normalized().toRotationMatrix() * n_C;
     GADS_THROW_UNLESS(n_W_xyzw.z() < std::cos(M_PI / 3),
-                      pose_path << ": the table faces down in the world frame (normal " << normal.str()
-                                << " in W, which has z up), and reading key 'quaternion_wxyz' as "
-                                   "[x, y, z, w] would make it face up: quaternion_wxyz looks like "
-                                   "x,y,z,w (ROS order): write [w, x, y, z] = ["
-                                << v[3] << ", " << v[0] << ", " << v[1] << ", " << v[2] << "]");
+                      source << ": the table faces down in the world frame (normal " << normal.str()
+                             << " in W, which has z up), and reading key '" << key
+                             << "' as [x, y, z, w] would make it face up: " << key
+                             << " looks like x,y,z,w (ROS order): write [w, x, y, z] = [" << v[3]
+                             << ", " << v[0] << ", " << v[1] << ", " << v[2] << "]");
   }
-  return pose_path + ": warning: the table faces down in the world frame (normal " + normal.str() +
+  return source + ": warning: the table faces down in the world frame (normal " + normal.str() +
          " in W): the camera is below the table; W should have z up and the pose should be X_WC "
          "(the camera in the world, not X_CW) (docs/frames.md)";
 }

@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include "gads/core/check.h"
+#include "gads/core/depth_io.h"
 
 namespace gads::gadsd {
 
@@ -53,14 +54,26 @@ PlanResult JobPlanner::PlanSecondSight(const Job& job, const DecodedFrame& frame
   return planner_->PlanSecondSight(frame.image, X_WV, s.direction, options);
 }
 
+void JobPlanner::CheckFramePose(const Job& job, const DecodedFrame& frame, PlanResult* result) {
+  if (!frame.X_WC || result->status == PlanStatus::kNoTable) return;
+  const auto& q = job.frame.X_WC.quaternion_wxyz;  // as the sender wrote it
+  const std::string warning = CheckCameraPoseAgainstTable(
+      *frame.X_WC, frame.X_WC->inverse() * result->X_WT, Eigen::Vector4d(q[0], q[1], q[2], q[3]),
+      "frame of '" + job.frame.robot + "'", "X_WC.quaternion_wxyz");
+  if (warning.empty()) return;
+  spdlog::warn("gadsd: request {}: {}", job.frame.request_id, warning);
+  result->message += "; " + warning;
+}
+
 plan_t JobPlanner::Plan(Job& job, Outcome* outcome) {
   const auto t0 = Clock::now();
   try {
     const DecodedFrame frame = DepthFrameToImage(job.frame, limits_);
     const double decode_ms = MsSince(t0);
-    const PlanResult result = frame.stage == depth_frame_t::STAGE_OVERVIEW
-                                  ? PlanOverview(job, frame)
-                                  : PlanSecondSight(job, frame);
+    PlanResult result = frame.stage == depth_frame_t::STAGE_OVERVIEW
+                            ? PlanOverview(job, frame)
+                            : PlanSecondSight(job, frame);
+    CheckFramePose(job, frame, &result);
     plan_t plan = PlanResultToLcm(result);
     plan.timing.queue_ms = MsSince(job.received, t0);
     plan.timing.decode_ms = decode_ms;

@@ -40,6 +40,10 @@ class JobPlanner {
  private:
   PlanResult PlanOverview(const Job& job, const DecodedFrame& frame);
   PlanResult PlanSecondSight(const Job& job, const DecodedFrame& frame);
+  /// A frame with a pose whose table faces down in W: throws InputError
+  /// (an invalid frame) when its quaternion reads as x,y,z,w (the ROS order
+  /// mistake), else appends the warning to the result's message and logs it.
+  static void CheckFramePose(const Job& job, const DecodedFrame& frame, PlanResult* result);
 
   const PlannerConfig config_;
   const FrameLimits limits_;

@@ -1102,6 +1102,20 @@ TEST(DepthIoPoseSchemaTest, RosOrderQuaternionIsCaughtByTheTable) {
                                Eigen::Quaterniond(Eigen::AngleAxisd(M_PI - 0.6, Eigen::Vector3d::UnitX())));
   WritePose(dir + "/tilted.json", tilted);
   EXPECT_EQ(CheckCameraPoseAgainstTable(tilted, X_CT, dir + "/tilted.json"), "");
+  // A pose given as numbers (an LCM frame's X_WC): the same rule, the
+  // message names the source and the key.
+  ExpectInputError(
+      [&] {
+        CheckCameraPoseAgainstTable(X_WC, X_CT, Eigen::Vector4d(1, 0, 0, 0), "frame of 'r1'",
+                                    "X_WC.quaternion_wxyz");
+      },
+      {"frame of 'r1'", "X_WC.quaternion_wxyz looks like x,y,z,w (ROS order)"});
+  EXPECT_TRUE(Contains(
+      CheckCameraPoseAgainstTable(X_WC, X_CT, std::nullopt, "frame of 'r1'", "X_WC.quaternion_wxyz"),
+      "frame of 'r1': warning: the table faces down"));
+  EXPECT_EQ(CheckCameraPoseAgainstTable(ReadPose(good), X_CT, Eigen::Vector4d(0, 1, 0, 0), "frame",
+                                        "X_WC.quaternion_wxyz"),
+            "");
 }
 
 // A real frame's .intr, converted to ROS camera_info YAML and to a K-matrix

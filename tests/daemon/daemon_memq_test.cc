@@ -256,6 +256,26 @@ TEST_F(DaemonMemq, TwoPhaseSecondSightAtTheViewpoint) {
   EXPECT_LT((g2.X_WG.translation() - g.X_WG.translation()).norm(), 1e-6);
 }
 
+// The camera's quaternion written x,y,z,w into X_WC.quaternion_wxyz (the ROS
+// order): the table faces down in W, and the numbers read as x,y,z,w would
+// make it face up, so the frame is answered invalid with the hint (the
+// warning-only case is CheckCameraPoseAgainstTable's, tests/core).
+TEST_F(DaemonMemq, AQuaternionInRosOrderIsAnsweredInvalidWithTheHint) {
+  Start();
+  depth_frame_t f = Frame(11);
+  const Eigen::Quaterniond q(frame_.X_WC.linear());
+  const double xyzw[4] = {q.x(), q.y(), q.z(), q.w()};
+  for (int i = 0; i < 4; ++i) f.X_WC.quaternion_wxyz[i] = xyzw[i];
+  Publish(f);
+  const plan_t p = Answer(11);
+  EXPECT_EQ(p.status, plan_t::STATUS_INVALID_FRAME) << p.message;
+  EXPECT_NE(p.message.find("X_WC.quaternion_wxyz looks like x,y,z,w (ROS order): write [w, x, y, z]"),
+            std::string::npos)
+      << p.message;
+  EXPECT_NE(p.message.find("frame of 'r1'"), std::string::npos) << p.message;
+  EXPECT_EQ(daemon_->Status().rejected_invalid, 1);
+}
+
 TEST_F(DaemonMemq, SecondSightWithoutOverviewIsRejected) {
   Start();
   FrameEncoding e;

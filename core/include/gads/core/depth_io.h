@@ -102,6 +102,15 @@ void WritePose(const std::string& path, const Pose& X_WC);
 std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
                                         const std::string& pose_path);
 
+/// The same check for a pose that did not come from a file (an LCM frame's
+/// X_WC): `written_wxyz` are the four quaternion numbers as the sender wrote
+/// them ([w, x, y, z]; nullopt: unknown, warn only), `source` names the
+/// input and `key` the quaternion's field in messages. Throws InputError on
+/// the x,y,z,w mistake; returns the warning, or "" when plausible.
+std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
+                                        const std::optional<Eigen::Vector4d>& written_wxyz,
+                                        const std::string& source, const std::string& key);
+
 /// Reads depth + intrinsics and checks that their sizes agree.
 DepthImage ReadDepthImage(const std::string& depth_path,
                           const std::string& intrinsics_path,
