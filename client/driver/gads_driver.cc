@@ -77,7 +77,10 @@ class FolderSource : public FrameSource {
   std::optional<depth_frame_t> Next() override {
     if (next_ >= frames_.size()) return std::nullopt;
     const fs::path path = frames_[next_++];
-    const DepthImage image = ReadDepthImage(path.string(), intrinsics_, DepthReadOptions{});
+    DepthReadOptions read_options;
+    read_options.millimetre_fix =
+        "gads-driver reads float depth files as metres: write metres (or 16-bit PNGs in mm)";
+    const DepthImage image = ReadDepthImage(path.string(), intrinsics_, read_options);
     std::optional<Pose> X_WC = X_WC_;
     const std::string index = FrameIndexOf(path.string());  // depth_N, or depth
     const fs::path pose_file =

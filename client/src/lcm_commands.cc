@@ -175,7 +175,10 @@ int RunSend(const SendOptions& o) {
   if (o.k > 0) overrides.k = o.k;
   overrides.seed = o.seed;
 
-  const DepthReadOptions read_options;
+  DepthReadOptions read_options;
+  read_options.millimetre_fix =
+      "gads send reads float depth files as metres: write metres (or a 16-bit PNG in mm; gads "
+      "plan takes --depth-scale)";
   const DepthImage image = ReadDepthImage(o.depth, o.intrinsics, read_options);
   if (auto target = TargetMaskOf(o.mask, o.roi, image.depth.size())) overrides.target_mask = *target;
   std::optional<Pose> X_WC;

@@ -84,7 +84,7 @@ FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path) {
     }
     return config;
   } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
+    throw InputError(path + ": " + e.what(), e.where());
   }
 }
 

@@ -123,8 +123,7 @@ constexpr double kMaxPlausibleMedianDepth = 20.0;  // [m], LooksLikeMillimetres
 void CheckDepthUnits(const cv::Mat& depth_m, const DepthReadOptions& options,
                      const std::string& name) {
   if (const std::optional<double> median = LooksLikeMillimetres(depth_m, options.range)) {
-    GADS_THROW(name << ": " << MillimetreHint(*median, "use --depth-scale 0.001 (metres per "
-                                                     "depth unit) or write metres"));
+    GADS_THROW(name << ": " << MillimetreHint(*median, options.millimetre_fix));
   }
 }
 
@@ -318,6 +317,12 @@ Json ParseJsonObject(const std::string& text, const std::string& path) {
     const std::size_t at = e.byte > 0 ? static_cast<std::size_t>(e.byte) - 1 : 0;
     GADS_THROW(path << ": invalid JSON at " << LineColumn(text, at) << ": "
                     << ParseErrorReason(e));
+  } catch (const Json::exception& e) {
+    // A number out of range (1e400) and the like: still the file's fault.
+    std::string what = e.what();  // "[json.exception.out_of_range.406] number overflow ..."
+    const std::size_t end = what.rfind("[json.exception", 0) == 0 ? what.find("] ") : std::string::npos;
+    if (end != std::string::npos) what = what.substr(end + 2);
+    GADS_THROW(path << ": invalid JSON: " << what);
   }
   GADS_THROW_UNLESS(j.is_object(), path << ": expected a JSON object at the top level");
   return j;
@@ -1016,6 +1021,15 @@ std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
   return CheckCameraPoseAgainstTable(X_WC, X_CT, numbers, pose_path, "quaternion_wxyz");
 }
 
+namespace {
+
+// [±1, 0, 0, 0]: the identity rotation.
+bool IsIdentityQuaternion(const Eigen::Vector4d& wxyz) {
+  return std::abs(std::abs(wxyz[0]) - wxyz.norm()) < 1e-9;
+}
+
+}  // namespace
+
 std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
                                         const std::optional<Eigen::Vector4d>& written_wxyz,
                                         const std::string& source, const std::string& key) {
@@ -1036,7 +1050,12 @@ std::string CheckCameraPoseAgainstTable(const Pose& X_WC, const Pose& X_CT,
                              << " in W, which has z up), and reading key '" << key
                              << "' as [x, y, z, w] would make it face up: " << key
                              << " looks like x,y,z,w (ROS order): write [w, x, y, z] = [" << v[3]
-                             << ", " << v[0] << ", " << v[1] << ", " << v[2] << "]");
+                             << ", " << v[0] << ", " << v[1] << ", " << v[2] << "]"
+                             << (IsIdentityQuaternion(v)
+                                     ? "; or, if the identity was meant (W = the camera frame): W "
+                                       "must have z up (docs/frames.md), so give no pose for "
+                                       "grasps in the camera frame"
+                                     : ""));
   }
   return source + ": warning: the table faces down in the world frame (normal " + normal.str() +
          " in W): the camera is below the table; W should have z up and the pose should be X_WC "

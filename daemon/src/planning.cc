@@ -21,6 +21,7 @@ JobPlanner::JobPlanner(const PlannerConfig& config, std::unique_ptr<QualityModel
 PlanResult JobPlanner::PlanOverview(const Job& job, const DecodedFrame& frame) {
   PlanResult result =
       planner_->Plan(frame.image, frame.X_WC ? &*frame.X_WC : nullptr, frame.options);
+  CheckFramePose(job, frame, &result);  // before a session is kept for it
   if (result.status == PlanStatus::kOk || result.status == PlanStatus::kNoGrasp) {
     Session session{result.direction, result.X_WV, frame.options};
     session.options.method = result.method;
@@ -51,7 +52,9 @@ PlanResult JobPlanner::PlanSecondSight(const Job& job, const DecodedFrame& frame
   if (frame.options.seed) options.seed = frame.options.seed;
   options.target_mask = frame.options.target_mask;  // this frame's own (or none)
   const Pose X_WV = frame.X_WC ? *frame.X_WC : s.X_WV;
-  return planner_->PlanSecondSight(frame.image, X_WV, s.direction, options);
+  PlanResult result = planner_->PlanSecondSight(frame.image, X_WV, s.direction, options);
+  CheckFramePose(job, frame, &result);
+  return result;
 }
 
 void JobPlanner::CheckFramePose(const Job& job, const DecodedFrame& frame, PlanResult* result) {
@@ -70,10 +73,9 @@ plan_t JobPlanner::Plan(Job& job, Outcome* outcome) {
   try {
     const DecodedFrame frame = DepthFrameToImage(job.frame, limits_);
     const double decode_ms = MsSince(t0);
-    PlanResult result = frame.stage == depth_frame_t::STAGE_OVERVIEW
-                            ? PlanOverview(job, frame)
-                            : PlanSecondSight(job, frame);
-    CheckFramePose(job, frame, &result);
+    const PlanResult result = frame.stage == depth_frame_t::STAGE_OVERVIEW
+                                  ? PlanOverview(job, frame)
+                                  : PlanSecondSight(job, frame);
     plan_t plan = PlanResultToLcm(result);
     plan.timing.queue_ms = MsSince(job.received, t0);
     plan.timing.decode_ms = decode_ms;

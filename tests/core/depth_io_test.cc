@@ -1116,6 +1116,20 @@ TEST(DepthIoPoseSchemaTest, RosOrderQuaternionIsCaughtByTheTable) {
   EXPECT_EQ(CheckCameraPoseAgainstTable(ReadPose(good), X_CT, Eigen::Vector4d(0, 1, 0, 0), "frame",
                                         "X_WC.quaternion_wxyz"),
             "");
+  // Written [1, 0, 0, 0] (the identity, and the ROS order of a straight-down
+  // camera): the hint also says what an identity X_WC would mean.
+  ExpectInputError(
+      [&] {
+        CheckCameraPoseAgainstTable(X_WC, X_CT, Eigen::Vector4d(1, 0, 0, 0), "frame",
+                                    "X_WC.quaternion_wxyz");
+      },
+      {"write [w, x, y, z] = [0, 1, 0, 0]", "if the identity was meant (W = the camera frame)"});
+}
+
+TEST(DepthIoPoseSchemaTest, ANumberOutOfRangeIsAnInputErrorNamingTheFile) {
+  const std::string path = testing::TempDir() + "/overflow.json";
+  WriteBytes(path, R"({"position": [0, 0, 1e400], "quaternion_wxyz": [1, 0, 0, 0]})");
+  ExpectInputError([&] { ReadPose(path); }, {path, "invalid JSON", "number overflow"});
 }
 
 // A real frame's .intr, converted to ROS camera_info YAML and to a K-matrix

@@ -274,6 +274,13 @@ TEST_F(DaemonMemq, AQuaternionInRosOrderIsAnsweredInvalidWithTheHint) {
       << p.message;
   EXPECT_NE(p.message.find("frame of 'r1'"), std::string::npos) << p.message;
   EXPECT_EQ(daemon_->Status().rejected_invalid, 1);
+  // The rejected overview keeps no session: its second sight is unknown.
+  plans_->Clear();
+  FrameEncoding e;
+  Publish(MakeDepthFrame(frame_.image, nullptr, e, 11, "r1", depth_frame_t::STAGE_SECOND_SIGHT));
+  const plan_t second = Answer(11);
+  EXPECT_EQ(second.status, plan_t::STATUS_INVALID_FRAME) << second.message;
+  EXPECT_EQ(daemon_->Status().rejected_unknown_request, 1);
 }
 
 TEST_F(DaemonMemq, SecondSightWithoutOverviewIsRejected) {

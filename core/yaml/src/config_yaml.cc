@@ -18,7 +18,7 @@ auto ParseAt(const std::string& name, const std::string& path, Parse parse) {
   try {
     return parse(name);
   } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
+    throw InputError(path + ": " + e.what(), e.where());
   }
 }
 
@@ -137,7 +137,7 @@ PlannerConfig ReadPlannerConfigFile(const std::string& path) {
     }
     return PlannerConfigFromNode(root, "");
   } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
+    throw InputError(path + ": " + e.what(), e.where());
   }
 }
 

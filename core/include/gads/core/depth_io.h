@@ -24,6 +24,8 @@ struct DepthReadOptions {
   /// 0.001 reads float millimetres.
   double float_scale = 1.0;
   DepthRange range;          ///< depths outside are set to 0 (missing)
+  /// What the millimetre hint tells the user to do (the program's own flag).
+  std::string millimetre_fix = "use --depth-scale 0.001 (metres per depth unit) or write metres";
 
   /// Checks positive finite scales and a valid range.
   bool IsValid(std::string* error) const;
