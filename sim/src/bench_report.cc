@@ -257,8 +257,7 @@ ojson AttemptJson(const BenchAttempt& a) {
   x["direction"] = {{"theta", r.direction.theta}, {"phi", r.direction.phi}};
   x["direction_quality"] = r.direction_quality;
   x["grasp"] = GraspJson(r);
-  x["p_GCm"] = r.p_GCm ? ojson::array({(*r.p_GCm)(0), (*r.p_GCm)(1), (*r.p_GCm)(2)})
-                       : ojson(nullptr);
+  x["p_GCm"] = r.p_GCm ? ojson(Vector3ToJson(*r.p_GCm)) : ojson(nullptr);
   // The execution.
   x["approach_blocked"] = r.approach_blocked;
   x["blocked"] = BlockedJson(r.blocked);
