@@ -42,7 +42,7 @@ if(GADS_BUILD_FUZZERS)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(PCL 1.12 REQUIRED COMPONENTS common features sample_consensus segmentation)
 find_package(Threads REQUIRED)
 
@@ -98,6 +98,9 @@ gads_install_package()
 # Config examples, docs, the license and the systemd unit.
 install(FILES deploy/gadsd.example.yaml deploy/primesense.yaml deploy/sim-legacy-physics.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/gads)
+# The shipped learned quality model (network, sidecar, reference pair).
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gads/models
+        FILES_MATCHING PATTERN "gads-fcq*")
 install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 if(GADS_BUILD_DAEMON)

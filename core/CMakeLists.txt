@@ -18,6 +18,7 @@ add_library(gads_core
   src/quality_model.cc
   src/analytic_quality_model.cc
   src/analytic_quality_model_reference.cc
+  src/learned_quality_model.cc
   src/thread_pool.cc
   src/cem.cc
   src/grasp_collision.cc
@@ -35,7 +36,7 @@ target_include_directories(gads_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gads_core
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc pcl_common lz4 Threads::Threads ${CMAKE_DL_LIBS}
+  PRIVATE opencv_imgproc opencv_dnn pcl_common lz4 Threads::Threads ${CMAKE_DL_LIBS}
           nlohmann_json::nlohmann_json yaml-cpp)
 # imgcodecs is opened with dlopen() on first use (image_codecs.h says why): only
 # its headers and soname are needed here.
@@ -43,6 +44,11 @@ target_include_directories(gads_core SYSTEM PRIVATE
   $<TARGET_PROPERTY:opencv_imgcodecs,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_definitions(gads_core PRIVATE
   GADS_IMGCODECS_SONAME="$<TARGET_SONAME_FILE_NAME:opencv_imgcodecs>")
+# The shipped learned quality model (models/, docs/learned-model.md): looked
+# up installed first, then in the source tree (ResolveModelFile).
+target_compile_definitions(gads_core PRIVATE
+  GADS_MODEL_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gads/models"
+  GADS_MODEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}/models")
 # PCL 1.13 exports no imported targets for its components: use its variables,
 # scoped to this target.
 target_include_directories(gads_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -32,6 +32,7 @@ add_library(gads_sim
   src/bench.cc
   src/bench_report.cc
   src/stats.cc
+  src/datagen.cc
 )
 add_library(gads::sim ALIAS gads_sim)
 if(GADS_SIM_GL STREQUAL "OSMesa")
@@ -49,6 +50,11 @@ add_executable(gads-bench apps/gads_bench.cc)
 gads_target_defaults(gads-bench)
 target_link_libraries(gads-bench PRIVATE gads::sim gads::cli_common CLI11::CLI11)
 install(TARGETS gads-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_executable(gads-datagen apps/gads_datagen.cc)
+gads_target_defaults(gads-datagen)
+target_link_libraries(gads-datagen PRIVATE gads::sim gads::cli_common CLI11::CLI11)
+install(TARGETS gads-datagen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(gads-sim apps/gads_sim.cc)
 gads_target_defaults(gads-sim)

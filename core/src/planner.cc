@@ -12,6 +12,7 @@
 
 #include "gads/core/check.h"
 #include "gads/core/grasp_collision.h"
+#include "gads/core/learned_quality_model.h"
 #include "gads/core/limits.h"
 #include "gads/core/thread_pool.h"
 #include "gads/core/validate.h"
@@ -137,6 +138,24 @@ DirectionScore ParseDirectionScore(const std::string& name) {
   GADS_THROW("direction_score '" << name << "' is unknown; expected one of: entries, centres");
 }
 
+const char* ToString(QualityModelKind kind) {
+  return kind == QualityModelKind::kLearned ? "learned" : "analytic";
+}
+
+QualityModelKind ParseQualityModelKind(const std::string& name) {
+  if (name == "analytic") return QualityModelKind::kAnalytic;
+  if (name == "learned") return QualityModelKind::kLearned;
+  GADS_THROW("quality_model '" << name << "' is unknown; expected one of: analytic, learned");
+}
+
+std::unique_ptr<QualityModel> MakeQualityModel(const PlannerConfig& config) {
+  if (config.quality_model == QualityModelKind::kLearned) {
+    return std::make_unique<LearnedQualityModel>(ResolveModelFile(config.model_file),
+                                                 config.gripper, config.model);
+  }
+  return std::make_unique<AnalyticQualityModel>(config.gripper, config.model);
+}
+
 const char* ToString(PlanStatus status) {
   switch (status) {
     case PlanStatus::kOk: return "ok";
@@ -184,6 +203,17 @@ bool AlternativesConfig::IsValid(std::string* error) const {
 }
 
 namespace {
+Eigen::Matrix3d GraspRotationInView(double psi, const CameraIntrinsics& k);
+}  // namespace
+
+Pose GraspPoseInView(const Grasp4& g, const CameraIntrinsics& view_k) {
+  Pose X_VG = Pose::Identity();
+  X_VG.linear() = GraspRotationInView(g.angle, view_k);
+  X_VG.translation() = view_k.Backproject(g.u, g.v, g.depth);
+  return X_VG;
+}
+
+namespace {
 
 // --------------------------------------------------------------- views --
 
@@ -204,9 +234,7 @@ Eigen::Matrix3d GraspRotationInView(double psi, const CameraIntrinsics& k) {
 // Converts a 4-DoF grasp of a view (camera V at X_TV) into a 6-DoF grasp.
 Grasp6 ToGrasp6(const Grasp4& g, const CameraIntrinsics& view_k, const Pose& X_TV,
                 const Scene& scene, const ApproachDirection& direction) {
-  Pose X_VG = Pose::Identity();
-  X_VG.linear() = GraspRotationInView(g.angle, view_k);
-  X_VG.translation() = view_k.Backproject(g.u, g.v, g.depth);
+  const Pose X_VG = GraspPoseInView(g, view_k);
   Grasp6 out;
   const Pose X_TG = X_TV * X_VG;
   out.X_CG = scene.X_CT * X_TG;
@@ -957,7 +985,7 @@ struct Planner::Impl {
 Planner::Planner(const PlannerConfig& config, std::unique_ptr<QualityModel> model)
     : config_(config), model_(std::move(model)) {
   ThrowIfInvalid(config_, "planner");
-  if (!model_) model_ = std::make_unique<AnalyticQualityModel>(config_.gripper, config_.model);
+  if (!model_) model_ = MakeQualityModel(config_);
   impl_ = std::make_unique<Impl>(config_, *model_);
 }
 

@@ -267,7 +267,7 @@ int FirstFreeGrasp(World* world, const std::vector<GraspCommand>& grasps) {
   return 0;
 }
 
-void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record) {
+void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record, bool clean_up) {
   GADS_THROW_UNLESS(world && record, "ExecuteGrasp: world and record must not be null");
   GADS_THROW_UNLESS(IsRigid(grasp.X_WG, 1e-4), "ExecuteGrasp: X_WG is not a rigid transform");
   const auto& ac = world->config().attempt;
@@ -288,7 +288,7 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
     record->failure = Failure::kPregraspCollision;
     record->phase_ms.approach += NowMs() - t;
     t = NowMs();
-    CleanUp(world, record);
+    if (clean_up) CleanUp(world, record);
     record->phase_ms.settle += NowMs() - t;
     return;
   }
@@ -311,7 +311,7 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
     record->lifted_width = record->closed_width;
     record->outcome = Outcome::kNothingHeld;
     record->failure = Failure::kClosedOnNothing;
-    CleanUp(world, record);
+    if (clean_up) CleanUp(world, record);
     record->phase_ms.settle += NowMs() - t;
     return;
   }
@@ -329,7 +329,7 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
   record->failure = ClassifyExecution(*world, *record, pinched, still_pinched);
   record->phase_ms.lift += NowMs() - t;
   t = NowMs();
-  CleanUp(world, record);
+  if (clean_up) CleanUp(world, record);
   record->phase_ms.settle += NowMs() - t;
 }
 

@@ -7,7 +7,7 @@ gads_add_test(cli_flags_test cli_flags_test.cc LIBS gads::cli_common)
 # --version, --print-config and the deprecated aliases of every program
 # that is built (docs/cli.md).
 set(gads_programs gads=$<TARGET_FILE:gads>)
-foreach(program gadsd gads-sim gads-bench gads-driver)
+foreach(program gadsd gads-sim gads-bench gads-datagen gads-driver)
   if(TARGET ${program})
     list(APPEND gads_programs ${program}=$<TARGET_FILE:${program}>)
   endif()

@@ -6,7 +6,7 @@
 # deprecated aliases (one warning line on stderr); an unknown flag is exit 2;
 # a value out of range names the file and key (gadsd; gads config checks
 # every section).
-#   programs_cli.sh WORKDIR NAME=BINARY ...   (NAME: gads gadsd gads-sim gads-bench gads-driver)
+#   programs_cli.sh WORKDIR NAME=BINARY ...   (NAME: gads gadsd gads-sim gads-bench gads-datagen gads-driver)
 set -u
 work=$1; shift
 rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
@@ -32,7 +32,7 @@ for arg in "$@"; do
   case $out in "$name 0."*"(git "*")") ;; *) bad "$name --version printed '$out'";; esac
   "$bin" --no-such-flag > /dev/null 2>&1; rc=$?
   [ $rc -eq 2 ] || bad "$name --no-such-flag: exit $rc (expected 2)"
-  case $name in gads) pc="$bin config --print-config";; gadsd|gads-sim|gads-bench) pc="$bin --print-config";; *) continue;; esac
+  case $name in gads) pc="$bin config --print-config";; gadsd|gads-sim|gads-bench|gads-datagen) pc="$bin --print-config";; *) continue;; esac
   $pc --config all.yaml > "$name.yaml" 2> "$name.err" || bad "$name --print-config --config all.yaml: exit $?: $(cat "$name.err")"
   for key in 'planner:' 'daemon:' 'sim:' 'k: 3' 'heartbeat_period: 2' 'lift_height: 0.25'; do
     grep -q "$key" "$name.yaml" || bad "$name --print-config lacks '$key'"

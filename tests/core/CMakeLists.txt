@@ -9,6 +9,7 @@ gads_add_test(reprojection_test reprojection_test.cc)
 gads_add_test(synthetic_scene_test synthetic_scene_test.cc)
 gads_add_test(real_data_test real_data_test.cc LIBS opencv_imgcodecs opencv_imgproc)
 gads_add_test(quality_model_test quality_model_test.cc)
+gads_add_test(learned_quality_model_test learned_quality_model_test.cc)
 # The optimised analytic model against its reference (internal header).
 gads_add_test(analytic_reference_test analytic_reference_test.cc)
 target_include_directories(analytic_reference_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

@@ -2,6 +2,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "gads/core/depth_io.h"
@@ -294,9 +295,12 @@ TEST(Planner, SecondSightGraspsTheObjectSeenFromTheChosenViewpoint) {
   EXPECT_EQ(final_plan.direction.theta, overview.direction.theta);
 }
 
-TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
-  GADS_REQUIRE_REAL_DATA(dir);
-  Planner planner(PrimesenseConfig());
+// Plans with `config` on the first three frames of both shared real sets: at
+// least `min_planned` of the six plans find a grasp, and every grasp centre
+// projects into the frame's object mask.
+void ExpectRealFrameGraspsInsideTheMasks(const std::string& dir, const PlannerConfig& config,
+                                         int min_planned) {
+  Planner planner(config);
   int inside = 0, total = 0;
   for (const std::string set : {"single_object-primesense", "clutter-primesense"}) {
     for (int i = 0; i < 3; ++i) {
@@ -306,7 +310,10 @@ TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
       const Pose& X_WC = f.X_WC;
       const cv::Mat& mask = f.mask;
       const PlanResult r = planner.Plan(image, &X_WC);
-      ASSERT_EQ(r.status, PlanStatus::kOk) << set << " " << i << ": " << r.message;
+      if (r.status != PlanStatus::kOk) {
+        std::cout << set << " " << i << ": " << ToString(r.status) << ": " << r.message << "\n";
+        continue;
+      }
       ++total;
       const Eigen::Vector2d px = r.grasp->input_pixel;
       const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
@@ -322,7 +329,24 @@ TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
       else ADD_FAILURE() << set << " frame " << i << ": grasp pixel (" << u << ", " << v << ") outside the mask";
     }
   }
+  EXPECT_GE(total, min_planned);
   EXPECT_EQ(inside, total);
+}
+
+TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
+  GADS_REQUIRE_REAL_DATA(dir);
+  ExpectRealFrameGraspsInsideTheMasks(dir, PrimesenseConfig(), 6);
+}
+
+// The same with the shipped learned model (issue 10: grasps on the masked
+// objects of real frames). Its qualities on these real frames are about a
+// third of the analytic model's (docs/learned-model.md): single_object frame 2
+// falls below min_quality (no_grasp); the other five plan, on the objects.
+TEST(Planner, RealFramesLearnedModelGraspCentreProjectsIntoAnObjectMask) {
+  GADS_REQUIRE_REAL_DATA(dir);
+  PlannerConfig config = PrimesenseConfig();
+  config.quality_model = QualityModelKind::kLearned;
+  ExpectRealFrameGraspsInsideTheMasks(dir, config, 5);
 }
 
 // Full-size selection keeps each worker's best view: the chosen direction's

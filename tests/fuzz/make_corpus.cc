@@ -263,7 +263,8 @@ int Main(int argc, char** argv) {
   // Configs, by section (the deploy/*.yaml seeds are copies), and the
   // dictionary: every key and name of the schema, the other enum names,
   // YAML syntax.
-  const YAML::Node gadsd = YAML::Load(yaml::DumpGadsdConfig(GadsdConfig{}));
+  const GadsdConfig gadsd_defaults;
+  const YAML::Node gadsd = YAML::Load(yaml::DumpGadsdConfig(gadsd_defaults));
   const YAML::Node sim = YAML::Load(sim::DumpSimConfig(sim::SimFileConfig{}));
   WriteConfigSections(out / "yaml_config", "planner", gadsd["planner"]);
   WriteConfigSections(out / "yaml_config", "daemon", gadsd["daemon"]);

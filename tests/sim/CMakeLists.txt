@@ -12,6 +12,7 @@ target_compile_definitions(sim_objects_test PRIVATE
 gads_add_test(sim_physics_test sim_physics_test.cc LIBS gads::sim)
 gads_add_test(sim_bench_test sim_bench_test.cc LIBS gads::sim nlohmann_json::nlohmann_json)
 gads_add_test(sim_stats_test sim_stats_test.cc LIBS gads::sim)
+gads_add_test(sim_datagen_test sim_datagen_test.cc LIBS gads::sim)
 
 # gads-sim on bad inputs and failures: exit 2 naming the file, no outputs left.
 if(TARGET gads-sim)
@@ -58,3 +59,17 @@ if(TARGET gads-bench)
             ${CMAKE_CURRENT_BINARY_DIR}/slurm_array)
   set_tests_properties(sim.slurm_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 PROCESSORS 2)
 endif()
+# The learned quality model's pipeline end to end on a tiny run: gads-datagen
+# -> sim/learn/train.py --quick -> export -> `gads plan` with the model
+# (docs/learned-model.md). Needs deploy/install-train-deps.sh.
+if(TARGET gads-datagen AND TARGET gads)
+  add_test(NAME sim.learned_pipeline
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/learned_pipeline.sh $<TARGET_FILE:gads-datagen>
+            $<TARGET_FILE:gads> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/learned_pipeline)
+  set_tests_properties(sim.learned_pipeline PROPERTIES TIMEOUT 300 PROCESSORS 2)
+endif()
+# The training code's own checks (normalisation as the C++ does it, ROC-AUC,
+# the sidecar YAML, the channel layout).
+add_test(NAME sim.learn_unit
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/sim/learn/test_learn.py)
+set_tests_properties(sim.learn_unit PROPERTIES TIMEOUT 120)

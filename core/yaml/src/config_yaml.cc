@@ -36,6 +36,12 @@ WorkspaceFrame EnumFromYaml(const std::string& name, WorkspaceFrame*, const std:
   return ParseAt(name, path, ParseWorkspaceFrame);
 }
 
+std::string EnumToYaml(QualityModelKind value) { return ToString(value); }
+
+QualityModelKind EnumFromYaml(const std::string& name, QualityModelKind*, const std::string& path) {
+  return ParseAt(name, path, ParseQualityModelKind);
+}
+
 std::string EnumToYaml(DirectionScore value) { return ToString(value); }
 
 DirectionScore EnumFromYaml(const std::string& name, DirectionScore*, const std::string& path) {

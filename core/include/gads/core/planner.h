@@ -59,6 +59,18 @@ const char* ToString(DirectionScore score);
 /// Parses "entries" or "centres"; throws InputError listing both.
 DirectionScore ParseDirectionScore(const std::string& name);
 
+/// Which 4-DoF quality model the planner runs (issue 10).
+enum class QualityModelKind {
+  kAnalytic,  ///< the geometric model (AnalyticQualityModel)
+  kLearned,   ///< the learned network re-scoring the analytic model's feasible grasps
+              ///< (LearnedQualityModel, planner.model_file)
+};
+
+/// "analytic", "learned".
+const char* ToString(QualityModelKind kind);
+/// Parses "analytic" or "learned"; throws InputError listing both.
+QualityModelKind ParseQualityModelKind(const std::string& name);
+
 /// Alternatives across directions (issue 9, item 5): besides the grasps of
 /// the chosen direction, a plan carries the best collision-free grasp of
 /// each of the next-best distinct evaluated directions, so that an arm that
@@ -118,6 +130,12 @@ struct PlannerConfig {
   CemConfig random_cem{24, 12, 2, 3, 0.25};  ///< CEM from m uniform seeds
   GripperConfig gripper;                  ///< gripper geometry
   AnalyticModelConfig model;              ///< analytic quality model
+  /// The quality model: analytic (default) or learned. The learned model
+  /// uses `model` and `gripper` too (for its geometry, docs/learned-model.md).
+  QualityModelKind quality_model = QualityModelKind::kAnalytic;
+  /// ONNX file of the learned model (its sidecar .yaml beside it); "" = the
+  /// shipped model (ResolveModelFile). Read only with quality_model: learned.
+  std::string model_file;
   /// 3-D collision check of the returned grasps (palm, fingers, approach
   /// sweep over gripper.pregrasp_distance, table) against the frame's cloud.
   CollisionConfig collision;
@@ -243,13 +261,23 @@ struct PlanResult {
   cv::Mat view_quality;                      ///< CV_32FC1 max quality per centre
 };
 
+/// Pose X_VG of 4-DoF grasp `g` of a view with intrinsics `view_k`: its
+/// grasp point back-projected at g.depth, z_G along the optical axis, x_G
+/// the closing axis at image angle g.angle.
+Pose GraspPoseInView(const Grasp4& g, const CameraIntrinsics& view_k);
+
+/// The quality model `config` names: the analytic model of config.gripper
+/// and config.model, or the learned one from config.model_file. Throws
+/// InputError naming the model file when it cannot be loaded.
+std::unique_ptr<QualityModel> MakeQualityModel(const PlannerConfig& config);
+
 /// The planner.
 class Planner {
  public:
   /// Validates `config` (throws InputError naming the field) and starts the
   /// worker pool; the config is used as given (nothing in it is rewritten).
-  /// `model`: the quality model (nullptr: the analytic model from
-  /// config.gripper/config.model); the planner takes ownership.
+  /// `model`: the quality model (nullptr: MakeQualityModel(config)); the
+  /// planner takes ownership.
   explicit Planner(const PlannerConfig& config,
                    std::unique_ptr<QualityModel> model = nullptr);
   ~Planner();

@@ -173,8 +173,12 @@ int FirstFreeGrasp(World* world, const std::vector<GraspCommand>& grasps);
 
 /// Executes `grasp` (pre-grasp check, approach, close, lift, success check,
 /// clean-up: held and fallen objects to the drop zone, gripper home, settle)
-/// and fills the execution fields of `record`.
-void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record);
+/// and fills the execution fields of `record`. `clean_up` false skips the
+/// clean-up (the world is left as the lift left it; objects_after and
+/// fallen stay unset): for callers that restore a saved state next
+/// (gads-datagen).
+void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record,
+                  bool clean_up = true);
 
 /// One full attempt with plans from `backend`.
 AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backend,

@@ -140,6 +140,11 @@ std::string EnumToYaml(DirectionScore value);
 /// Parses "entries" or "centres"; throws InputError naming `path` and the choices.
 DirectionScore EnumFromYaml(const std::string& name, DirectionScore*, const std::string& path);
 
+/// "analytic", "learned" (names of ToString(QualityModelKind)).
+std::string EnumToYaml(QualityModelKind value);
+/// Parses "analytic" or "learned"; throws InputError naming `path` and the choices.
+QualityModelKind EnumFromYaml(const std::string& name, QualityModelKind*, const std::string& path);
+
 /// "gads", "top-down", ... (names of ToString(Method)).
 std::string EnumToYaml(Method method);
 /// Parses a method name; throws InputError naming `path` and the choices.
@@ -165,6 +170,8 @@ template <class A> void Serialize(A* a, PlannerConfig* c) {
   a->Visit("random_cem", &c->random_cem);
   a->Visit("gripper", &c->gripper);
   a->Visit("model", &c->model);
+  a->Visit("quality_model", &c->quality_model);
+  a->Visit("model_file", &c->model_file);
   a->Visit("collision", &c->collision);
   a->Visit("alternatives", &c->alternatives);
 }

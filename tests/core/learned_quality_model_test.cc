@@ -1,0 +1,232 @@
+// Tests of the learned quality model (docs/learned-model.md): the shipped
+// model loads and gives the analytic layout and ranges, its C++ output equals
+// the exported reference pair, bad model files are errors naming the file,
+// and the input normalisation follows the documented rule.
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "gads/core/check.h"
+#include "gads/core/learned_quality_model.h"
+#include "gads/core/planner.h"
+#include "gads/core/synthetic_scene.h"
+
+namespace gads {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A float32 C-order .npy file: its shape and values.
+struct NpyArray {
+  std::vector<int> shape;
+  std::vector<float> values;
+};
+
+NpyArray ReadFloatNpy(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  EXPECT_TRUE(f.good()) << path;
+  char magic[8];
+  f.read(magic, 8);
+  unsigned char len[2];
+  f.read(reinterpret_cast<char*>(len), 2);
+  std::string header(len[0] | (len[1] << 8), '\0');
+  f.read(header.data(), static_cast<std::streamsize>(header.size()));
+  EXPECT_NE(header.find("'<f4'"), std::string::npos) << path << ": " << header;
+  EXPECT_NE(header.find("False"), std::string::npos) << path << ": Fortran order";
+  NpyArray a;
+  const auto open = header.find('(');
+  const auto close = header.find(')');
+  std::string dims = header.substr(open + 1, close - open - 1);
+  std::size_t n = 1;
+  for (std::size_t p = 0; p < dims.size();) {
+    const auto comma = dims.find(',', p);
+    const std::string d = dims.substr(p, comma == std::string::npos ? std::string::npos : comma - p);
+    if (d.find_first_not_of(' ') != std::string::npos) {
+      a.shape.push_back(std::stoi(d));
+      n *= a.shape.back();
+    }
+    if (comma == std::string::npos) break;
+    p = comma + 1;
+  }
+  a.values.resize(n);
+  f.read(reinterpret_cast<char*>(a.values.data()), static_cast<std::streamsize>(n * sizeof(float)));
+  EXPECT_TRUE(f.good()) << path << ": short file";
+  return a;
+}
+
+std::string ShippedModel() { return ResolveModelFile(""); }
+
+/// A folder of the test's own, removed at the end.
+class TempDir {
+ public:
+  TempDir() : path_(fs::temp_directory_path() / ("gads-learned-" + std::to_string(::getpid()) + "-" +
+                                                  std::to_string(counter_++))) {
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  static inline int counter_ = 0;
+  fs::path path_;
+};
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(LearnedQualityModelTest, ShippedModelHasTheAnalyticLayoutAndQualitiesInRange) {
+  PlannerConfig config;
+  config.quality_model = QualityModelKind::kLearned;
+  const auto model = MakeQualityModel(config);
+  ASSERT_EQ(model->name(), "learned");
+  EXPECT_EQ(model->layout().num_angles, config.model.layout.num_angles);
+  EXPECT_EQ(model->layout().num_depths, config.model.layout.num_depths);
+  EXPECT_EQ(model->layout().stride, config.model.layout.stride);
+
+  const SyntheticScene scene = MakeClutterScene(10, 0.13, 3);
+  const CameraIntrinsics k = DefaultSyntheticIntrinsics().Scaled(256, 256);
+  const cv::Mat depth = RenderSyntheticScene(scene, k, StraightDownCamera(0.62)).depth;
+  const AnalyticQualityModel analytic(config.gripper, config.model);
+  QualityTensor learned_t, analytic_t;
+  auto s1 = model->MakeScratch();
+  auto s2 = analytic.MakeScratch();
+  model->Evaluate(depth, k, s1.get(), &learned_t);
+  analytic.Evaluate(depth, k, s2.get(), &analytic_t);
+  ASSERT_EQ(learned_t.rows, 64);
+  ASSERT_EQ(learned_t.cols, 64);
+  ASSERT_EQ(learned_t.size(), analytic_t.size());
+  int feasible = 0, differ = 0;
+  for (std::size_t i = 0; i < learned_t.size(); ++i) {
+    const float q = learned_t.quality[i];
+    ASSERT_GE(q, 0.0f);
+    ASSERT_LE(q, 1.0f);
+    if (analytic_t.quality[i] == 0.0f) {
+      ASSERT_EQ(q, 0.0f) << "entry " << i << ": infeasible for the analytic model";
+    } else {
+      ++feasible;
+      differ += std::abs(q - analytic_t.quality[i]) > 1e-3f;
+    }
+  }
+  EXPECT_GT(feasible, 100);
+  EXPECT_GT(differ, feasible / 2) << "the network re-scores the feasible grasps";
+  // Geometry is the analytic model's.
+  EXPECT_EQ(learned_t.top_depth, analytic_t.top_depth);
+  EXPECT_EQ(learned_t.opening, analytic_t.opening);
+  EXPECT_EQ(learned_t.depth_offsets, analytic_t.depth_offsets);
+}
+
+TEST(LearnedQualityModelTest, OutputEqualsTheExportedReferenceWithin1e4) {
+  const LearnedQualityModel model(ShippedModel(), GripperConfig{}, AnalyticModelConfig{});
+  ASSERT_FALSE(model.info().reference_input.empty());
+  const NpyArray in = ReadFloatNpy(model.info().reference_input);
+  const NpyArray want = ReadFloatNpy(model.info().reference_output);
+  ASSERT_EQ(in.shape.size(), 4u);
+  cv::Mat blob(4, in.shape.data(), CV_32F, const_cast<float*>(in.values.data()));
+  auto scratch = model.MakeScratch();
+  const cv::Mat got = model.RunNetwork(blob, scratch.get());
+  ASSERT_EQ(want.shape.size(), 4u);
+  for (int d = 0; d < 4; ++d) ASSERT_EQ(got.size[d], want.shape[d]) << "dim " << d;
+  const float* g = got.ptr<float>();
+  double worst = 0;
+  for (std::size_t i = 0; i < want.values.size(); ++i)
+    worst = std::max(worst, static_cast<double>(std::abs(g[i] - want.values[i])));
+  EXPECT_LE(worst, 1e-4);
+}
+
+TEST(LearnedQualityModelTest, MissingModelFileIsAnErrorNamingIt) {
+  PlannerConfig config;
+  config.quality_model = QualityModelKind::kLearned;
+  config.model_file = "/nonexistent/net.onnx";
+  const std::string e = ErrorOf([&] { MakeQualityModel(config); });
+  EXPECT_NE(e.find("/nonexistent/net.onnx"), std::string::npos) << e;
+  EXPECT_NE(e.find("no such file"), std::string::npos) << e;
+}
+
+TEST(LearnedQualityModelTest, MalformedFilesAreErrorsNamingTheFileAndField) {
+  TempDir dir;
+  const std::string shipped = ShippedModel();
+  const std::string sidecar = fs::path(shipped).replace_extension(".yaml").string();
+  std::ifstream in(sidecar);
+  const std::string good_yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+
+  // The network is not ONNX.
+  WriteText(dir / "bad.onnx", "this is not a protobuf");
+  WriteText(dir / "bad.yaml", good_yaml);
+  std::string e = ErrorOf([&] {
+    LearnedQualityModel m((dir / "bad.onnx").string(), GripperConfig{}, AnalyticModelConfig{});
+  });
+  EXPECT_NE(e.find((dir / "bad.onnx").string()), std::string::npos) << e;
+
+  // No sidecar.
+  fs::copy_file(shipped, dir / "lonely.onnx");
+  e = ErrorOf([&] {
+    LearnedQualityModel m((dir / "lonely.onnx").string(), GripperConfig{}, AnalyticModelConfig{});
+  });
+  EXPECT_NE(e.find("lonely.yaml"), std::string::npos) << e;
+
+  // A sidecar without layout.num_depths.
+  fs::copy_file(shipped, dir / "nolayout.onnx");
+  WriteText(dir / "nolayout.yaml",
+            "format: gads-learned-quality-model/1\nlayout: {num_angles: 16, stride: 4}\n"
+            "input: {scale: 0.05, clip: 4}\n");
+  e = ErrorOf([&] {
+    LearnedQualityModel m((dir / "nolayout.onnx").string(), GripperConfig{}, AnalyticModelConfig{});
+  });
+  EXPECT_NE(e.find("nolayout.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("layout.num_depths"), std::string::npos) << e;
+
+  // A layout other than the planner's.
+  AnalyticModelConfig eight;
+  eight.layout.num_angles = 8;
+  e = ErrorOf([&] { LearnedQualityModel m(shipped, GripperConfig{}, eight); });
+  EXPECT_NE(e.find("num_angles 16"), std::string::npos) << e;
+  EXPECT_NE(e.find("planner.model.layout"), std::string::npos) << e;
+}
+
+TEST(LearnedQualityModelTest, NormalisationUsesTheLowerMedianAndClips) {
+  cv::Mat depth(2, 4, CV_32FC1);
+  const float values[] = {0.50f, 0.60f, 0.0f, 0.70f, 0.55f, 2.0f, 0.52f, 0.0f};
+  std::memcpy(depth.data, values, sizeof(values));
+  // Known: 0.50 0.60 0.70 0.55 2.0 0.52 (6 values): sorted 0.50 0.52 0.55 0.60
+  // 0.70 2.0; the lower middle is 0.55.
+  std::vector<float> buffer;
+  cv::Mat blob;
+  NormaliseLearnedInput(depth, 2, 4, LearnedInputNormalisation{0.05, 4.0}, &buffer, &blob);
+  ASSERT_EQ(blob.dims, 4);
+  const float* x = blob.ptr<float>();
+  EXPECT_NEAR(x[0], (0.50f - 0.55f) / 0.05f, 1e-5);
+  EXPECT_NEAR(x[1], (0.60f - 0.55f) / 0.05f, 1e-5);
+  EXPECT_EQ(x[2], 4.0f);  // unknown: far
+  EXPECT_NEAR(x[4], 0.0f, 1e-6);
+  EXPECT_EQ(x[5], 4.0f);  // clipped
+  EXPECT_EQ(x[7], 4.0f);
+}
+
+TEST(LearnedQualityModelTest, QualityModelKindParsesBothNamesAndRejectsOthers) {
+  EXPECT_EQ(ParseQualityModelKind("learned"), QualityModelKind::kLearned);
+  EXPECT_EQ(ParseQualityModelKind("analytic"), QualityModelKind::kAnalytic);
+  const std::string e = ErrorOf([] { ParseQualityModelKind("fcgqcnn"); });
+  EXPECT_NE(e.find("analytic, learned"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace gads
