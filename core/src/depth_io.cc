@@ -872,26 +872,31 @@ cv::Mat ReadDepthMap(const std::string& path, const DepthReadOptions& options) {
   return depth;
 }
 
+std::string NpyPreamble(const std::string& descr, const std::vector<int>& shape) {
+  std::ostringstream dict;
+  dict << "{'descr': '" << descr << "', 'fortran_order': False, 'shape': (";
+  for (std::size_t i = 0; i < shape.size(); ++i) dict << (i ? ", " : "") << shape[i];
+  dict << (shape.size() == 1 ? ",), }" : "), }");
+  std::string header = dict.str();
+  // Pad with spaces and a final newline so the data starts at a multiple of
+  // 64 bytes (numpy's own alignment).
+  const std::size_t unpadded = 10 + header.size() + 1;
+  header.append((64 - unpadded % 64) % 64, ' ');
+  header.push_back('\n');
+  std::string bytes = "\x93NUMPY";
+  bytes.push_back('\x01');
+  bytes.push_back('\x00');
+  bytes.push_back(static_cast<char>(header.size() & 0xff));
+  bytes.push_back(static_cast<char>((header.size() >> 8) & 0xff));
+  return bytes + header;
+}
+
 void WriteDepthMap(const std::string& path, const cv::Mat& depth_m) {
   GADS_THROW_UNLESS(!depth_m.empty() && depth_m.type() == CV_32FC1,
                     path << ": depth map to write must be a non-empty CV_32FC1 (metres)");
   const std::string ext = LowerExtension(path);
   if (ext == ".npy") {
-    std::ostringstream dict;
-    dict << "{'descr': '<f4', 'fortran_order': False, 'shape': (" << depth_m.rows << ", "
-         << depth_m.cols << "), }";
-    std::string header = dict.str();
-    // Pad with spaces and a final newline so the data starts at a multiple of
-    // 64 bytes (numpy's own alignment).
-    const std::size_t unpadded = 10 + header.size() + 1;
-    header.append((64 - unpadded % 64) % 64, ' ');
-    header.push_back('\n');
-    std::string bytes = "\x93NUMPY";
-    bytes.push_back('\x01');
-    bytes.push_back('\x00');
-    bytes.push_back(static_cast<char>(header.size() & 0xff));
-    bytes.push_back(static_cast<char>((header.size() >> 8) & 0xff));
-    bytes += header;
+    std::string bytes = NpyPreamble("<f4", {depth_m.rows, depth_m.cols});
     bytes.reserve(bytes.size() + depth_m.total() * 4);
     for (int r = 0; r < depth_m.rows; ++r) {
       const float* row = depth_m.ptr<float>(r);

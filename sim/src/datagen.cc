@@ -18,6 +18,7 @@
 
 #include "gads/core/check.h"
 #include "gads/core/depth_image.h"
+#include "gads/core/depth_io.h"
 #include "gads/core/validate.h"
 #include "gads/sim/attempt.h"
 #include "gads/sim/renderer.h"
@@ -430,22 +431,12 @@ bool DatagenOptions::IsValid(std::string* error) const {
 
 void WriteNpyArray(const std::string& path, const std::string& descr,
                    const std::vector<int>& shape, const void* data, std::size_t bytes) {
-  std::string dims;
-  for (std::size_t i = 0; i < shape.size(); ++i) dims += std::to_string(shape[i]) + ",";
-  if (shape.size() > 1) dims.pop_back();
-  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + dims + "), }";
-  const std::size_t unpadded = 10 + header.size() + 1;
-  header.append((64 - unpadded % 64) % 64, ' ');
-  header += '\n';
+  const std::string preamble = NpyPreamble(descr, shape);
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary);
     GADS_THROW_UNLESS(f.good(), path << ": cannot be written");
-    const unsigned short len = static_cast<unsigned short>(header.size());
-    f.write("\x93NUMPY\x01\x00", 8);
-    const char le[2] = {static_cast<char>(len & 0xff), static_cast<char>(len >> 8)};
-    f.write(le, 2);
-    f.write(header.data(), static_cast<std::streamsize>(header.size()));
+    f.write(preamble.data(), static_cast<std::streamsize>(preamble.size()));
     f.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
     GADS_THROW_UNLESS(f.good(), path << ": write failed");
   }

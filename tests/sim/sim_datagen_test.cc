@@ -97,7 +97,7 @@ TEST(Datagen, NpyHeaderIsVersion1AlignedTo64) {
   EXPECT_EQ(bytes.substr(0, 8), std::string("\x93NUMPY\x01\x00", 8));
   const std::size_t header = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
   EXPECT_EQ((10 + header) % 64, 0u);
-  EXPECT_NE(bytes.find("'shape': (2,3)"), std::string::npos) << bytes.substr(10, header);
+  EXPECT_NE(bytes.find("'shape': (2, 3)"), std::string::npos) << bytes.substr(10, header);
   EXPECT_EQ(bytes.substr(10 + header), std::string(reinterpret_cast<const char*>(data), 6));
   EXPECT_EQ(bytes[10 + header - 1], '\n');
 }

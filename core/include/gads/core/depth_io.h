@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -54,6 +55,11 @@ std::string MillimetreHint(double median, const std::string& fix);
 /// converted to metres.
 cv::Mat ParseNpyDepth(const std::string& bytes, const std::string& name,
                       const DepthReadOptions& options);
+
+/// The bytes of a version 1.0 .npy file that precede its data: magic, header
+/// length and the header dict for C-order `descr` (e.g. "<f4", "|u1") and
+/// `shape`, padded so that the data starts at a multiple of 64 bytes.
+std::string NpyPreamble(const std::string& descr, const std::vector<int>& shape);
 
 /// Writes a CV_32FC1 metres depth map: .npy as float32 metres H x W, .png as
 /// 16-bit millimetres (rounded, clamped to 65535), .tif/.tiff/.exr as float.

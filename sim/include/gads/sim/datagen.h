@@ -60,7 +60,8 @@ struct DatagenSummary {
 DatagenSummary RunDatagen(const PlannerConfig& planner_config, const SimConfig& sim_config,
                           const std::vector<ObjectSpec>& objects, const DatagenOptions& options);
 
-/// Writes an .npy array (C order). `descr`: "<f4" or "|u1"; `data` holds
+/// Writes an .npy array (C order; header: gads::NpyPreamble), through a
+/// temporary file renamed into place. `descr`: "<f4" or "|u1"; `data` holds
 /// the product of `shape` elements of that type. Throws InputError naming
 /// the file when it cannot be written.
 void WriteNpyArray(const std::string& path, const std::string& descr,
