@@ -19,6 +19,7 @@ network:
   channel_index: "a*K + k"
   macs_per_256x256: 53084160
   parameters: 12688
+  receptive_field: 65
 training:
   seed: 1
   threads: 2

@@ -1,12 +1,15 @@
 #include "gads/core/learned_quality_model.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 
 #include <opencv2/dnn.hpp>
+#include <opencv2/dnn/all_layers.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "gads/core/check.h"
@@ -32,6 +35,7 @@ class LearnedScratch final : public QualityScratch {
   cv::dnn::Net net;
   std::unique_ptr<QualityScratch> analytic;
   std::vector<float> median_buffer;
+  std::vector<float> features;  // one cell's head input
   cv::Mat blob;
 };
 
@@ -61,6 +65,18 @@ std::string BesideSidecar(const std::string& yaml_path, const std::string& file)
   return p.is_absolute() ? file : (fs::path(yaml_path).parent_path() / p).string();
 }
 
+// Whether any of q[0..n) (qualities: >= 0, finite) is > 0: an OR of the bit
+// patterns without their sign bits, which the compiler vectorises.
+bool AnyPositive(const float* q, std::size_t n) {
+  std::uint32_t bits = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t b;
+    std::memcpy(&b, q + i, sizeof b);
+    bits |= b & 0x7fffffffu;
+  }
+  return bits != 0;
+}
+
 LearnedScratch* CheckScratch(QualityScratch* scratch) {
   auto* s = dynamic_cast<LearnedScratch*>(scratch);
   GADS_THROW_UNLESS(s != nullptr,
@@ -70,12 +86,11 @@ LearnedScratch* CheckScratch(QualityScratch* scratch) {
 
 }  // namespace
 
-void NormaliseLearnedInput(const cv::Mat& depth, int rows, int cols,
-                           const LearnedInputNormalisation& normalisation,
-                           std::vector<float>* buffer, cv::Mat* blob) {
+float LearnedReferenceDepth(const cv::Mat& depth, int rows, int cols,
+                            std::vector<float>* buffer) {
   GADS_THROW_UNLESS(depth.type() == CV_32FC1 && rows <= depth.rows && cols <= depth.cols &&
                         rows > 0 && cols > 0,
-                    "NormaliseLearnedInput: depth " << depth.cols << "x" << depth.rows
+                    "LearnedReferenceDepth: depth " << depth.cols << "x" << depth.rows
                                                     << " must be CV_32FC1 and cover " << cols
                                                     << "x" << rows);
   buffer->clear();
@@ -85,20 +100,28 @@ void NormaliseLearnedInput(const cv::Mat& depth, int rows, int cols,
       if (d[u] > 0.0f && std::isfinite(d[u])) buffer->push_back(d[u]);
     }
   }
+  if (buffer->empty()) return 0.0f;
+  const auto mid = buffer->begin() + static_cast<std::ptrdiff_t>((buffer->size() - 1) / 2);
+  std::nth_element(buffer->begin(), mid, buffer->end());
+  return *mid;
+}
+
+void NormaliseLearnedWindow(const cv::Mat& depth, const cv::Rect& window, float ref,
+                            const LearnedInputNormalisation& normalisation, cv::Mat* blob) {
+  GADS_THROW_UNLESS(depth.type() == CV_32FC1 && window.width > 0 && window.height > 0 &&
+                        (window & cv::Rect(0, 0, depth.cols, depth.rows)) == window,
+                    "NormaliseLearnedWindow: depth " << depth.cols << "x" << depth.rows
+                                                     << " must be CV_32FC1 and cover the window "
+                                                     << window);
   const float clip = static_cast<float>(normalisation.clip);
   const float inv_scale = static_cast<float>(1.0 / normalisation.scale);
-  float ref = 0.0f;
-  if (!buffer->empty()) {
-    const auto mid = buffer->begin() + static_cast<std::ptrdiff_t>((buffer->size() - 1) / 2);
-    std::nth_element(buffer->begin(), mid, buffer->end());
-    ref = *mid;
-  }
+  const int rows = window.height, cols = window.width;
   const int shape[] = {1, 1, rows, cols};
   if (blob->dims != 4 || blob->size[2] != rows || blob->size[3] != cols || blob->type() != CV_32F)
     blob->create(4, shape, CV_32F);
   float* out = blob->ptr<float>();
   for (int v = 0; v < rows; ++v) {
-    const float* d = depth.ptr<float>(v);
+    const float* d = depth.ptr<float>(window.y + v) + window.x;
     for (int u = 0; u < cols; ++u) {
       const float x = d[u];
       out[v * cols + u] = x > 0.0f && std::isfinite(x)
@@ -106,6 +129,13 @@ void NormaliseLearnedInput(const cv::Mat& depth, int rows, int cols,
                               : clip;
     }
   }
+}
+
+void NormaliseLearnedInput(const cv::Mat& depth, int rows, int cols,
+                           const LearnedInputNormalisation& normalisation,
+                           std::vector<float>* buffer, cv::Mat* blob) {
+  const float ref = LearnedReferenceDepth(depth, rows, cols, buffer);
+  NormaliseLearnedWindow(depth, cv::Rect(0, 0, cols, rows), ref, normalisation, blob);
 }
 
 LearnedModelInfo ReadLearnedModelInfo(const std::string& onnx_path) {
@@ -142,6 +172,12 @@ LearnedModelInfo ReadLearnedModelInfo(const std::string& onnx_path) {
                     path << ": input.scale = " << info.input.scale << ": must be > 0 [m]");
   GADS_THROW_UNLESS(info.input.clip > 0 && std::isfinite(info.input.clip),
                     path << ": input.clip = " << info.input.clip << ": must be > 0");
+  if (const YAML::Node net = root["network"]; net && net.IsMap() && net["receptive_field"]) {
+    info.receptive_field = Required<int>(net, "receptive_field", path, "network.");
+    GADS_THROW_UNLESS(info.receptive_field >= 1,
+                      path << ": network.receptive_field = " << info.receptive_field
+                           << ": must be >= 1 [px]");
+  }
   if (const YAML::Node ref = root["reference"]; ref && ref.IsMap()) {
     if (ref["input"]) info.reference_input = BesideSidecar(path, ref["input"].as<std::string>());
     if (ref["output"]) info.reference_output = BesideSidecar(path, ref["output"].as<std::string>());
@@ -179,6 +215,79 @@ LearnedQualityModel::LearnedQualityModel(const std::string& onnx_path,
   // Parse once here so that a malformed file is an error at start-up, not in
   // the first worker's first view.
   MakeScratch();
+  FindSparseHead();
+}
+
+void LearnedQualityModel::FindSparseHead() {
+  cv::dnn::Net net = cv::dnn::readNetFromONNX(onnx_bytes_.data(), onnx_bytes_.size());
+  const std::vector<cv::String> names = net.getLayerNames();
+  if (names.empty()) return;
+  // The single input of layer `id`, or -1.
+  const auto input_of = [&](int id) {
+    const std::vector<cv::Ptr<cv::dnn::Layer>> in = net.getLayerInputs(id);
+    return in.size() == 1 ? net.getLayerId(in[0]->name) : -1;
+  };
+  int id = net.getLayerId(names.back());
+  while (id > 0 && net.getLayer(id)->type == "Identity") id = input_of(id);
+  if (id <= 0 || net.getLayer(id)->type != "Sigmoid") return;
+  id = input_of(id);
+  if (id <= 0) return;
+  const cv::Ptr<cv::dnn::Layer> layer = net.getLayer(id);
+  const auto* conv = dynamic_cast<const cv::dnn::BaseConvolutionLayer*>(layer.get());
+  const int channels = info_.layout.num_angles * info_.layout.num_depths;
+  if (conv == nullptr || layer->type != "Convolution" || layer->blobs.empty()) return;
+  const cv::Mat& w = layer->blobs[0];
+  const auto ones = [](const std::vector<size_t>& v) {
+    return std::all_of(v.begin(), v.end(), [](size_t x) { return x == 1; });
+  };
+  const auto zeros = [](const std::vector<size_t>& v) {
+    return std::all_of(v.begin(), v.end(), [](size_t x) { return x == 0; });
+  };
+  if (w.dims != 4 || w.size[0] != channels || w.size[2] != 1 || w.size[3] != 1 ||
+      w.type() != CV_32F || !ones(conv->strides) || !ones(conv->dilations) ||
+      !zeros(conv->pads_begin) || !zeros(conv->pads_end))
+    return;
+  const int features_id = input_of(id);
+  if (features_id <= 0) return;
+  SparseHead head;
+  head.features_layer = net.getLayer(features_id)->name;
+  head.num_features = w.size[1];
+  const cv::Mat wc = w.isContinuous() ? w : w.clone();
+  head.weights.assign(wc.ptr<float>(), wc.ptr<float>() + w.total());
+  head.bias.assign(channels, 0.0f);
+  if (layer->blobs.size() > 1 && layer->blobs[1].total() == static_cast<std::size_t>(channels) &&
+      layer->blobs[1].type() == CV_32F) {
+    const cv::Mat b = layer->blobs[1].isContinuous() ? layer->blobs[1] : layer->blobs[1].clone();
+    std::copy(b.ptr<float>(), b.ptr<float>() + channels, head.bias.begin());
+  }
+  // Self-check on a random input: the features and the head must give the
+  // network's own output (else, e.g. a grouped conv, the whole network runs).
+  const int side = 8 * info_.layout.stride;
+  const int shape[] = {1, 1, side, side};
+  cv::Mat blob(4, shape, CV_32F);
+  cv::RNG rng(12345);  // fixed: a load-time check, not a random choice
+  rng.fill(blob, cv::RNG::UNIFORM, -2.0, 2.0);
+  net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  net.setInput(blob);
+  const cv::Mat full = net.forward().clone();
+  net.setInput(blob);
+  const cv::Mat f = net.forward(head.features_layer);
+  if (f.dims != 4 || f.size[1] != head.num_features || full.dims != 4 ||
+      full.size[1] != channels || f.size[2] != full.size[2] || f.size[3] != full.size[3])
+    return;
+  const std::size_t plane = static_cast<std::size_t>(f.size[2]) * f.size[3];
+  const float* fp = f.ptr<float>();
+  const float* qp = full.ptr<float>();
+  for (int ch = 0; ch < channels; ++ch) {
+    for (std::size_t p = 0; p < plane; ++p) {
+      float z = head.bias[ch];
+      for (int i = 0; i < head.num_features; ++i)
+        z += head.weights[static_cast<std::size_t>(ch) * head.num_features + i] * fp[i * plane + p];
+      if (std::abs(1.0f / (1.0f + std::exp(-z)) - qp[ch * plane + p]) > 1e-5f) return;
+    }
+  }
+  head_ = std::move(head);
 }
 
 LearnedQualityModel::~LearnedQualityModel() = default;
@@ -220,37 +329,121 @@ cv::Mat LearnedQualityModel::RunNetwork(const cv::Mat& blob, QualityScratch* scr
   return out;
 }
 
+cv::Mat LearnedQualityModel::RunFeatures(const cv::Mat& blob, QualityScratch* scratch) const {
+  LearnedScratch* s = CheckScratch(scratch);
+  GADS_INVARIANT(has_sparse_head(), "LearnedQualityModel::RunFeatures: no sparse head");
+  const int stride = info_.layout.stride;
+  GADS_THROW_UNLESS(blob.dims == 4 && blob.size[0] == 1 && blob.size[1] == 1 &&
+                        blob.size[2] % stride == 0 && blob.size[3] % stride == 0,
+                    "LearnedQualityModel::RunFeatures: the input must be 1 x 1 x H x W with H "
+                    "and W multiples of " << stride);
+  cv::Mat out;
+  try {
+    s->net.setInput(blob);
+    out = s->net.forward(head_.features_layer);
+  } catch (const cv::Exception& e) {
+    GADS_INVARIANT(false, "model " << info_.onnx_path << ": forward pass failed: " << e.err);
+  }
+  GADS_INVARIANT(out.dims == 4 && out.size[1] == head_.num_features &&
+                     out.size[2] == blob.size[2] / stride && out.size[3] == blob.size[3] / stride,
+                 "model " << info_.onnx_path << ": features are not 1 x " << head_.num_features
+                          << " x H/" << stride << " x W/" << stride);
+  return out;
+}
+
+cv::Rect LearnedQualityModel::NetworkWindow(const QualityTensor& tensor) const {
+  const int rows = tensor.rows, cols = tensor.cols, stride = tensor.stride;
+  const std::size_t bins = static_cast<std::size_t>(tensor.num_angles) * tensor.num_depths;
+  int r0 = rows, r1 = -1, c0 = cols, c1 = -1;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      if (!AnyPositive(tensor.quality.data() + (static_cast<std::size_t>(r) * cols + c) * bins,
+                       bins))
+        continue;
+      r0 = std::min(r0, r);
+      r1 = std::max(r1, r);
+      c0 = std::min(c0, c);
+      c1 = std::max(c1, c);
+    }
+  }
+  if (r1 < 0) return {};
+  if (info_.receptive_field == 0) return {0, 0, cols * stride, rows * stride};
+  // Cell j reads rf input pixels centred within its own s pixels
+  // [j s, j s + s), so rf / 2 + s pixels on each side hold all it reads.
+  // Whole cells keep the window on the network's grid (its offset a multiple
+  // of the stride), so every layer sees the same samples as on the whole view.
+  const int margin = (info_.receptive_field / 2 + stride) / stride;  // [cells]
+  const int x0 = std::max(0, c0 - margin), x1 = std::min(cols, c1 + 1 + margin);
+  const int y0 = std::max(0, r0 - margin), y1 = std::min(rows, r1 + 1 + margin);
+  return {x0 * stride, y0 * stride, (x1 - x0) * stride, (y1 - y0) * stride};
+}
+
 void LearnedQualityModel::Evaluate(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
                                    QualityScratch* scratch, QualityTensor* out,
                                    const cv::Mat* centre_mask) const {
   LearnedScratch* s = CheckScratch(scratch);
   // Geometry (top_depth, opening, depth offsets) and feasibility.
   analytic_.Evaluate(depth, intrinsics, s->analytic.get(), out, centre_mask);
-  const int rows = out->rows, cols = out->cols;
-  if (rows == 0 || cols == 0) return;
-  bool any = false;
-  for (const float q : out->quality) {
-    if (q > 0.0f) {
-      any = true;
-      break;
+  if (out->rows == 0 || out->cols == 0) return;
+  const cv::Rect window = NetworkWindow(*out);
+  if (window.empty()) return;  // nothing feasible: the network cannot change it
+  const int stride = out->stride;
+  const float ref =
+      LearnedReferenceDepth(depth, out->rows * stride, out->cols * stride, &s->median_buffer);
+  NormaliseLearnedWindow(depth, window, ref, info_.input, &s->blob);
+  if (has_sparse_head()) {
+    ApplySparseHead(RunFeatures(s->blob, s), window, &s->features, out);
+  } else {
+    ApplyNetwork(RunNetwork(s->blob, s), window, out);
+  }
+}
+
+void LearnedQualityModel::ApplyNetwork(const cv::Mat& net_out, const cv::Rect& window,
+                                       QualityTensor* out) const {
+  const int stride = out->stride, L = out->num_angles, K = out->num_depths;
+  const int r0 = window.y / stride, c0 = window.x / stride;
+  const int net_rows = window.height / stride, net_cols = window.width / stride;
+  const std::size_t plane = static_cast<std::size_t>(net_rows) * net_cols;
+  const float* q_net = net_out.ptr<float>();
+  for (int r = 0; r < net_rows; ++r) {
+    for (int c = 0; c < net_cols; ++c) {
+      const std::size_t cell = static_cast<std::size_t>(r0 + r) * out->cols + (c0 + c);
+      const std::size_t net_cell = static_cast<std::size_t>(r) * net_cols + c;
+      float* q = out->quality.data() + cell * L * K;
+      for (int ch = 0; ch < L * K; ++ch) {
+        if (q[ch] > 0.0f) q[ch] = std::clamp(q_net[ch * plane + net_cell], 0.0f, 1.0f);
+      }
     }
   }
-  if (!any) return;  // nothing feasible: the network cannot change it
-  const int stride = out->stride;
-  NormaliseLearnedInput(depth, rows * stride, cols * stride, info_.input, &s->median_buffer,
-                        &s->blob);
-  const cv::Mat net_out = RunNetwork(s->blob, s);
-  const int L = out->num_angles, K = out->num_depths;
-  const std::size_t plane = static_cast<std::size_t>(rows) * cols;
-  const float* q_net = net_out.ptr<float>();
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const std::size_t cell = static_cast<std::size_t>(r) * cols + c;
-      float* q = out->quality.data() + cell * L * K;
-      for (int a = 0; a < L; ++a) {
-        for (int k = 0; k < K; ++k, ++q) {
-          if (*q > 0.0f) *q = std::clamp(q_net[(a * K + k) * plane + cell], 0.0f, 1.0f);
+}
+
+void LearnedQualityModel::ApplySparseHead(const cv::Mat& features, const cv::Rect& window,
+                                          std::vector<float>* cell_features,
+                                          QualityTensor* out) const {
+  const int stride = out->stride, channels = out->num_angles * out->num_depths;
+  const int F = head_.num_features;
+  const int r0 = window.y / stride, c0 = window.x / stride;
+  const int net_rows = window.height / stride, net_cols = window.width / stride;
+  const std::size_t plane = static_cast<std::size_t>(net_rows) * net_cols;
+  const float* fp = features.ptr<float>();
+  cell_features->resize(static_cast<std::size_t>(F));
+  float* f = cell_features->data();
+  for (int r = 0; r < net_rows; ++r) {
+    for (int c = 0; c < net_cols; ++c) {
+      const std::size_t cell = static_cast<std::size_t>(r0 + r) * out->cols + (c0 + c);
+      float* q = out->quality.data() + cell * channels;
+      bool gathered = false;
+      for (int ch = 0; ch < channels; ++ch) {
+        if (q[ch] <= 0.0f) continue;
+        if (!gathered) {  // this cell's features, once
+          const std::size_t net_cell = static_cast<std::size_t>(r) * net_cols + c;
+          for (int i = 0; i < F; ++i) f[i] = fp[i * plane + net_cell];
+          gathered = true;
         }
+        const float* w = head_.weights.data() + static_cast<std::size_t>(ch) * F;
+        float z = head_.bias[ch];
+        for (int i = 0; i < F; ++i) z += w[i] * f[i];
+        q[ch] = std::clamp(1.0f / (1.0f + std::exp(-z)), 0.0f, 1.0f);
       }
     }
   }

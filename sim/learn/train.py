@@ -555,6 +555,24 @@ def net_macs(num_channels, h=256, w=256):
     return (h2 * w2 * 8 * 25 + h4 * w4 * (16 * 8 * 9 + 3 * 16 * 16 * 9 + 16 * num_channels))
 
 
+def receptive_field(net):
+    """Width [px] of the input window one output cell reads (the sidecar's
+    network.receptive_field: the C++ model runs the network on the feasible
+    cells' box widened by half of it). Every conv must pad 'same' (window
+    centred on the cell), which the C++ side relies on."""
+    import torch
+    rf, jump = 1, 1
+    for m in net:
+        if not isinstance(m, torch.nn.Conv2d):
+            continue
+        k, d, s, p = m.kernel_size[0], m.dilation[0], m.stride[0], m.padding[0]
+        if m.kernel_size[0] != m.kernel_size[1] or p != d * (k - 1) // 2:
+            raise SystemExit("receptive_field: conv %s does not pad 'same'" % (m,))
+        rf += (k - 1) * d * jump
+        jump *= s
+    return rf
+
+
 ARCHITECTURE = ("conv5x5 s2 p2 (1->8) ReLU; conv3x3 s2 p1 (8->16) ReLU; conv3x3 p1 (16->16) "
                 "ReLU; conv3x3 dil2 p2 (16->16) ReLU; conv3x3 dil4 p4 (16->16) ReLU; "
                 "conv1x1 (16->L*K); Sigmoid")
@@ -1065,6 +1083,7 @@ def export_stage(ds, cfg, outdir, stats, validation, runlog, stem):
                     "opset": opset[0] if opset else None, "ops": ops,
                     "architecture": ARCHITECTURE, "channels": C, "channel_index": "a*K + k",
                     "macs_per_256x256": net_macs(C),
+                    "receptive_field": receptive_field(net),
                     "parameters": int(sum(p.numel() for p in net.parameters()))},
         "training": cfg,
         "data": dict({k: stats[k] for k in ("created", "data_dirs", "datagen", "units",

@@ -152,6 +152,118 @@ TEST(LearnedQualityModelTest, OutputEqualsTheExportedReferenceWithin1e4) {
   EXPECT_LE(worst, 1e-4);
 }
 
+/// The shipped model copied into `dir` under `stem`, its sidecar's
+/// network.receptive_field line replaced by `receptive_field_line` ("" drops it).
+std::string CopyShippedModel(const TempDir& dir, const std::string& stem,
+                             const std::string& receptive_field_line) {
+  const std::string shipped = ShippedModel();
+  std::ifstream in(fs::path(shipped).replace_extension(".yaml"));
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string key = "  receptive_field: ";
+  const auto at = yaml.find(key);
+  EXPECT_NE(at, std::string::npos) << "the shipped sidecar names network.receptive_field";
+  if (at != std::string::npos) yaml.replace(at, yaml.find('\n', at) + 1 - at, receptive_field_line);
+  fs::copy_file(shipped, dir / (stem + ".onnx"));
+  WriteText(dir / (stem + ".yaml"), yaml);
+  return (dir / (stem + ".onnx")).string();
+}
+
+/// Two boxes in one corner of a 256^2 view: the feasible cells cover a small
+/// part of it.
+cv::Mat CornerObjectsView(CameraIntrinsics* k) {
+  SyntheticScene scene;
+  for (const double x : {0.08, 0.12}) {
+    SyntheticObject box;
+    box.size = {0.03, 0.05, 0.06};
+    box.X_WO = Pose::Identity();
+    box.X_WO.translation() = Eigen::Vector3d(x, 0.09, 0.03);
+    scene.objects.push_back(box);
+  }
+  *k = DefaultSyntheticIntrinsics().Scaled(256, 256);
+  return RenderSyntheticScene(scene, *k, StraightDownCamera(0.62)).depth;
+}
+
+double MaxDifference(const QualityTensor& a, const QualityTensor& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i)
+    worst = std::max(worst, static_cast<double>(std::abs(a.quality[i] - b.quality[i])));
+  return worst;
+}
+
+TEST(LearnedQualityModelTest, NetworkRunsOnTheFeasibleWindowWithTheWholeViewsQualities) {
+  TempDir dir;
+  const LearnedQualityModel windowed(ShippedModel(), GripperConfig{}, AnalyticModelConfig{});
+  ASSERT_EQ(windowed.info().receptive_field, 65);
+  const LearnedQualityModel whole(CopyShippedModel(dir, "whole", ""), GripperConfig{},
+                                  AnalyticModelConfig{});
+  ASSERT_EQ(whole.info().receptive_field, 0);
+  CameraIntrinsics k;
+  const cv::Mat depth = CornerObjectsView(&k);
+  auto s1 = windowed.MakeScratch();
+  auto s2 = whole.MakeScratch();
+  QualityTensor a, b;
+  windowed.Evaluate(depth, k, s1.get(), &a);
+  whole.Evaluate(depth, k, s2.get(), &b);
+  const cv::Rect window = windowed.NetworkWindow(a);
+  EXPECT_EQ(whole.NetworkWindow(b), cv::Rect(0, 0, 256, 256));
+  EXPECT_EQ(window.x % 4, 0);
+  EXPECT_EQ(window.y % 4, 0);
+  EXPECT_LT(window.area(), 256 * 256 / 2) << window;
+  EXPECT_GT(window.area(), 0);
+  EXPECT_LE(MaxDifference(a, b), 1e-5);
+  EXPECT_EQ(a.top_depth, b.top_depth);
+
+  // Both equal the plain network (whole view, all channels, ONNX Sigmoid) at
+  // every feasible bin: neither the window nor the sparse head changes a value.
+  ASSERT_TRUE(windowed.has_sparse_head());
+  std::vector<float> buffer;
+  cv::Mat blob;
+  NormaliseLearnedInput(depth, 256, 256, windowed.info().input, &buffer, &blob);
+  const cv::Mat plain = windowed.RunNetwork(blob, s1.get());
+  const std::size_t plane = 64 * 64;
+  int feasible = 0;
+  double worst = 0;
+  for (int cell = 0; cell < 64 * 64; ++cell) {
+    for (int ch = 0; ch < 256; ++ch) {
+      const float q = a.quality[static_cast<std::size_t>(cell) * 256 + ch];
+      if (q == 0.0f) continue;
+      ++feasible;
+      worst = std::max(worst, static_cast<double>(std::abs(q - plain.ptr<float>()[ch * plane + cell])));
+    }
+  }
+  EXPECT_GT(feasible, 50);
+  EXPECT_LE(worst, 1e-5);
+
+  // With a centre mask (the planner's): a smaller window, the same qualities.
+  cv::Mat mask(a.rows, a.cols, CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(0, 0, a.cols * 3 / 4, a.rows)).setTo(1);
+  windowed.Evaluate(depth, k, s1.get(), &a, &mask);
+  whole.Evaluate(depth, k, s2.get(), &b, &mask);
+  EXPECT_LE(windowed.NetworkWindow(a).area(), window.area());
+  EXPECT_LE(MaxDifference(a, b), 1e-5);
+
+  // A receptive field stated too small is caught by the comparison above:
+  // cells near the window's edge then read the padding.
+  const LearnedQualityModel narrow(CopyShippedModel(dir, "narrow", "  receptive_field: 1\n"),
+                                   GripperConfig{}, AnalyticModelConfig{});
+  auto s3 = narrow.MakeScratch();
+  windowed.Evaluate(depth, k, s1.get(), &a);
+  narrow.Evaluate(depth, k, s3.get(), &b);
+  EXPECT_GT(MaxDifference(a, b), 1e-3);
+}
+
+TEST(LearnedQualityModelTest, ViewWithNothingFeasibleRunsNoNetworkAndStaysZero) {
+  const LearnedQualityModel model(ShippedModel(), GripperConfig{}, AnalyticModelConfig{});
+  const CameraIntrinsics k = DefaultSyntheticIntrinsics().Scaled(256, 256);
+  const cv::Mat table = RenderSyntheticScene(SyntheticScene{}, k, StraightDownCamera(0.62)).depth;
+  auto scratch = model.MakeScratch();
+  QualityTensor t;
+  model.Evaluate(table, k, scratch.get(), &t);
+  EXPECT_TRUE(model.NetworkWindow(t).empty());
+  for (const float q : t.quality) ASSERT_EQ(q, 0.0f);
+}
+
 TEST(LearnedQualityModelTest, MissingModelFileIsAnErrorNamingIt) {
   PlannerConfig config;
   config.quality_model = QualityModelKind::kLearned;
@@ -182,6 +294,13 @@ TEST(LearnedQualityModelTest, MalformedFilesAreErrorsNamingTheFileAndField) {
     LearnedQualityModel m((dir / "lonely.onnx").string(), GripperConfig{}, AnalyticModelConfig{});
   });
   EXPECT_NE(e.find("lonely.yaml"), std::string::npos) << e;
+
+  // A receptive field that is not a positive number of pixels.
+  CopyShippedModel(dir, "rf0", "  receptive_field: 0\n");
+  e = ErrorOf([&] {
+    LearnedQualityModel m((dir / "rf0.onnx").string(), GripperConfig{}, AnalyticModelConfig{});
+  });
+  EXPECT_NE(e.find("network.receptive_field = 0"), std::string::npos) << e;
 
   // A sidecar without layout.num_depths.
   fs::copy_file(shipped, dir / "nolayout.onnx");

@@ -28,10 +28,22 @@ struct LearnedInputNormalisation {
   double clip = 4.0;    ///< bound of the normalised value, > 0
 };
 
-/// Writes the network input of `depth` (CV_32FC1 metres, 0 = unknown; its
-/// top-left rows x cols pixels) into `blob` (1 x 1 x rows x cols CV_32F,
-/// reallocated only when the size changes). `buffer`: scratch for the
+/// The reference depth ref of LearnedInputNormalisation: the median of the
+/// known depths among the top-left rows x cols pixels of `depth` (CV_32FC1
+/// metres, 0 = unknown), 0 when none is known. `buffer`: scratch for the
 /// median, owned by the caller.
+float LearnedReferenceDepth(const cv::Mat& depth, int rows, int cols, std::vector<float>* buffer);
+
+/// Writes the network input of the pixels `window` of `depth` (CV_32FC1
+/// metres, 0 = unknown), normalised about `ref`, into `blob` (1 x 1 x
+/// window.height x window.width CV_32F, reallocated only when the size
+/// changes).
+void NormaliseLearnedWindow(const cv::Mat& depth, const cv::Rect& window, float ref,
+                            const LearnedInputNormalisation& normalisation, cv::Mat* blob);
+
+/// Writes the network input of `depth` (its top-left rows x cols pixels,
+/// normalised about their LearnedReferenceDepth) into `blob` (1 x 1 x rows x
+/// cols). `buffer`: scratch for the median, owned by the caller.
 void NormaliseLearnedInput(const cv::Mat& depth, int rows, int cols,
                            const LearnedInputNormalisation& normalisation,
                            std::vector<float>* buffer, cv::Mat* blob);
@@ -45,6 +57,11 @@ struct LearnedModelInfo {
   LearnedInputNormalisation input;  ///< input normalisation
   std::string reference_input;   ///< reference input .npy (absolute path; "" none)
   std::string reference_output;  ///< reference output .npy (absolute path; "" none)
+  /// network.receptive_field: width [px] of the input window that one output
+  /// cell reads, for a network whose windows are centred on their cells
+  /// ("same" padding); 0 when the sidecar does not say (the network then
+  /// always runs on the whole view).
+  int receptive_field = 0;
 };
 
 /// Reads the sidecar of `onnx_path`; throws InputError naming the file and
@@ -86,13 +103,48 @@ class LearnedQualityModel : public QualityModel {
   /// H/stride x W/stride). For tests against the exported reference pair.
   cv::Mat RunNetwork(const cv::Mat& blob, QualityScratch* scratch) const;
 
+  /// Runs the network up to the input of its output head (see
+  /// has_sparse_head()) and returns those features (1 x F x H/stride x
+  /// W/stride); requires has_sparse_head().
+  cv::Mat RunFeatures(const cv::Mat& blob, QualityScratch* scratch) const;
+
+  /// True when the network ends in a 1x1 convolution, a Sigmoid and
+  /// Identity layers (as sim/learn/train.py exports it) and the features
+  /// before that head, found at load time, reproduce the network's output.
+  /// Evaluate() then runs the network to those features and computes the
+  /// head (one dot product and a sigmoid) only at the feasible bins instead
+  /// of at all L x K channels of every cell.
+  bool has_sparse_head() const { return !head_.features_layer.empty(); }
+
+  /// The pixels of a view (`tensor`'s grid, as the analytic model filled it)
+  /// that the network must read: the box of the cells with a non-zero
+  /// quality widened by half the receptive field (rounded up to whole
+  /// cells), clipped to the grid; the network's output on that window equals
+  /// its output on the whole view at every such cell. The whole grid when
+  /// the receptive field is unknown; empty when no cell is feasible.
+  cv::Rect NetworkWindow(const QualityTensor& tensor) const;
+
   /// The sidecar's contents.
   const LearnedModelInfo& info() const { return info_; }
 
  private:
+  // The output head of has_sparse_head(): quality of channel ch at a cell
+  // with features f = sigmoid(bias[ch] + sum_i weights[ch * F + i] f[i]).
+  struct SparseHead {
+    std::string features_layer;  // "" = none: the whole network runs
+    int num_features = 0;        // F
+    std::vector<float> weights;  // channels x F
+    std::vector<float> bias;     // channels
+  };
+  void FindSparseHead();
+  void ApplyNetwork(const cv::Mat& net_out, const cv::Rect& window, QualityTensor* out) const;
+  void ApplySparseHead(const cv::Mat& features, const cv::Rect& window,
+                       std::vector<float>* cell_features, QualityTensor* out) const;
+
   LearnedModelInfo info_;
   std::vector<char> onnx_bytes_;  // the network, read once; each scratch parses it
   AnalyticQualityModel analytic_;
+  SparseHead head_;
 };
 
 }  // namespace gads
