@@ -33,6 +33,7 @@ add_library(gads_sim
   src/bench_report.cc
   src/stats.cc
   src/datagen.cc
+  src/jobs.cc
 )
 add_library(gads::sim ALIAS gads_sim)
 if(GADS_SIM_GL STREQUAL "OSMesa")

@@ -3,17 +3,14 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -23,6 +20,7 @@
 #include "gads/sim/renderer.h"
 #include "gads/sim/scene_gen.h"
 #include "gads/sim/sim_yaml.h"
+#include "jobs.h"
 
 namespace gads::sim {
 namespace fs = std::filesystem;
@@ -100,19 +98,6 @@ std::vector<std::size_t> ExecutionOrder(const std::vector<BenchUnit>& units) {
     return (units[a].clutter == Clutter::kDense) > (units[b].clutter == Clutter::kDense);
   });
   return order;
-}
-
-/// One planner per job: each plans for one scene at a time with its own
-/// worker pool (the workers split between the jobs).
-std::vector<std::unique_ptr<Planner>> MakePlanners(const PlannerConfig& planner_config, int jobs) {
-  PlannerConfig per_job = planner_config;
-  if (per_job.num_workers == 0) {
-    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    per_job.num_workers = std::max(1, hw / jobs);
-  }
-  std::vector<std::unique_ptr<Planner>> planners;
-  for (int j = 0; j < jobs; ++j) planners.push_back(std::make_unique<Planner>(per_job));
-  return planners;
 }
 
 /// What the attempts of one unit share.
@@ -342,35 +327,21 @@ BenchResult RunBenchAttempts(const PlannerConfig& planner_config, const SimConfi
   const std::vector<ObjectSpec>& objects = objects_in.empty() ? BuiltinObjects() : objects_in;
   fs::create_directories(fs::path(options.out_dir) / "scenes");
   fs::create_directories(fs::path(options.out_dir) / "pictures");
-  auto planners = MakePlanners(planner_config, options.jobs);
+  const auto planners = MakeJobPlanners(planner_config, options.jobs);
   const std::vector<BenchUnit> units = ShardUnits(options);
   const std::vector<std::size_t> order = ExecutionOrder(units);
   const int runs_per_unit = static_cast<int>(options.methods.size() * options.variants.size());
   Progress progress(options.progress, static_cast<int>(units.size()) * runs_per_unit);
   std::vector<BenchScene> scenes(units.size());
   std::vector<std::vector<BenchAttempt>> per_unit(units.size());
-  std::atomic<std::size_t> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&](int job) {
-    try {
-      InProcessBackend backend(planners[job].get());
-      for (std::size_t n = next++; n < order.size(); n = next++) {
+  RunJobs(
+      options.jobs, order.size(),
+      [&](int job) { return std::make_unique<InProcessBackend>(planners[job].get()); },
+      [&](const std::unique_ptr<InProcessBackend>& backend, std::size_t n) {
         const std::size_t u = order[n];
-        RunUnit(options, planner_config, sim_config, objects, units[u], &backend, &progress,
+        RunUnit(options, planner_config, sim_config, objects, units[u], backend.get(), &progress,
                 &scenes[u], &per_unit[u]);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      next = order.size();
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int j = 1; j < options.jobs; ++j) threads.emplace_back(worker, j);
-  worker(0);
-  for (auto& t : threads) t.join();
-  if (failure) std::rethrow_exception(failure);
+      });
 
   BenchResult result;
   result.command = command;

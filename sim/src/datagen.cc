@@ -1,7 +1,6 @@
 #include "gads/sim/datagen.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,10 +8,10 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <random>
 #include <sstream>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -24,6 +23,7 @@
 #include "gads/sim/renderer.h"
 #include "gads/sim/sim_yaml.h"
 #include "gads/sim/world.h"
+#include "jobs.h"
 
 namespace gads::sim {
 namespace {
@@ -443,6 +443,17 @@ void WriteNpyArray(const std::string& path, const std::string& descr,
   fs::rename(tmp, path);
 }
 
+namespace {
+
+/// One job's planner (owned by RunDatagen) and its quality-model scratch.
+struct JobState {
+  explicit JobState(const Planner* p) : planner(p), scratch(p->model().MakeScratch()) {}
+  const Planner* planner;
+  std::unique_ptr<QualityScratch> scratch;
+};
+
+}  // namespace
+
 DatagenSummary RunDatagen(const PlannerConfig& planner_config, const SimConfig& sim_config,
                           const std::vector<ObjectSpec>& objects_in, const DatagenOptions& options) {
   ThrowIfInvalid(options, "datagen");
@@ -450,34 +461,25 @@ DatagenSummary RunDatagen(const PlannerConfig& planner_config, const SimConfig& 
   const auto t0 = Clock::now();
   const std::vector<ObjectSpec>& objects = objects_in.empty() ? BuiltinObjects() : objects_in;
   fs::create_directories(UnitsDir(options));
-  PlannerConfig per_job = planner_config;
-  if (per_job.num_workers == 0) {
-    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    per_job.num_workers = std::max(1, hw / options.jobs);
-  }
-  std::vector<std::unique_ptr<Planner>> planners;
-  for (int j = 0; j < options.jobs; ++j) planners.push_back(std::make_unique<Planner>(per_job));
+  const auto planners = MakeJobPlanners(planner_config, options.jobs);
   WriteOrCheckIdentity(options, RunIdentity(planner_config, sim_config, options, *planners[0]));
 
   const std::vector<DataUnit> units = ShardUnits(options);
   DatagenSummary summary;
   summary.units = static_cast<int>(units.size());
-  std::atomic<std::size_t> next{0};
   std::mutex mutex;
-  std::exception_ptr failure;
-  auto worker = [&](int job) {
-    try {
-      auto scratch = planners[job]->model().MakeScratch();
-      for (std::size_t n = next++; n < units.size(); n = next++) {
+  RunJobs(
+      options.jobs, units.size(), [&](int job) { return JobState{planners[job].get()}; },
+      [&](const JobState& job, std::size_t n) {
         const DataUnit& u = units[n];
         if (fs::exists(UnitPath(options, u, ".labels.csv"))) {
           std::lock_guard<std::mutex> lock(mutex);
           ++summary.units_skipped;
-          continue;
+          return;
         }
         const auto tu = Clock::now();
         const UnitData d = RunDataUnit(planner_config, sim_config, objects, options, u,
-                                       *planners[job], scratch.get());
+                                       *job.planner, job.scratch.get());
         WriteUnit(options, u, d);
         std::lock_guard<std::mutex> lock(mutex);
         summary.views += static_cast<int>(d.views.size());
@@ -488,18 +490,7 @@ DatagenSummary RunDatagen(const PlannerConfig& planner_config, const SimConfig& 
           std::cerr << "gads-datagen: " << u.name() << ": " << d.views.size() << " views, "
                     << d.labels.size() << " labels in " << std::setprecision(3)
                     << SecondsSince(tu) << " s\n";
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!failure) failure = std::current_exception();
-      next = units.size();
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int j = 1; j < options.jobs; ++j) threads.emplace_back(worker, j);
-  worker(0);
-  for (auto& t : threads) t.join();
-  if (failure) std::rethrow_exception(failure);
+      });
   summary.wall_s = SecondsSince(t0);
   AppendRunLog(options, summary);
   return summary;

@@ -19,11 +19,13 @@
 #include "gads/core/learned_quality_model.h"
 #include "gads/core/planner.h"
 #include "gads/core/synthetic_scene.h"
+#include "test_util.h"
 
 namespace gads {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ErrorOf;
 
 /// A float32 C-order .npy file: its shape and values.
 struct NpyArray {
@@ -82,15 +84,6 @@ class TempDir {
 
 void WriteText(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(LearnedQualityModelTest, ShippedModelHasTheAnalyticLayoutAndQualitiesInRange) {

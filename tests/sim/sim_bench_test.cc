@@ -19,13 +19,8 @@ namespace gads::sim {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::ErrorOf;
+using testing::ReadFile;
 
 void WriteFile(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());
@@ -88,15 +83,6 @@ void ExpectSameReports(const fs::path& a, const fs::path& b) {
   EXPECT_EQ(MaskJson(ja).dump(1), MaskJson(jb).dump(1));
   EXPECT_EQ(MaskCsv(ReadFile(a / "results.csv")), MaskCsv(ReadFile(b / "results.csv")));
   EXPECT_EQ(MaskMarkdown(ReadFile(a / "results.md")), MaskMarkdown(ReadFile(b / "results.md")));
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(SimBench, ShortPaperRunWritesResultsAndGadsGrasps) {

@@ -16,13 +16,7 @@ namespace gads::sim {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::ReadFile;
 
 DatagenOptions TinyOptions(const std::string& out) {
   DatagenOptions o;

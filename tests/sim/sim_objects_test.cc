@@ -18,11 +18,13 @@
 #include "gads/sim/objects.h"
 #include "gads/sim/renderer.h"
 #include "gads/sim/world.h"
+#include "test_util.h"
 
 namespace gads::sim {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ErrorOf;
 
 /// The shared ycb-dev folder (env GADS_YCB_DEV_DIR overrides the build's).
 std::string YcbDevDir() {
@@ -85,18 +87,6 @@ void WriteCubeStl(const std::string& path) {
     const std::uint16_t attributes = 0;
     f.write(reinterpret_cast<const char*>(&attributes), 2);
   }
-}
-
-/// The message of the InputError `f` throws (fails when it throws none).
-template <class F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected InputError";
-  return "";
 }
 
 /// Expects `message` to contain every one of `parts`.

@@ -8,6 +8,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "gads/core/check.h"
 
 namespace gads::testing {
 
@@ -23,6 +27,23 @@ std::optional<std::string> RealDepthDir() {
     if (fs::is_directory(p, ec)) return fs::canonical(p).string();
   }
   return std::nullopt;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an InputError";
+  return "";
 }
 
 std::string TempDir() {

@@ -3,6 +3,7 @@
 /// Test utilities: synthetic depth scenes with known truth and access to the
 /// real frames under ../shared/data (tests skip when it is absent).
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -52,6 +53,13 @@ struct CommandRun {
 
 /// Runs `command` with /bin/sh (stderr appended to stdout) and waits for it.
 CommandRun RunCommand(const std::string& command);
+
+/// The whole contents of the file at `path` ("" when it cannot be read).
+std::string ReadFile(const std::string& path);
+
+/// The message of the gads::InputError that `f` throws; records a test
+/// failure and returns "" when it throws none.
+std::string ErrorOf(const std::function<void()>& f);
 
 /// The real-depth data folder (../shared/data/real-depth beside the source
 /// tree, or $GADS_SHARED_DATA/real-depth), if it exists.
