@@ -18,8 +18,8 @@ network:
   channels: 256
   channel_index: "a*K + k"
   macs_per_256x256: 53084160
-  parameters: 12688
   receptive_field: 65
+  parameters: 12688
 training:
   seed: 1
   threads: 2
@@ -77,6 +77,7 @@ training:
     opset: 11
     reference_size: 64
     model: "pretrain"
+    calibrate: true
   quick: false
 data:
   created: "2026-12-23T21:37:45Z"
@@ -394,6 +395,11 @@ validation:
     views: 50
     mae_feasible: 0.5783083261320803
     mean_output_infeasible: 0.04844157374037266
+calibration:
+  rule: "quantile map of the network's qualities onto the analytic model's, over the feasible bins of the training views; linear between knots"
+  bins: 813129
+  network: [1.0e-06, 0.009587, 0.022286, 0.0353, 0.047976, 0.060172, 0.072016, 0.083844, 0.095658, 0.107697, 0.119934, 0.133018, 0.146604, 0.16127, 0.177311, 0.195181, 0.215373, 0.239514, 0.271377, 0.275219, 0.279212, 0.283579, 0.288109, 0.292862, 0.297857, 0.303272, 0.309089, 0.315401, 0.322411, 0.330155, 0.338474, 0.347732, 0.358776, 0.371495, 0.386658, 0.405891, 0.431599, 0.437607, 0.444702, 0.452334, 0.461236, 0.471331, 0.483487, 0.49899, 0.520748, 0.551802, 0.584255, 0.800236]
+  analytic: [0.003922, 0.023529, 0.047059, 0.062745, 0.078431, 0.094118, 0.109804, 0.12549, 0.137255, 0.152941, 0.168627, 0.184314, 0.203922, 0.223529, 0.247059, 0.270588, 0.298039, 0.333333, 0.376471, 0.384314, 0.388235, 0.396078, 0.4, 0.407843, 0.415686, 0.423529, 0.431373, 0.439216, 0.447059, 0.454902, 0.466667, 0.478431, 0.494118, 0.509804, 0.529412, 0.552941, 0.580392, 0.588235, 0.596078, 0.607843, 0.619608, 0.631373, 0.643137, 0.662745, 0.690196, 0.729412, 0.768627, 0.929412]
 reference:
   input: "gads-fcq.reference_input.npy"
   output: "gads-fcq.reference_output.npy"
@@ -401,4 +407,4 @@ reference:
   output_shape: [1, 256, 16, 16]
   input_source: "light-014 view 1 crop at (row 72, col 192) px"
   normalised: true
-created: "2026-12-23T21:42:00Z"
+created: "2026-12-24T00:00:56Z"

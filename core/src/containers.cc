@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 #include <opencv2/imgproc.hpp>
 
@@ -25,43 +24,40 @@ bool ContainerConfig::IsValid(std::string* error) const {
 
 namespace {
 
-// Union-find over pixel indices.
-class DisjointSets {
- public:
-  explicit DisjointSets(int n) : parent_(static_cast<std::size_t>(n)) {
-    std::iota(parent_.begin(), parent_.end(), 0);
-  }
-  int Find(int i) {
-    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
-    return i;
-  }
-  void Join(int a, int b) {
-    a = Find(a), b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
+// Union-find over the object pixels, in the scratch's parent array (only
+// object pixels' entries are set and read).
+int FindRoot(std::vector<int>* parent, int i) {
+  std::vector<int>& p = *parent;
+  while (p[i] != i) i = p[i] = p[p[i]];
+  return i;
+}
 
- private:
-  std::vector<int> parent_;
-};
+void JoinSets(std::vector<int>* parent, int a, int b) {
+  a = FindRoot(parent, a), b = FindRoot(parent, b);
+  if (a != b) (*parent)[std::max(a, b)] = std::min(a, b);
+}
 
 // The object pixels grouped into surfaces (4-connected, depth steps below
 // depth_jump), each a list of pixel indices.
 std::vector<std::vector<int>> Surfaces(const std::vector<Eigen::Vector3f>& points, int width,
                                        const std::vector<int>& object_indices, const cv::Mat& mask,
-                                       double depth_jump) {
-  DisjointSets sets(static_cast<int>(points.size()));
+                                       double depth_jump, ContainerScratch* scratch) {
+  std::vector<int>& parent = scratch->parent;
+  std::vector<int>& slot = scratch->slot;
+  if (parent.size() < points.size()) parent.resize(points.size());
+  if (slot.size() < points.size()) slot.resize(points.size());
+  for (int i : object_indices) parent[i] = i, slot[i] = -1;
   const uchar* m = mask.ptr<uchar>(0);
   for (int i : object_indices) {
     const int u = i % width;
     for (int j : {i + 1, i + width}) {
       if ((j == i + 1 && u + 1 >= width) || j >= static_cast<int>(points.size()) || m[j] == 0) continue;
-      if (std::abs(points[i].z() - points[j].z()) < depth_jump) sets.Join(i, j);
+      if (std::abs(points[i].z() - points[j].z()) < depth_jump) JoinSets(&parent, i, j);
     }
   }
-  std::vector<int> slot(points.size(), -1);
   std::vector<std::vector<int>> surfaces;
   for (int i : object_indices) {
-    const int root = sets.Find(i);
+    const int root = FindRoot(&parent, i);
     if (slot[root] < 0) {
       slot[root] = static_cast<int>(surfaces.size());
       surfaces.emplace_back();
@@ -134,7 +130,8 @@ bool FindContainerAt(const std::vector<std::vector<int>>& surfaces, const std::v
 
 ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, int width, int height,
                                  const Pose& X_TC, const ContainerConfig& config,
-                                 std::vector<int>* object_indices, cv::Mat* object_mask) {
+                                 std::vector<int>* object_indices, cv::Mat* object_mask,
+                                 ContainerScratch* scratch) {
   GADS_INVARIANT(object_indices != nullptr && object_mask != nullptr,
                  "RemoveContainers: null object_indices or object_mask");
   GADS_INVARIANT(static_cast<int>(points_C.size()) == width * height && object_mask->type() == CV_8UC1 &&
@@ -142,9 +139,11 @@ ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, i
                  "RemoveContainers: cloud and mask must be " << width << " x " << height);
   ContainerResult result;
   if (!config.enabled || object_indices->empty()) return result;
+  ContainerScratch own;
+  ContainerScratch& work = scratch != nullptr ? *scratch : own;
   uchar* m = object_mask->ptr<uchar>(0);
   const std::vector<std::vector<int>> surfaces =
-      Surfaces(points_C, width, *object_indices, *object_mask, config.depth_jump);
+      Surfaces(points_C, width, *object_indices, *object_mask, config.depth_jump, &work);
   std::vector<PlanarPoints> planar(surfaces.size());
   for (std::size_t s = 0; s < surfaces.size(); ++s) {
     for (int i : surfaces[s]) {
@@ -153,7 +152,9 @@ ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, i
       planar[s].z.push_back(p_T.z());
     }
   }
-  std::vector<char> remove(points_C.size(), 0);
+  std::vector<char>& remove = work.remove;
+  if (remove.size() < points_C.size()) remove.resize(points_C.size());
+  for (int i : *object_indices) remove[i] = 0;  // containers are made of object pixels
   for (std::size_t f = 0; f < surfaces.size(); ++f) {
     if (static_cast<int>(surfaces[f].size()) < config.min_points || remove[surfaces[f].front()]) continue;
     if (FindContainerAt(surfaces, planar, f, config, &remove)) ++result.containers;

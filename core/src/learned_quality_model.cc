@@ -138,6 +138,65 @@ void NormaliseLearnedInput(const cv::Mat& depth, int rows, int cols,
   NormaliseLearnedWindow(depth, cv::Rect(0, 0, cols, rows), ref, normalisation, blob);
 }
 
+float LearnedCalibration::Apply(float q) const {
+  if (network.empty()) return q;
+  if (q <= network.front()) return analytic.front();
+  if (q >= network.back()) return analytic.back();
+  const auto hi = std::upper_bound(network.begin(), network.end(), q);
+  const std::size_t i = static_cast<std::size_t>(hi - network.begin());  // 1 .. n-1
+  const float t = (q - network[i - 1]) / (network[i] - network[i - 1]);
+  return analytic[i - 1] + t * (analytic[i] - analytic[i - 1]);
+}
+
+namespace {
+
+// The knots of calibration.`key`: a sequence of numbers in [0, 1].
+std::vector<float> CalibrationKnots(const YAML::Node& node, const char* key,
+                                    const std::string& path) {
+  const YAML::Node seq = node[key];
+  GADS_THROW_UNLESS(seq && seq.IsSequence(),
+                    path << ": calibration." << key << " missing (a list of knots)");
+  std::vector<float> knots;
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    double v = -1;
+    try {
+      v = seq[i].as<double>();
+    } catch (const YAML::Exception&) {
+      GADS_THROW(path << ": calibration." << key << "[" << i << "] is not a number");
+    }
+    GADS_THROW_UNLESS(v >= 0.0 && v <= 1.0, path << ": calibration." << key << "[" << i
+                                                 << "] = " << v << ": must be in [0, 1]");
+    knots.push_back(static_cast<float>(v));
+  }
+  return knots;
+}
+
+LearnedCalibration ReadCalibration(const YAML::Node& node, const std::string& path) {
+  LearnedCalibration c;
+  c.network = CalibrationKnots(node, "network", path);
+  c.analytic = CalibrationKnots(node, "analytic", path);
+  GADS_THROW_UNLESS(c.network.size() == c.analytic.size() && c.network.size() >= 2,
+                    path << ": calibration.network has " << c.network.size()
+                         << " knots and calibration.analytic " << c.analytic.size()
+                         << ": must be equal and >= 2");
+  for (std::size_t i = 1; i < c.network.size(); ++i) {
+    GADS_THROW_UNLESS(c.network[i] > c.network[i - 1],
+                      path << ": calibration.network[" << i << "] = " << c.network[i]
+                           << ": must be > calibration.network[" << i - 1
+                           << "] = " << c.network[i - 1] << " (strictly increasing)");
+    GADS_THROW_UNLESS(c.analytic[i] >= c.analytic[i - 1],
+                      path << ": calibration.analytic[" << i << "] = " << c.analytic[i]
+                           << ": must be >= calibration.analytic[" << i - 1
+                           << "] = " << c.analytic[i - 1] << " (non-decreasing)");
+  }
+  GADS_THROW_UNLESS(c.analytic.front() > 0.0f,
+                    path << ": calibration.analytic[0] = " << c.analytic.front()
+                         << ": must be > 0 (a feasible bin must keep a non-zero quality)");
+  return c;
+}
+
+}  // namespace
+
 LearnedModelInfo ReadLearnedModelInfo(const std::string& onnx_path) {
   LearnedModelInfo info;
   info.onnx_path = onnx_path;
@@ -177,6 +236,11 @@ LearnedModelInfo ReadLearnedModelInfo(const std::string& onnx_path) {
     GADS_THROW_UNLESS(info.receptive_field >= 1,
                       path << ": network.receptive_field = " << info.receptive_field
                            << ": must be >= 1 [px]");
+  }
+  if (const YAML::Node cal = root["calibration"]; cal && !cal.IsNull()) {
+    GADS_THROW_UNLESS(cal.IsMap(), path << ": calibration: must be a map with network and "
+                                           "analytic knots (or null)");
+    info.calibration = ReadCalibration(cal, path);
   }
   if (const YAML::Node ref = root["reference"]; ref && ref.IsMap()) {
     if (ref["input"]) info.reference_input = BesideSidecar(path, ref["input"].as<std::string>());
@@ -411,7 +475,8 @@ void LearnedQualityModel::ApplyNetwork(const cv::Mat& net_out, const cv::Rect& w
       const std::size_t net_cell = static_cast<std::size_t>(r) * net_cols + c;
       float* q = out->quality.data() + cell * L * K;
       for (int ch = 0; ch < L * K; ++ch) {
-        if (q[ch] > 0.0f) q[ch] = std::clamp(q_net[ch * plane + net_cell], 0.0f, 1.0f);
+        if (q[ch] > 0.0f)
+          q[ch] = info_.calibration.Apply(std::clamp(q_net[ch * plane + net_cell], 0.0f, 1.0f));
       }
     }
   }
@@ -443,7 +508,7 @@ void LearnedQualityModel::ApplySparseHead(const cv::Mat& features, const cv::Rec
         const float* w = head_.weights.data() + static_cast<std::size_t>(ch) * F;
         float z = head_.bias[ch];
         for (int i = 0; i < F; ++i) z += w[i] * f[i];
-        q[ch] = std::clamp(1.0f / (1.0f + std::exp(-z)), 0.0f, 1.0f);
+        q[ch] = info_.calibration.Apply(std::clamp(1.0f / (1.0f + std::exp(-z)), 0.0f, 1.0f));
       }
     }
   }

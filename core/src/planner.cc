@@ -1045,13 +1045,15 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   }
   // The real view itself, resampled to the virtual-view size (same scale the
   // quality model saw during selection), holes filled as for virtual views.
-  // The earlier frames' clouds for the collision check (analysed with the
-  // same scratch, one after the other: a Scene does not point into it).
+  // The earlier frames' clouds for the collision check (analysed up to their
+  // table, all the check reads, with the same scratch, one after the other:
+  // a Scene does not point into it).
   std::vector<Scene> earlier_scenes;
   if (config_.collision.enabled && config_.collision.fuse_frames) {
     const auto fuse_start = Clock::now();
     for (const ObservedFrame& frame : options.earlier_frames) {
-      earlier_scenes.push_back(AnalyzeScene(frame.image, &frame.X_WC, config_.scene, scratch.get()));
+      earlier_scenes.push_back(AnalyzeScene(frame.image, &frame.X_WC, config_.scene, scratch.get(),
+                                            SceneStages::kTable));
     }
     result.timing_ms.collision += MillisecondsSince(fuse_start);
   }

@@ -163,6 +163,7 @@ struct SceneScratch::Buffers {
   std::vector<int> valid;      // pixel indices with valid depth
   pcl::Indices ransac_points;  // RANSAC subsample still unexplained
   pcl::Indices ransac_rest;    // scratch for the next candidate's subsample
+  ContainerScratch containers;  // RemoveContainers' per-pixel buffers
 };
 
 SceneScratch::SceneScratch() : buffers_(std::make_unique<Buffers>()) {}
@@ -484,30 +485,26 @@ void SetTable(const TableFit& table, const Pose* X_WC, Scene* scene) {
   if (X_WC == nullptr) scene->X_WC = scene->X_TC();
 }
 
-// The optional workspace box as a test on points in C (everything passes without a box).
+// The optional workspace box as a test on points in C (everything passes
+// without a box): the point moved into the box's frame B in float, then
+// WorkspaceBox::Contains.
 class WorkspaceTest {
  public:
-  // X_BC: the camera in the box's frame B.
+  // X_BC: the camera in the box's frame B; `box` is borrowed for the test's life.
   WorkspaceTest(const std::optional<WorkspaceBox>& box, const Pose& X_BC)
-      : active_(box.has_value()),
+      : box_(box ? &*box : nullptr),
         R_BC_(X_BC.linear().cast<float>()),
-        p_BC_(X_BC.translation().cast<float>()),
-        min_B_(box ? Eigen::Vector3f(box->min_B.cast<float>()) : Eigen::Vector3f::Zero()),
-        max_B_(box ? Eigen::Vector3f(box->max_B.cast<float>()) : Eigen::Vector3f::Zero()) {}
+        p_BC_(X_BC.translation().cast<float>()) {}
 
   // True when there is no box or p_C lies inside it (bounds included).
   bool Contains(const Eigen::Vector3f& p_C) const {
-    if (!active_) return true;
-    const Eigen::Vector3f p_B = R_BC_ * p_C + p_BC_;
-    return (p_B.array() >= min_B_.array()).all() && (p_B.array() <= max_B_.array()).all();
+    return box_ == nullptr || box_->Contains((R_BC_ * p_C + p_BC_).cast<double>());
   }
 
  private:
-  bool active_;
+  const WorkspaceBox* box_;
   Eigen::Matrix3f R_BC_;
   Eigen::Vector3f p_BC_;
-  Eigen::Vector3f min_B_;
-  Eigen::Vector3f max_B_;
 };
 
 // Object points: valid pixels between object_margin and max_object_height above the table and
@@ -714,6 +711,11 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
 
 Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config,
                    SceneScratch* scene_scratch) {
+  return AnalyzeScene(image, X_WC, config, scene_scratch, SceneStages::kAll);
+}
+
+Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config,
+                   SceneScratch* scene_scratch, SceneStages stages) {
   GADS_INVARIANT(scene_scratch != nullptr && scene_scratch->buffers_ != nullptr,
                  "AnalyzeScene: scratch must not be null (or moved from)");
   // RANSAC rejects degenerate samples here, as expected; PCL prints each
@@ -743,12 +745,18 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
     return clock.Finish(&scene);
   }
   SetTable(*table, X_WC, &scene);
+  if (stages == SceneStages::kTable) {
+    SetOutcome(SceneStatus::kOk,
+               OkMessage(table->counts.inliers, valid.size(), 0) + " (objects not analysed)",
+               &scene);
+    return clock.Finish(&scene);
+  }
 
   SelectObjectPoints(points, valid, table->plane, scene.X_TC(), tc, scene.X_WT(), &scene.object_indices,
                      &scene.object_mask);
   const ContainerResult containers =
       RemoveContainers(points, image.depth.cols, image.depth.rows, scene.X_TC(), config.containers,
-                       &scene.object_indices, &scene.object_mask);
+                       &scene.object_indices, &scene.object_mask, &scratch.containers);
   scene.containers = containers.containers;
   scene.container_points = containers.container_points;
   scene.timing_ms.objects = clock.Lap();

@@ -109,10 +109,32 @@ def check_layout():
     assert train.net_macs(256) < 55e6
 
 
+def check_calibration():
+    rng = np.random.default_rng(1)
+    analytic = rng.beta(2, 5, 20000) * 0.9 + 0.004    # in (0, 1)
+    network = np.clip(0.7 * analytic + rng.normal(0, 0.02, analytic.size), 1e-6, 1)  # shrunk
+    kx, ky = train.calibration_table(network, analytic)
+    assert all(b > a for a, b in zip(kx, kx[1:])), "network knots strictly increasing"
+    assert all(b >= a for a, b in zip(ky, ky[1:])), "analytic knots non-decreasing"
+    assert ky[0] > 0 and 0 <= kx[0] and kx[-1] <= 1 and ky[-1] <= 1
+    mapped = train.apply_calibration(network, kx, ky)
+    for p in (0.1, 0.5, 0.9, 0.99):  # the network's p-quantile lands on the analytic one
+        assert abs(np.quantile(mapped, p) - np.quantile(analytic, p)) < 0.01, p
+    order = np.argsort(network)
+    assert np.all(np.diff(mapped[order]) >= -1e-12), "the ranking is the network's"
+    # Beyond the knots: the end values (gads::LearnedCalibration::Apply).
+    assert train.apply_calibration(0.0, kx, ky) == ky[0] or kx[0] == 0.0
+    assert train.apply_calibration(1.0, kx, ky) == ky[-1]
+    # Ties in the network's quantiles collapse into one knot.
+    kx2, ky2 = train.calibration_table(np.r_[np.zeros(5000), network], np.r_[analytic[:5000],
+                                                                            analytic])
+    assert all(b > a for a, b in zip(kx2, kx2[1:]))
+
+
 def main():
     import torch
     torch.set_num_threads(1)
-    for f in (check_normalise, check_metrics, check_yaml, check_layout):
+    for f in (check_normalise, check_metrics, check_yaml, check_layout, check_calibration):
         f()
         print("ok", f.__name__)
     return 0

@@ -71,7 +71,8 @@ DEFAULTS = {
                  "freeze_layers": 0, "augment": None},
     "validate": {"top_fractions": [0.1, 0.2], "min_rows": 30, "min_per_class": 5,
                  "bootstrap": 200},
-    "export": {"stem": "gads-fcq", "opset": 11, "reference_size": 64, "model": "finetune"},
+    "export": {"stem": "gads-fcq", "opset": 11, "reference_size": 64, "model": "finetune",
+               "calibrate": True},
 }
 
 
@@ -553,6 +554,60 @@ def build_net(num_channels, init_final_bias):
 def net_macs(num_channels, h=256, w=256):
     h2, w2, h4, w4 = h // 2, w // 2, h // 4, w // 4
     return (h2 * w2 * 8 * 25 + h4 * w4 * (16 * 8 * 9 + 3 * 16 * 16 * 9 + 16 * num_channels))
+
+
+# Quantile levels of the calibration table: finer towards the top, where the
+# planner's best grasps and its min_quality threshold live.
+CALIBRATION_LEVELS = np.unique(np.round(np.concatenate([
+    np.linspace(0.0, 0.9, 19), np.linspace(0.9, 0.99, 19), np.linspace(0.99, 0.999, 10),
+    [0.9995, 1.0]]), 6))
+
+
+def calibration_table(network_values, analytic_values, levels=CALIBRATION_LEVELS):
+    """The sidecar's calibration: a monotone piecewise-linear map that takes
+    the network's quality distribution over the feasible bins to the analytic
+    model's (quantile matching: the network's p-quantile goes to the analytic
+    p-quantile), so the planner's thresholds (min_quality) keep their meaning
+    and the within-view ranking is the network's. Returns (network, analytic)
+    knots: network strictly increasing, analytic non-decreasing and > 0."""
+    x = np.quantile(np.asarray(network_values, dtype=np.float64), levels)
+    y = np.quantile(np.asarray(analytic_values, dtype=np.float64), levels)
+    kx, ky = [], []
+    for a, b in zip(x, y):  # ties of the network's quantiles: keep the last knot
+        if kx and a <= kx[-1]:
+            ky[-1] = max(ky[-1], b)
+            continue
+        kx.append(float(a))
+        ky.append(float(b))
+    if len(kx) < 2 or ky[0] <= 0:
+        raise SystemExit("calibration: degenerate quantiles (network %s, analytic %s)"
+                         % (kx[:3], ky[:3]))
+    return [round(v, 6) for v in kx], [round(v, 6) for v in ky]
+
+
+def apply_calibration(q, knots_x, knots_y):
+    """What gads::LearnedCalibration::Apply does: linear between knots, the
+    end values beyond them."""
+    return np.interp(q, knots_x, knots_y)
+
+
+def feasible_bin_values(ds, net, split="train"):
+    """The network's (sigmoid) and the analytic model's qualities at every
+    feasible bin (analytic > 0) of the split's views."""
+    import torch
+    nv, av = [], []
+    for key in sorted(ds.views_of(split)):
+        x = ds.net_input(key)
+        with torch.no_grad():
+            q = torch.sigmoid(net(torch.from_numpy(np.ascontiguousarray(
+                x[None, None], dtype=np.float32)))).numpy()[0]
+        a = ds.analytic(key).astype(np.float32) / 255.0  # (L*K, rows, cols)
+        m = a > 0
+        nv.append(q[:, :a.shape[1], :a.shape[2]][m])
+        av.append(a[m])
+    if not nv:
+        return np.zeros(0), np.zeros(0)
+    return np.concatenate(nv), np.concatenate(av)
 
 
 def receptive_field(net):
@@ -1057,6 +1112,19 @@ def export_stage(ds, cfg, outdir, stats, validation, runlog, stem):
         raise SystemExit("export: dynamic-size check failed")
     os.replace(tmp, onnx_path)
 
+    calibration = None
+    if ce.get("calibrate", True):
+        nv, av = feasible_bin_values(ds, net)
+        if nv.size >= 2:
+            kx, ky = calibration_table(nv, av)
+            calibration = {
+                "rule": "quantile map of the network's qualities onto the analytic model's, "
+                        "over the feasible bins of the training views; linear between knots",
+                "bins": int(nv.size), "network": kx, "analytic": ky}
+            log("[export] calibration: %d knots from %d feasible bins; network 0.99-quantile "
+                "%.3f -> %.3f" % (len(kx), nv.size, np.quantile(nv, 0.99),
+                                  apply_calibration(np.quantile(nv, 0.99), kx, ky)))
+
     base = os.path.basename(stem)
     np.save(stem + ".reference_input.npy", ref_in)
     np.save(stem + ".reference_output.npy", ref_out)
@@ -1093,6 +1161,7 @@ def export_stage(ds, cfg, outdir, stats, validation, runlog, stem):
                      units_per_dir={d: sum(1 for e in stats["units_used"] if e["dir"] == d)
                                     for d in stats["data_dirs"]}),
         "validation": {k: vsum(v) for k, v in validation["sets"].items()},
+        "calibration": calibration,
         "reference": {"input": base + ".reference_input.npy",
                       "output": base + ".reference_output.npy",
                       "input_shape": list(ref_in.shape), "output_shape": list(ref_out.shape),

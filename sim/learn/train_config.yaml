@@ -67,6 +67,8 @@ export:
   reference_size: 64            # reference input 1x1x64x64
   model: pretrain               # weights exported: finetune | pretrain (distilled only); pretrain:
                                 # on 2026-12-23 fine-tuning overfit (validation AUC 0.67 vs 0.73)
+  calibrate: true               # sidecar calibration: quantile map of the network's qualities
+                                # onto the analytic model's (training views' feasible bins)
 
 quick:                          # --quick: a <= 30 s smoke run on a few views (ctest)
   pretrain:

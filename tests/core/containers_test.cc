@@ -88,6 +88,34 @@ TEST(Containers, BinWallsAndFloorAreNotObjectPoints) {
   EXPECT_GT(CountAnd(all.object_mask, bin), 0.9 * cv::countNonZero(bin));
 }
 
+TEST(Containers, OneScratchAcrossFramesGivesEachFramesOwnResult) {
+  // The planner's SceneScratch keeps the per-pixel buffers from frame to
+  // frame; stale entries of an earlier frame must not leak into the next.
+  const SyntheticFrame bin = RenderFrame(BinWithObjects(), StraightDownCamera(kCameraHeight));
+  const SyntheticFrame tilted =
+      RenderFrame(BinWithObjects(), LookAtCamera({-0.3, -0.1, 0.6}, Eigen::Vector3d::Zero()));
+  const SyntheticFrame clutter = RenderFrame(MakeClutterScene(14, 0.12, 4), StraightDownCamera(kCameraHeight));
+  SceneConfig off;
+  off.containers.enabled = false;  // the object points before the container test
+  ContainerScratch shared;
+  for (const SyntheticFrame* f : {&bin, &clutter, &tilted, &bin}) {
+    const Scene scene = AnalyzeScene(f->image, &f->X_WC, off);
+    ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+    std::vector<int> fresh_indices = scene.object_indices, reused_indices = scene.object_indices;
+    cv::Mat fresh_mask = scene.object_mask.clone(), reused_mask = scene.object_mask.clone();
+    const ContainerResult fresh = RemoveContainers(scene.cloud.points_C, scene.cloud.width, scene.cloud.height,
+                                                   scene.X_TC(), ContainerConfig{}, &fresh_indices, &fresh_mask);
+    const ContainerResult reused =
+        RemoveContainers(scene.cloud.points_C, scene.cloud.width, scene.cloud.height, scene.X_TC(),
+                         ContainerConfig{}, &reused_indices, &reused_mask, &shared);
+    EXPECT_EQ(reused.containers, fresh.containers);
+    EXPECT_EQ(reused.container_points, fresh.container_points);
+    EXPECT_EQ(reused_indices, fresh_indices);
+    EXPECT_EQ(cv::countNonZero(reused_mask != fresh_mask), 0);
+    EXPECT_EQ(fresh.containers, f == &clutter ? 0 : 1);
+  }
+}
+
 TEST(Containers, SeenFromAnInclinedCameraToo) {
   const SyntheticFrame f = RenderFrame(BinWithObjects(), LookAtCamera({-0.3, -0.1, 0.6}, Eigen::Vector3d::Zero()));
   const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});

@@ -207,8 +207,9 @@ TEST(LearnedQualityModelTest, NetworkRunsOnTheFeasibleWindowWithTheWholeViewsQua
   EXPECT_LE(MaxDifference(a, b), 1e-5);
   EXPECT_EQ(a.top_depth, b.top_depth);
 
-  // Both equal the plain network (whole view, all channels, ONNX Sigmoid) at
-  // every feasible bin: neither the window nor the sparse head changes a value.
+  // Both equal the plain network (whole view, all channels, ONNX Sigmoid,
+  // then the calibration) at every feasible bin: neither the window nor the
+  // sparse head changes a value.
   ASSERT_TRUE(windowed.has_sparse_head());
   std::vector<float> buffer;
   cv::Mat blob;
@@ -222,7 +223,8 @@ TEST(LearnedQualityModelTest, NetworkRunsOnTheFeasibleWindowWithTheWholeViewsQua
       const float q = a.quality[static_cast<std::size_t>(cell) * 256 + ch];
       if (q == 0.0f) continue;
       ++feasible;
-      worst = std::max(worst, static_cast<double>(std::abs(q - plain.ptr<float>()[ch * plane + cell])));
+      const float want = windowed.info().calibration.Apply(plain.ptr<float>()[ch * plane + cell]);
+      worst = std::max(worst, static_cast<double>(std::abs(q - want)));
     }
   }
   EXPECT_GT(feasible, 50);
@@ -255,6 +257,29 @@ TEST(LearnedQualityModelTest, ViewWithNothingFeasibleRunsNoNetworkAndStaysZero) 
   model.Evaluate(table, k, scratch.get(), &t);
   EXPECT_TRUE(model.NetworkWindow(t).empty());
   for (const float q : t.quality) ASSERT_EQ(q, 0.0f);
+}
+
+TEST(LearnedQualityModelTest, CalibrationIsLinearBetweenKnotsAndClampsBeyondThem) {
+  LearnedCalibration c;
+  EXPECT_EQ(c.Apply(0.3f), 0.3f);  // none: the identity
+  c.network = {0.1f, 0.2f, 0.6f};
+  c.analytic = {0.05f, 0.4f, 0.8f};
+  EXPECT_FLOAT_EQ(c.Apply(0.0f), 0.05f);
+  EXPECT_FLOAT_EQ(c.Apply(0.1f), 0.05f);
+  EXPECT_FLOAT_EQ(c.Apply(0.15f), 0.225f);
+  EXPECT_FLOAT_EQ(c.Apply(0.2f), 0.4f);
+  EXPECT_FLOAT_EQ(c.Apply(0.5f), 0.7f);
+  EXPECT_FLOAT_EQ(c.Apply(0.9f), 0.8f);
+  for (float q = 0.0f; q < 1.0f; q += 0.01f) EXPECT_LE(c.Apply(q), c.Apply(q + 0.01f));
+
+  // The shipped model's: monotone, raises the network's shrunk qualities to
+  // the analytic scale and keeps every feasible bin above 0.
+  const LearnedQualityModel model(ShippedModel(), GripperConfig{}, AnalyticModelConfig{});
+  const LearnedCalibration& shipped = model.info().calibration;
+  ASSERT_FALSE(shipped.empty());
+  EXPECT_GT(shipped.Apply(0.0f), 0.0f);
+  EXPECT_GT(shipped.Apply(0.3f), 0.3f);
+  for (float q = 0.0f; q < 1.0f; q += 0.001f) ASSERT_LE(shipped.Apply(q), shipped.Apply(q + 0.001f));
 }
 
 TEST(LearnedQualityModelTest, MissingModelFileIsAnErrorNamingIt) {
@@ -294,6 +319,33 @@ TEST(LearnedQualityModelTest, MalformedFilesAreErrorsNamingTheFileAndField) {
     LearnedQualityModel m((dir / "rf0.onnx").string(), GripperConfig{}, AnalyticModelConfig{});
   });
   EXPECT_NE(e.find("network.receptive_field = 0"), std::string::npos) << e;
+
+  // Calibrations that are not monotone maps onto (0, 1].
+  const auto calibrated = [&](const std::string& stem, const std::string& calibration) {
+    fs::copy_file(shipped, dir / (stem + ".onnx"));
+    WriteText(dir / (stem + ".yaml"),
+              "format: gads-learned-quality-model/1\nlayout: {num_angles: 16, num_depths: 16, "
+              "stride: 4}\ninput: {scale: 0.05, clip: 4}\ncalibration: " + calibration + "\n");
+    return ErrorOf([&] {
+      LearnedQualityModel m((dir / (stem + ".onnx")).string(), GripperConfig{},
+                            AnalyticModelConfig{});
+    });
+  };
+  e = calibrated("c1", "{network: [0.1, 0.1], analytic: [0.1, 0.2]}");
+  EXPECT_NE(e.find("calibration.network[1] = 0.1: must be > calibration.network[0]"),
+            std::string::npos) << e;
+  e = calibrated("c2", "{network: [0.1, 0.2], analytic: [0.3, 0.2]}");
+  EXPECT_NE(e.find("calibration.analytic[1] = 0.2: must be >="), std::string::npos) << e;
+  e = calibrated("c3", "{network: [0.1, 0.2, 0.3], analytic: [0.1, 0.2]}");
+  EXPECT_NE(e.find("must be equal and >= 2"), std::string::npos) << e;
+  e = calibrated("c4", "{network: [0.0, 0.2], analytic: [0.0, 0.2]}");
+  EXPECT_NE(e.find("calibration.analytic[0] = 0: must be > 0"), std::string::npos) << e;
+  e = calibrated("c5", "{network: [0.0, 1.5], analytic: [0.1, 0.2]}");
+  EXPECT_NE(e.find("calibration.network[1] = 1.5: must be in [0, 1]"), std::string::npos) << e;
+  e = calibrated("c6", "{analytic: [0.1, 0.2]}");
+  EXPECT_NE(e.find("calibration.network missing"), std::string::npos) << e;
+  e = calibrated("c7", "[0.1, 0.2]");
+  EXPECT_NE(e.find("calibration: must be a map"), std::string::npos) << e;
 
   // A sidecar without layout.num_depths.
   fs::copy_file(shipped, dir / "nolayout.onnx");

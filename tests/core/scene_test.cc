@@ -350,6 +350,36 @@ TEST(AnalyzeSceneTest, DeterministicForSeed) {
   EXPECT_LT((a.plane_C - c.plane_C).norm(), 1e-4);  // another seed, same table
 }
 
+TEST(AnalyzeSceneTest, TableStagesGiveTheSameCloudAndTableWithoutObjects) {
+  const SyntheticFrame frame = RenderFrame(MakeClutterScene(6, 0.15, 3),
+                                           LookAtCamera({0.3, -0.2, 0.6}, {0, 0, 0}));
+  SceneScratch scratch;
+  const Scene all = AnalyzeScene(frame.image, &frame.X_WC, {}, &scratch, SceneStages::kAll);
+  const Scene table = AnalyzeScene(frame.image, &frame.X_WC, {}, &scratch, SceneStages::kTable);
+  ASSERT_EQ(all.status, SceneStatus::kOk) << all.message;
+  ASSERT_EQ(table.status, SceneStatus::kOk) << table.message;
+  EXPECT_NE(table.message.find("objects not analysed"), std::string::npos) << table.message;
+  EXPECT_EQ(table.plane_C, all.plane_C);
+  EXPECT_TRUE(table.X_WT().isApprox(all.X_WT()));
+  EXPECT_EQ(table.table_inliers, all.table_inliers);
+  ASSERT_EQ(table.cloud.points_C.size(), all.cloud.points_C.size());
+  for (std::size_t i = 0; i < all.cloud.points_C.size(); ++i) {
+    const Eigen::Vector3f& a = all.cloud.points_C[i];
+    const Eigen::Vector3f& b = table.cloud.points_C[i];
+    ASSERT_TRUE(std::isfinite(a.z()) ? a == b : !std::isfinite(b.z())) << "pixel " << i;
+  }
+  EXPECT_FALSE(all.object_indices.empty());
+  EXPECT_TRUE(table.object_indices.empty());
+  for (const Eigen::Vector3f& n : table.normals_C) ASSERT_FALSE(std::isfinite(n.x()));
+  EXPECT_EQ(table.containers, 0);
+
+  // A frame without a table is kNoTable either way.
+  DepthImage empty = frame.image;
+  empty.depth = cv::Mat::zeros(empty.depth.size(), CV_32FC1);
+  EXPECT_EQ(AnalyzeScene(empty, &frame.X_WC, {}, &scratch, SceneStages::kTable).status,
+            SceneStatus::kNoTable);
+}
+
 // ---------------------------------------------------------------- statuses
 
 TEST(AnalyzeSceneTest, EmptyTableIsNoObjects) {

@@ -56,13 +56,26 @@ struct ContainerResult {
   int container_points = 0;  ///< object points they held (now removed)
 };
 
+/// Per-pixel work buffers of RemoveContainers, reused from frame to frame
+/// (SceneScratch holds one). Only the entries of the frame's object pixels
+/// are initialised and read, so a call costs in proportion to the object
+/// points, not to the frame. Not thread-safe; holds no result.
+struct ContainerScratch {
+  std::vector<int> parent;  ///< union-find parent of each object pixel
+  std::vector<int> slot;    ///< surface index of each union-find root, -1 none
+  std::vector<char> remove; ///< 1: the pixel belongs to a container
+};
+
 /// Finds containers among the object points and removes their points from
 /// `object_indices` and `object_mask` (both borrowed, not null; the mask is
 /// CV_8UC1 of the cloud's width x height, 255 on object points). `points_C`:
 /// the organized cloud (row-major, width x height; borrowed), `X_TC` the
 /// camera in the table frame. Does nothing when config.enabled is false.
+/// `scratch`: the caller's work buffers (borrowed for the call), or nullptr
+/// for buffers of the call's own.
 ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, int width, int height,
                                  const Pose& X_TC, const ContainerConfig& config,
-                                 std::vector<int>* object_indices, cv::Mat* object_mask);
+                                 std::vector<int>* object_indices, cv::Mat* object_mask,
+                                 ContainerScratch* scratch = nullptr);
 
 }  // namespace gads

@@ -7,7 +7,8 @@
 /// gives each grasp centre and angle its top_depth, opening and depth
 /// offsets, and every bin where the analytic quality is 0 (fingers collide,
 /// nothing between the jaws, contacts outside the friction cone) stays 0;
-/// every other bin gets the network's success probability.
+/// every other bin gets the network's quality, calibrated to the analytic
+/// scale when the sidecar has a calibration.
 
 #include <memory>
 #include <string>
@@ -48,6 +49,20 @@ void NormaliseLearnedInput(const cv::Mat& depth, int rows, int cols,
                            const LearnedInputNormalisation& normalisation,
                            std::vector<float>* buffer, cv::Mat* blob);
 
+/// The sidecar's `calibration:` (sim/learn/train.py writes it): a monotone
+/// piecewise-linear map from the network's quality to the analytic model's
+/// scale, fitted by quantile matching over the feasible bins of the training
+/// views, so that the planner's thresholds (min_quality) mean what they mean
+/// for the analytic model while the ranking stays the network's.
+struct LearnedCalibration {
+  std::vector<float> network;   ///< knots: network qualities, strictly increasing, in [0, 1]
+  std::vector<float> analytic;  ///< knots: analytic qualities, non-decreasing, in (0, 1]
+  /// True when the sidecar has none (Apply is the identity).
+  bool empty() const { return network.empty(); }
+  /// The map at `q`: linear between knots, the end knots' values beyond them.
+  float Apply(float q) const;
+};
+
 /// What the sidecar YAML of a learned model says (path: the .onnx file with
 /// the extension .yaml).
 struct LearnedModelInfo {
@@ -62,6 +77,8 @@ struct LearnedModelInfo {
   /// ("same" padding); 0 when the sidecar does not say (the network then
   /// always runs on the whole view).
   int receptive_field = 0;
+  /// calibration: applied to every network quality (empty: none).
+  LearnedCalibration calibration;
 };
 
 /// Reads the sidecar of `onnx_path`; throws InputError naming the file and

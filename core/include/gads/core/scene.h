@@ -101,6 +101,14 @@ enum class SceneStatus { kOk, kNoTable, kNoObjects };
 /// "ok", "no_table", "no_objects".
 const char* ToString(SceneStatus status);
 
+/// How far AnalyzeScene goes.
+enum class SceneStages {
+  kAll,    ///< everything: table, object points, containers, normals
+  kTable,  ///< up to the table (cloud, plane, frame T): what a collision check
+           ///< of another frame needs; no object points (object_indices
+           ///< empty), normals_C unknown (NaN), status kOk or kNoTable
+};
+
 /// Organized point cloud: points[v * width + u] is the point seen at pixel
 /// (u, v) in the camera frame C, NaN where depth is missing.
 struct OrganizedCloud {
@@ -178,7 +186,8 @@ class SceneScratch {
 
  private:
   friend Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
-                            const SceneConfig& config, SceneScratch* scratch);
+                            const SceneConfig& config, SceneScratch* scratch,
+                            SceneStages stages);
   struct Buffers;                     // defined in scene.cc
   std::unique_ptr<Buffers> buffers_;  // owned; null only once moved from
 };
@@ -195,6 +204,12 @@ class SceneScratch {
 /// exception.
 Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
                    const SceneConfig& config, SceneScratch* scratch);
+
+/// AnalyzeScene() that stops after `stages` (SceneStages::kTable: no object
+/// points, containers or normals, for the earlier frames of a fused
+/// collision check).
+Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
+                   const SceneConfig& config, SceneScratch* scratch, SceneStages stages);
 
 /// AnalyzeScene() with a scratch of its own for this one call (its buffers,
 /// about 15 MB for VGA, are allocated and freed each call: for one-shot
