@@ -371,48 +371,37 @@ std::unique_ptr<QualityScratch> LearnedQualityModel::MakeScratch() const {
   return s;
 }
 
-cv::Mat LearnedQualityModel::RunNetwork(const cv::Mat& blob, QualityScratch* scratch) const {
+cv::Mat LearnedQualityModel::Forward(const cv::Mat& blob, const std::string& layer, int channels,
+                                     const char* caller, QualityScratch* scratch) const {
   LearnedScratch* s = CheckScratch(scratch);
   const int stride = info_.layout.stride;
   GADS_THROW_UNLESS(blob.dims == 4 && blob.size[0] == 1 && blob.size[1] == 1 &&
                         blob.size[2] % stride == 0 && blob.size[3] % stride == 0,
-                    "LearnedQualityModel::RunNetwork: the input must be 1 x 1 x H x W with H "
-                    "and W multiples of " << stride);
+                    "LearnedQualityModel::" << caller << ": the input must be 1 x 1 x H x W with "
+                                            << "H and W multiples of " << stride);
   cv::Mat out;
   try {
     s->net.setInput(blob);
-    out = s->net.forward();
+    out = s->net.forward(layer);
   } catch (const cv::Exception& e) {
     GADS_INVARIANT(false, "model " << info_.onnx_path << ": forward pass failed: " << e.err);
   }
-  const int channels = info_.layout.num_angles * info_.layout.num_depths;
   GADS_INVARIANT(out.dims == 4 && out.size[1] == channels &&
                      out.size[2] == blob.size[2] / stride && out.size[3] == blob.size[3] / stride,
-                 "model " << info_.onnx_path << ": output is not 1 x " << channels << " x H/"
-                          << stride << " x W/" << stride);
+                 "model " << info_.onnx_path << ": " << (layer.empty() ? "output" : layer)
+                          << " is not 1 x " << channels << " x H/" << stride << " x W/"
+                          << stride);
   return out;
 }
 
+cv::Mat LearnedQualityModel::RunNetwork(const cv::Mat& blob, QualityScratch* scratch) const {
+  return Forward(blob, "", info_.layout.num_angles * info_.layout.num_depths, "RunNetwork",
+                 scratch);
+}
+
 cv::Mat LearnedQualityModel::RunFeatures(const cv::Mat& blob, QualityScratch* scratch) const {
-  LearnedScratch* s = CheckScratch(scratch);
   GADS_INVARIANT(has_sparse_head(), "LearnedQualityModel::RunFeatures: no sparse head");
-  const int stride = info_.layout.stride;
-  GADS_THROW_UNLESS(blob.dims == 4 && blob.size[0] == 1 && blob.size[1] == 1 &&
-                        blob.size[2] % stride == 0 && blob.size[3] % stride == 0,
-                    "LearnedQualityModel::RunFeatures: the input must be 1 x 1 x H x W with H "
-                    "and W multiples of " << stride);
-  cv::Mat out;
-  try {
-    s->net.setInput(blob);
-    out = s->net.forward(head_.features_layer);
-  } catch (const cv::Exception& e) {
-    GADS_INVARIANT(false, "model " << info_.onnx_path << ": forward pass failed: " << e.err);
-  }
-  GADS_INVARIANT(out.dims == 4 && out.size[1] == head_.num_features &&
-                     out.size[2] == blob.size[2] / stride && out.size[3] == blob.size[3] / stride,
-                 "model " << info_.onnx_path << ": features are not 1 x " << head_.num_features
-                          << " x H/" << stride << " x W/" << stride);
-  return out;
+  return Forward(blob, head_.features_layer, head_.num_features, "RunFeatures", scratch);
 }
 
 cv::Rect LearnedQualityModel::NetworkWindow(const QualityTensor& tensor) const {

@@ -54,7 +54,10 @@ void BM_LearnedQualityTensor256(benchmark::State& state) {
 }
 BENCHMARK(BM_LearnedQualityTensor256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The network alone on a 256 x 256 input (its share of the learned model's cost).
+// The network alone on a 256 x 256 input (its share of the learned model's
+// cost): /0 the whole network (all L*K channels of every cell), /1 up to its
+// output head, which is what Evaluate() runs when the model has a sparse
+// head (the head is then computed at the feasible bins only).
 void BM_LearnedNetwork256(benchmark::State& state) {
   std::unique_ptr<LearnedQualityModel> model;
   try {
@@ -64,34 +67,22 @@ void BM_LearnedNetwork256(benchmark::State& state) {
     state.SkipWithError(e.what());
     return;
   }
-  const int shape[] = {1, 1, 256, 256};
-  cv::Mat blob(4, shape, CV_32F, cv::Scalar(0.0f));
-  auto scratch = model->MakeScratch();
-  for (auto _ : state) benchmark::DoNotOptimize(model->RunNetwork(blob, scratch.get()).data);
-}
-BENCHMARK(BM_LearnedNetwork256)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-// The network up to its output head on a 256 x 256 input: what Evaluate() runs
-// when the model has a sparse head (the head is then computed at feasible bins only).
-void BM_LearnedFeatures256(benchmark::State& state) {
-  std::unique_ptr<LearnedQualityModel> model;
-  try {
-    model = std::make_unique<LearnedQualityModel>(ResolveModelFile(""), GripperConfig{},
-                                                  AnalyticModelConfig{});
-  } catch (const InputError& e) {
-    state.SkipWithError(e.what());
-    return;
-  }
-  if (!model->has_sparse_head()) {
+  const bool features = state.range(0) == 1;
+  if (features && !model->has_sparse_head()) {
     state.SkipWithError("the shipped model has no sparse head");
     return;
   }
   const int shape[] = {1, 1, 256, 256};
   cv::Mat blob(4, shape, CV_32F, cv::Scalar(0.0f));
   auto scratch = model->MakeScratch();
-  for (auto _ : state) benchmark::DoNotOptimize(model->RunFeatures(blob, scratch.get()).data);
+  for (auto _ : state) {
+    const cv::Mat out = features ? model->RunFeatures(blob, scratch.get())
+                                 : model->RunNetwork(blob, scratch.get());
+    benchmark::DoNotOptimize(out.data);
+  }
+  state.SetLabel(features ? "features" : "whole network");
 }
-BENCHMARK(BM_LearnedFeatures256)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LearnedNetwork256)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A `gads` plan with the analytic (0) and the learned (1) model.
 void BM_PlanGadsByModel(benchmark::State& state) {

@@ -102,6 +102,24 @@ void BM_RealScene(benchmark::State& state) {
 }
 BENCHMARK(BM_RealScene)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The analysis of an earlier frame for the fused collision check of the
+// second sight: up to the table only (SceneStages::kTable).
+void BM_RealSceneTable(benchmark::State& state) {
+  const RealSet& set = Set(0);
+  if (!Usable(set, state)) return;
+  SceneScratch scratch;
+  Samples total;
+  size_t i = 0;
+  for (auto _ : state) {
+    const Scene scene = AnalyzeScene(set.frames[i++ % set.frames.size()], &set.X_WC,
+                                     set.config.scene, &scratch, SceneStages::kTable);
+    benchmark::DoNotOptimize(scene.plane_C.data());
+    total.Add(scene.timing_ms.total);
+  }
+  total.Report(state);
+}
+BENCHMARK(BM_RealSceneTable)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // Analysed scenes of a set (for the per-view cases).
 std::vector<Scene> Scenes(const RealSet& set) {
   std::vector<Scene> scenes;
@@ -240,12 +258,18 @@ void BM_RealSecondSight(benchmark::State& state) {
     DepthImage image;
     Pose X_WV;
     ApproachDirection direction;
+    PlanOptions options;
   };
+  // state.range(0) == 1: the overview frame is fused into the collision
+  // check (collision.fuse_frames, as gads-sim and the driver send it).
+  const bool fused = state.range(0) == 1;
   std::vector<Sight> sights;
   for (const auto& frame : set.frames) {
     const PlanResult r = planner.Plan(frame, &set.X_WC);
     if (r.status != PlanStatus::kOk) continue;
-    sights.push_back({{r.view_depth, r.view_intrinsics}, r.X_WV, r.direction});
+    PlanOptions options;
+    if (fused) options.earlier_frames.push_back({frame, set.X_WC});
+    sights.push_back({{r.view_depth, r.view_intrinsics}, r.X_WV, r.direction, options});
   }
   if (sights.empty()) {
     state.SkipWithError("no overview plan succeeded");
@@ -255,13 +279,13 @@ void BM_RealSecondSight(benchmark::State& state) {
   size_t i = 0;
   for (auto _ : state) {
     const Sight& s = sights[i++ % sights.size()];
-    const PlanResult r = planner.PlanSecondSight(s.image, s.X_WV, s.direction);
+    const PlanResult r = planner.PlanSecondSight(s.image, s.X_WV, s.direction, s.options);
     total.Add(r.timing_ms.total);
     benchmark::DoNotOptimize(r.direction_quality);
   }
   total.Report(state);
 }
-BENCHMARK(BM_RealSecondSight)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RealSecondSight)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace gads

@@ -154,6 +154,10 @@ class LearnedQualityModel : public QualityModel {
     std::vector<float> bias;     // channels
   };
   void FindSparseHead();
+  // The network's output (`layer` "") or that layer's, checked to be
+  // 1 x channels x H/stride x W/stride; `caller` names the public function.
+  cv::Mat Forward(const cv::Mat& blob, const std::string& layer, int channels,
+                  const char* caller, QualityScratch* scratch) const;
   void ApplyNetwork(const cv::Mat& net_out, const cv::Rect& window, QualityTensor* out) const;
   void ApplySparseHead(const cv::Mat& features, const cv::Rect& window,
                        std::vector<float>* cell_features, QualityTensor* out) const;
