@@ -422,10 +422,12 @@ cv::Rect LearnedQualityModel::NetworkWindow(const QualityTensor& tensor) const {
   if (r1 < 0) return {};
   if (info_.receptive_field == 0) return {0, 0, cols * stride, rows * stride};
   // Cell j reads rf input pixels centred within its own s pixels
-  // [j s, j s + s), so rf / 2 + s pixels on each side hold all it reads.
-  // Whole cells keep the window on the network's grid (its offset a multiple
-  // of the stride), so every layer sees the same samples as on the whole view.
-  const int margin = (info_.receptive_field / 2 + stride) / stride;  // [cells]
+  // [j s, j s + s), so rf / 2 + s - 1 pixels on each side of the cell hold
+  // all it reads. Whole cells keep the window on the network's grid (its
+  // offset a multiple of the stride), so every layer sees the same samples
+  // as on the whole view.
+  const int reach = info_.receptive_field / 2 + stride - 1;   // [px]
+  const int margin = (reach + stride - 1) / stride;             // [cells], rounded up
   const int x0 = std::max(0, c0 - margin), x1 = std::min(cols, c1 + 1 + margin);
   const int y0 = std::max(0, r0 - margin), y1 = std::min(rows, r1 + 1 + margin);
   return {x0 * stride, y0 * stride, (x1 - x0) * stride, (y1 - y0) * stride};

@@ -135,8 +135,8 @@ class LearnedQualityModel : public QualityModel {
 
   /// The pixels of a view (`tensor`'s grid, as the analytic model filled it)
   /// that the network must read: the box of the cells with a non-zero
-  /// quality widened by half the receptive field (rounded up to whole
-  /// cells), clipped to the grid; the network's output on that window equals
+  /// quality widened on each side by the whole cells that hold half the
+  /// receptive field from any pixel of a cell, clipped to the grid; the network's output on that window equals
   /// its output on the whole view at every such cell. The whole grid when
   /// the receptive field is unknown; empty when no cell is feasible.
   cv::Rect NetworkWindow(const QualityTensor& tensor) const;
