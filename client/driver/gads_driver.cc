@@ -370,13 +370,8 @@ int main(int argc, char** argv) {
   app.add_option("--first-id", o.first_id, "request id of the first frame")->capture_default_str();
   gads::cli::AddVersionFlag(&app, "gads-driver");
   bool verbose = false;
-  app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  gads::cli::AddVerboseFlag(&app, &verbose);
+  if (const auto exit_code = gads::cli::ParseCommandLine(&app, argc, argv)) return *exit_code;
   try {
     return gads::RunWithExitCodes("gads-driver", [&] { return gads::driver::Run(o); }, verbose);
   } catch (const std::exception& e) {

@@ -14,18 +14,13 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   gads::cli::AddVersionFlag(&app, "gads");
   bool verbose = false;
-  app.add_flag("--verbose", verbose, "errors also name the failed check's source location")
+  gads::cli::AddVerboseFlag(&app, &verbose)
       ->configurable(false);
   app.fallthrough();  // --verbose may follow the subcommand
   std::vector<gads::cli::Command> commands;
   gads::cli::RegisterOfflineCommands(&app, &commands);
   gads::cli::RegisterLcmCommands(&app, &commands);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : gads::cli::kExitBadInput;
-  }
+  if (const auto exit_code = gads::cli::ParseCommandLine(&app, argc, argv)) return *exit_code;
   gads::QuietPclConsole();
   for (const auto& command : commands) {
     if (command.app->parsed()) {

@@ -39,13 +39,8 @@ int main(int argc, char** argv) {
   gads::cli::AddDeprecatedFlag(&app, "--dump-config", "--print-config", &print_config);
   gads::cli::AddVersionFlag(&app, "gadsd");
   bool verbose = false;
-  app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  gads::cli::AddVerboseFlag(&app, &verbose);
+  if (const auto exit_code = gads::cli::ParseCommandLine(&app, argc, argv)) return *exit_code;
 
   // Logs go to stderr so that stdout stays free for --print-config.
   spdlog::set_default_logger(spdlog::stderr_color_mt("gadsd"));

@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-progress", options.progress,
                 "no progress on stderr (a bar on a terminal, else a line per tenth of the runs)");
   bool verbose = false;
-  app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
+  gads::cli::AddVerboseFlag(&app, &verbose);
   std::string merge_out;
   std::vector<std::string> shard_dirs;
   CLI::App* merge = app.add_subcommand(
@@ -115,12 +115,7 @@ int main(int argc, char** argv) {
                "writes");
   merge->add_option("--out", merge_out, "merged results folder")->required();
   merge->add_option("shard_dirs", shard_dirs, "the shard results folders")->required();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);  // prints --help / the error
-    return code == 0 ? 0 : 2;      // docs/cli.md: bad flags exit 2
-  }
+  if (const auto exit_code = gads::cli::ParseCommandLine(&app, argc, argv)) return *exit_code;
   gads::QuietPclConsole();
   if (merge->parsed()) return RunMerge(merge_out, shard_dirs, verbose);
   if (print_config) {

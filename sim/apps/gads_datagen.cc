@@ -60,13 +60,8 @@ int main(int argc, char** argv) {
   gads::cli::AddVersionFlag(&app, "gads-datagen");
   app.add_flag("!--no-progress", options.progress, "no line per finished unit on stderr");
   bool verbose = false;
-  app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  gads::cli::AddVerboseFlag(&app, &verbose);
+  if (const auto exit_code = gads::cli::ParseCommandLine(&app, argc, argv)) return *exit_code;
   gads::QuietPclConsole();
   return gads::RunWithExitCodes("gads-datagen", [&] {
     gads::sim::SimFileConfig config;

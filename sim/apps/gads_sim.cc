@@ -370,13 +370,8 @@ int main(int argc, char** argv) {
   SimOptions options;
   AddOptions(&app, &options);
   bool verbose = false;
-  app.add_flag("--verbose", verbose, "errors also name the failed check's source location");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);  // prints --help / the error
-    return code == 0 ? 0 : 2;      // docs/cli.md: bad flags exit 2
-  }
+  gads::cli::AddVerboseFlag(&app, &verbose);
+  if (const auto exit_code = gads::cli::ParseCommandLine(&app, argc, argv)) return *exit_code;
   gads::QuietPclConsole();  // process-wide: set here, never in the libraries
   try {
     return gads::RunWithExitCodes("gads-sim", [&] { return Run(options); }, verbose);

@@ -4,7 +4,9 @@
 // warning line; when both are given, the last one on the command line wins.
 #include "gads/config/cli_flags.h"
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -65,6 +67,28 @@ TEST(CliFlags, TheLastOfTheOldAndTheNewOptionWins) {
     Parse(&f.app, {"--new", "7", "--old", "5"});
     EXPECT_EQ(f.count, 5);
   }
+}
+
+TEST(CliFlags, ParseCommandLineGoesOnOrGivesTheExitStatus) {
+  const auto parse = [](std::vector<std::string> args, bool* verbose) {
+    CLI::App app{"test"};
+    AddVerboseFlag(&app, verbose);
+    std::vector<const char*> argv{"prog"};
+    for (const auto& a : args) argv.push_back(a.c_str());
+    testing::internal::CaptureStdout();
+    testing::internal::CaptureStderr();
+    const std::optional<int> code = ParseCommandLine(&app, static_cast<int>(argv.size()), argv.data());
+    testing::internal::GetCapturedStdout();
+    const std::string err = testing::internal::GetCapturedStderr();
+    return std::make_pair(code, err);
+  };
+  bool verbose = false;
+  EXPECT_EQ(parse({"--verbose"}, &verbose).first, std::nullopt);
+  EXPECT_TRUE(verbose);
+  EXPECT_EQ(parse({"--help"}, &verbose).first, std::optional<int>(0));
+  const auto bad = parse({"--no-such-flag"}, &verbose);
+  EXPECT_EQ(bad.first, std::optional<int>(kExitBadInput));
+  EXPECT_NE(bad.second.find("--no-such-flag"), std::string::npos) << bad.second;
 }
 
 TEST(CliFlags, VersionLineNamesTheProgramAndTheVersion) {

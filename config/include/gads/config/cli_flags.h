@@ -1,16 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 /// @file
-/// Flags every GADS program shares (docs/cli.md): `--version`, and renamed
-/// flags kept as deprecated aliases that print one warning line on stderr.
+/// Flags every GADS program shares (docs/cli.md): `--version`, `--verbose`,
+/// renamed flags kept as deprecated aliases that print one warning line on
+/// stderr, and the parse step with its exit statuses.
 /// Header-only (CLI11); the programs link gads::cli_common.
 
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "gads/config/version.h"
+#include "gads/core/check.h"
 
 namespace gads::cli {
 
@@ -24,6 +27,25 @@ inline std::string VersionLine(const std::string& program) {
 /// Adds `--version` (prints VersionLine(program), exit status 0).
 inline void AddVersionFlag(CLI::App* app, const std::string& program) {
   app->set_version_flag("--version", VersionLine(program), "print the version and exit");
+}
+
+/// Adds `--verbose` (errors also name the failed check's source location),
+/// which sets `*verbose` (borrowed for the app's life).
+inline CLI::Option* AddVerboseFlag(CLI::App* app, bool* verbose) {
+  return app->add_flag("--verbose", *verbose,
+                       "errors also name the failed check's source location");
+}
+
+/// Parses the command line into `app`. Returns nothing when the program
+/// goes on, else its exit status: 0 after --help or --version, kExitBadInput
+/// (2) after a bad flag (CLI11 has printed the help or the error).
+inline std::optional<int> ParseCommandLine(CLI::App* app, int argc, const char* const* argv) {
+  try {
+    app->parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app->exit(e) == 0 ? 0 : kExitBadInput;
+  }
+  return std::nullopt;
 }
 
 /// The one line a deprecated alias prints on stderr.
