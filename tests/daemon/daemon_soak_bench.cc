@@ -13,19 +13,39 @@
 // gadsd's SIGTERM exit, and a JSON summary.
 //
 // Exit 0 when every frame was answered planned or DROPPED, gadsd exited 0
-// on SIGTERM, and the Theil-Sen growth is at most --max-growth MB/min; 1
-// otherwise; 77 when no network namespace can be made (as ctest's skip
-// code); 2 on bad flags. Why Theil-Sen for the verdict: glibc trims its
-// arenas now and then, and RSS dips by up to ~5 MB for a second; one dip at
-// the start of a 45 s window moves the least-squares slope by ~0.9 MB/min
-// (in the 10-minute run, 4 of 496 windows of 45 samples had a least-squares
-// slope above 1 MB/min, the largest 1.22, with no growth at all: Theil-Sen
-// 0.018 at most). Theil-Sen ignores up to 29 % outlying samples and follows
-// a steady leak exactly as least squares does.
+// on SIGTERM, and the memory growth (below) is at most --max-growth MB/min;
+// 1 otherwise; 77 when no network namespace can be made (as ctest's skip
+// code); 2 on bad flags.
+//
+// What RSS measures. With glibc's defaults gadsd's RSS follows its live
+// heap: every plan allocates and frees tens of MB, glibc returns the top of
+// an arena to the kernel now and then (trim) and serves large buffers from
+// mmap, so a sample once a second lands anywhere in a range of ~10 MB
+// (measured on the 2-core machine under load: residual sd 0.5-3 MB, and
+// Theil-Sen slopes from -3.2 to +4.4 MB/min over 45 s windows of a daemon
+// with no growth; 2 of 7 such 60 s runs exceeded 1 MB/min). So gadsd runs
+// with trimming off and the mmap threshold at its maximum (kNoTrimTunables,
+// unless GLIBC_TUNABLES is set; --malloc-trim keeps glibc's defaults): RSS
+// is then the heap's high-water mark, which stops rising once every code
+// path has run, and rises steadily by what a leak or an unbounded container
+// keeps (leaked blocks are never free again, so the peak working set needs
+// that much more heap). Measured the same way, daemon.soak_60s's flags:
+// 7 runs gave 0.00 to +0.25 MB/min (the verdict below); after the warm-up
+// the series is flat within 0.2 MB but for the odd step when a rare plan
+// sets a new maximum (one run: +2 MB at 16 s and +5 MB at 52 s). A leak put into gadsd for the trial (1 KiB or 4 KiB
+// per received frame, written: 1.2 or 4.9 MB/min at 20 frames/s) gave
+// +1.38 and +5.65 MB/min: both fail.
+// The verdict is the Theil-Sen slope (the median of the slopes between
+// every two samples after the warm-up) of the series with its largest rise
+// between two consecutive samples taken out (WithoutLargestStep): one new
+// maximum is one step, a leak is many. Plain Theil-Sen ignores one step
+// unless it falls near the middle of the window, where up to half the pairs
+// straddle it. The plain Theil-Sen and least-squares slopes are printed
+// beside it.
 //
 //   gads_bench_soak [--seconds 600] [--rate 10] [--robots 2] [--warmup S]
 //                   [--workers 0] [--max-growth 1.0] [--session-timeout S]
-//                   [--json FILE] [--dir DIR]
+//                   [--json FILE] [--dir DIR] [--no-netns] [--malloc-trim]
 #include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -81,7 +101,16 @@ struct Options {
   double drain = 60;           // s: the most to wait for the last answers
   std::string json, dir;
   bool netns = true;
+  // false: gadsd runs with kNoTrimTunables, so that its RSS is the heap's
+  // high-water mark (see the file comment); true: glibc's defaults.
+  bool malloc_trim = false;
 };
+
+// glibc never gives freed heap back (trim) and serves requests up to 32 MiB
+// from the heap, not from mmap: RSS then only grows, and only when the live
+// heap reaches a new maximum. Set for gadsd unless GLIBC_TUNABLES is set.
+const char kNoTrimTunables[] =
+    "glibc.malloc.trim_threshold=4294967295:glibc.malloc.mmap_threshold=33554432";
 
 // One frame a robot sent, and what came back.
 struct FrameRecord {
@@ -134,6 +163,21 @@ double TheilSen(const std::vector<double>& t, const std::vector<double>& y) {
   if (slopes.size() % 2 == 1) return slopes[mid];
   const double upper = slopes[mid];
   return 0.5 * (upper + *std::max_element(slopes.begin(), slopes.begin() + mid));
+}
+
+// y with its largest rise between two consecutive samples taken out: that
+// rise is subtracted from the sample where it happens and every later one
+// (unchanged when y never rises).
+std::vector<double> WithoutLargestStep(std::vector<double> y) {
+  std::size_t at = 0;
+  double largest = 0;
+  for (std::size_t i = 1; i < y.size(); ++i) {
+    if (y[i] - y[i - 1] > largest) largest = y[i] - y[i - 1], at = i;
+  }
+  if (at > 0) {
+    for (std::size_t i = at; i < y.size(); ++i) y[i] -= largest;
+  }
+  return y;
 }
 
 Fit LeastSquares(const std::vector<double>& t, const std::vector<double>& y) {
@@ -266,12 +310,14 @@ int Main(int argc, char** argv) {
       else if (a == "--json") o.json = value();
       else if (a == "--dir") o.dir = value();
       else if (a == "--no-netns") o.netns = false;
+      else if (a == "--malloc-trim") o.malloc_trim = true;
       else throw std::invalid_argument("unknown flag " + a);
     } catch (const std::exception& e) {
       std::fprintf(stderr,
                    "gads_bench_soak: %s\nusage: gads_bench_soak [--seconds 600] [--rate 10] "
                    "[--robots 2] [--warmup S] [--workers 0] [--max-growth 1.0] "
-                   "[--session-timeout S] [--frame-timeout 30] [--json FILE] [--dir DIR] [--no-netns]\n",
+                   "[--session-timeout S] [--frame-timeout 30] [--json FILE] [--dir DIR] [--no-netns] "
+                   "[--malloc-trim]\n",
                    e.what());
       return 2;
     }
@@ -320,6 +366,7 @@ int Main(int argc, char** argv) {
   if (gadsd == 0) {
     std::freopen(log_path.c_str(), "w", stdout);
     std::freopen(log_path.c_str(), "a", stderr);
+    if (!o.malloc_trim) setenv("GLIBC_TUNABLES", kNoTrimTunables, /*overwrite=*/0);
     execl(GADS_GADSD_BIN, "gadsd", "--config", config_path.c_str(), nullptr);
     std::perror("gads_bench_soak: exec gadsd");
     std::_Exit(127);
@@ -372,10 +419,11 @@ int Main(int argc, char** argv) {
     frames.push_back(MakeDepthFrame(image, &X_WC, encoding, 0, ""));
   }
   std::printf("gads_bench_soak: gadsd pid %d (%s), %d robots x %.1f Hz for %.0f s, warm-up %.0f s, "
-              "%dx%d uint16+zlib frames of ~%d bytes, planner workers %s, dir %s\n",
+              "%dx%d uint16+zlib frames of ~%d bytes, planner workers %s, dir %s, malloc %s\n",
               static_cast<int>(gadsd), GADS_GADSD_BIN, o.robots, o.rate, o.seconds, o.warmup,
               K.width, K.height, frames[0].data_size,
-              o.workers == 0 ? "all" : std::to_string(o.workers).c_str(), o.dir.c_str());
+              o.workers == 0 ? "all" : std::to_string(o.workers).c_str(), o.dir.c_str(),
+              o.malloc_trim ? "glibc defaults (--malloc-trim)" : "no trim (GLIBC_TUNABLES)");
   std::fflush(stdout);
 
   const auto start = Clock::now() + std::chrono::milliseconds(200);
@@ -465,6 +513,7 @@ int Main(int argc, char** argv) {
   }
   const Fit fit = LeastSquares(t_after, mb_after);
   const double theil_sen = TheilSen(t_after, mb_after);
+  const double growth = TheilSen(t_after, WithoutLargestStep(mb_after));
   status_t final_status{};
   {
     std::lock_guard<std::mutex> lock(watch.mutex);
@@ -472,7 +521,7 @@ int Main(int argc, char** argv) {
   }
   const bool enough_samples = t_after.size() >= 10;
   const bool pass = unanswered == 0 && other == 0 && robot_failures == 0 && enough_samples &&
-                    theil_sen <= o.max_growth && gadsd_rc == 0;
+                    growth <= o.max_growth && gadsd_rc == 0;
 
   std::printf("frames:  sent %ld, planned %ld (ok %ld), dropped %ld, other %ld, unanswered %ld "
               "(daemon: received %lld, planned %lld, dropped %lld, rejected %lld, failed %lld; "
@@ -490,16 +539,19 @@ int Main(int argc, char** argv) {
               Percentile(planned_daemon_ms, 99), Percentile(dropped_ms, 50));
   std::printf("memory:  gadsd RSS %.1f MB at the end of the warm-up (first %.0f s), %.1f MB at the "
               "end, %.1f MB max; growth after the warm-up, over %zu samples 1 s apart: "
-              "Theil-Sen %+.3f MB/min (the verdict; limit %.2f), least squares %+.3f MB/min "
+              "Theil-Sen without the largest step %+.3f MB/min (the verdict; limit %.2f), "
+              "Theil-Sen %+.3f MB/min, least squares %+.3f MB/min "
               "(standard error %.3f; residual sd %.2f MB); MB = 10^6 bytes\n",
-              rss_warm_mb, o.warmup, rss_end_mb, rss_max_mb, t_after.size(), theil_sen,
-              o.max_growth, fit.slope, fit.slope_se, fit.residual_sd);
+              rss_warm_mb, o.warmup, rss_end_mb, rss_max_mb, t_after.size(), growth, o.max_growth,
+              theil_sen,
+              fit.slope, fit.slope_se, fit.residual_sd);
   std::printf("gadsd:   SIGTERM: exit status %d after %.0f ms; sessions max %d; %s\n", gadsd_rc,
               exit_ms, watch.max_sessions, pass ? "PASS" : "FAIL");
   if (!o.json.empty()) {
     nlohmann::json j = {
         {"seconds", o.seconds}, {"rate_hz", o.rate}, {"robots", o.robots},
         {"warmup_s", o.warmup}, {"planner_workers", o.workers},
+        {"malloc", o.malloc_trim ? "glibc defaults" : kNoTrimTunables},
         {"frame_bytes", frames[0].data_size},
         {"frames", {{"sent", sent}, {"planned", planned}, {"ok", ok}, {"dropped", dropped},
                     {"other", other}, {"unanswered", unanswered}}},
@@ -521,6 +573,7 @@ int Main(int argc, char** argv) {
                         {"dropped_round_trip_p50", Percentile(dropped_ms, 50)}}},
         {"rss_mb", {{"warmup_end", rss_warm_mb}, {"end", rss_end_mb}, {"max", rss_max_mb},
                     {"growth_theil_sen_mb_per_min", theil_sen},
+                    {"growth_theil_sen_without_largest_step_mb_per_min", growth},
                     {"growth_least_squares_mb_per_min", fit.slope},
                     {"growth_least_squares_se_mb_per_min", fit.slope_se},
                     {"residual_sd_mb", fit.residual_sd}, {"samples_after_warmup", t_after.size()},
