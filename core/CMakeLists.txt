@@ -8,7 +8,9 @@ add_library(gads_core
   src/pose.cc
   src/depth_io.cc
   src/direction.cc
+  src/surfaces.cc
   src/containers.cc
+  src/centre_of_mass.cc
   src/scene.cc
   src/seeds.cc
   src/hemisphere.cc

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "gads/core/check.h"
+#include "gads/core/surfaces.h"
 #include "gads/core/validate.h"
 
 namespace gads {
@@ -23,49 +24,6 @@ bool ContainerConfig::IsValid(std::string* error) const {
 }
 
 namespace {
-
-// Union-find over the object pixels, in the scratch's parent array (only
-// object pixels' entries are set and read).
-int FindRoot(std::vector<int>* parent, int i) {
-  std::vector<int>& p = *parent;
-  while (p[i] != i) i = p[i] = p[p[i]];
-  return i;
-}
-
-void JoinSets(std::vector<int>* parent, int a, int b) {
-  a = FindRoot(parent, a), b = FindRoot(parent, b);
-  if (a != b) (*parent)[std::max(a, b)] = std::min(a, b);
-}
-
-// The object pixels grouped into surfaces (4-connected, depth steps below
-// depth_jump), each a list of pixel indices.
-std::vector<std::vector<int>> Surfaces(const std::vector<Eigen::Vector3f>& points, int width,
-                                       const std::vector<int>& object_indices, const cv::Mat& mask,
-                                       double depth_jump, ContainerScratch* scratch) {
-  std::vector<int>& parent = scratch->parent;
-  std::vector<int>& slot = scratch->slot;
-  if (parent.size() < points.size()) parent.resize(points.size());
-  if (slot.size() < points.size()) slot.resize(points.size());
-  for (int i : object_indices) parent[i] = i, slot[i] = -1;
-  const uchar* m = mask.ptr<uchar>(0);
-  for (int i : object_indices) {
-    const int u = i % width;
-    for (int j : {i + 1, i + width}) {
-      if ((j == i + 1 && u + 1 >= width) || j >= static_cast<int>(points.size()) || m[j] == 0) continue;
-      if (std::abs(points[i].z() - points[j].z()) < depth_jump) JoinSets(&parent, i, j);
-    }
-  }
-  std::vector<std::vector<int>> surfaces;
-  for (int i : object_indices) {
-    const int root = FindRoot(&parent, i);
-    if (slot[root] < 0) {
-      slot[root] = static_cast<int>(surfaces.size());
-      surfaces.emplace_back();
-    }
-    surfaces[slot[root]].push_back(i);
-  }
-  return surfaces;
-}
 
 constexpr int kRimSectors = 36;  // angular sectors of the rim around a floor
 
@@ -143,7 +101,7 @@ ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, i
   ContainerScratch& work = scratch != nullptr ? *scratch : own;
   uchar* m = object_mask->ptr<uchar>(0);
   const std::vector<std::vector<int>> surfaces =
-      Surfaces(points_C, width, *object_indices, *object_mask, config.depth_jump, &work);
+      SplitIntoSurfaces(points_C, width, *object_indices, *object_mask, config.depth_jump, &work.surfaces);
   std::vector<PlanarPoints> planar(surfaces.size());
   for (std::size_t s = 0; s < surfaces.size(); ++s) {
     for (int i : surfaces[s]) {

@@ -191,6 +191,7 @@ bool PlannerConfig::IsValid(std::string* error) const {
   check.Nested("model.", model);
   check.Nested("collision.", collision);
   check.Nested("alternatives.", alternatives);
+  check.Nested("centre_of_mass.", centre_of_mass);
   return check.ok();
 }
 
@@ -654,6 +655,30 @@ struct ViewGrasps {
   cv::Mat max_quality;         // best quality per grasp centre
 };
 
+// Orders `candidates` (best quality first) by quality times the factor of
+// the target's estimated centre of mass in each grasp's frame
+// (CentreOfMassFactor; 1 without an estimate). Candidates below
+// min_quality keep their places behind the others. Stable: equal products
+// keep the quality order.
+void RankByCentreOfMass(const Scene& scene, const PlannerConfig& config, std::vector<Grasp6>* candidates) {
+  const ObjectCentres centres(scene, config.centre_of_mass);
+  std::vector<std::pair<double, Grasp6>> ranked;
+  for (Grasp6& g : *candidates) {
+    double key = -1.0;  // below min_quality: behind every other
+    if (g.quality >= config.min_quality) {
+      const std::optional<Eigen::Vector3d> p_TCm = centres.CentreAt(g.input_pixel);
+      const double factor =
+          p_TCm ? CentreOfMassFactor(g.X_CG.inverse() * (scene.X_CT * *p_TCm), config.centre_of_mass) : 1.0;
+      key = g.quality * factor;
+    }
+    ranked.emplace_back(key, std::move(g));
+  }
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  candidates->clear();
+  for (auto& r : ranked) candidates->push_back(std::move(r.second));
+}
+
 // Moves the best config.top_n of `candidates` (best first) whose gripper,
 // approach from the pre-grasp pose included, does not collide with the
 // frame's cloud into result->grasps; counts the colliding ones checked on
@@ -816,6 +841,7 @@ struct Planner::Impl {
     for (const auto& g : view.grasps) {
       candidates.push_back(ToGrasp6(g, reprojector.intrinsics(), X_TV, scene, direction));
     }
+    if (config.centre_of_mass.enabled) RankByCentreOfMass(scene, config, &candidates);
     AddCollisionFreeGrasps(scene, earlier, config, std::move(candidates), result);
     SetGraspStatus(config.min_quality, stage, result);
     result->direction_quality = view.score.quality;

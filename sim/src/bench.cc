@@ -85,7 +85,7 @@ std::vector<BenchUnit> ShardUnits(const BenchOptions& options) {
   const std::vector<BenchUnit> all = BenchUnits(options);
   std::vector<BenchUnit> mine;
   for (std::size_t u = 0; u < all.size(); ++u)
-    if (static_cast<int>(u % options.shard.count) == options.shard.index) mine.push_back(all[u]);
+    if (options.shard.Holds(static_cast<int>(u))) mine.push_back(all[u]);
   return mine;
 }
 

@@ -83,7 +83,7 @@ std::vector<DataUnit> ShardUnits(const DatagenOptions& options) {
   int u = 0;
   for (const Clutter c : options.conditions) {
     for (int s = 0; s < options.scenes; ++s, ++u) {
-      if (u % options.shard.count == options.shard.index) units.push_back({c, s});
+      if (options.shard.Holds(u)) units.push_back({c, s});
     }
   }
   return units;

@@ -186,6 +186,17 @@ TEST(SimBench, InvalidOptionsNameTheField) {
   EXPECT_EQ(ParseVariant("no-second-sight").second_sight, false);
 }
 
+TEST(SimBench, EveryUnitBelongsToExactlyOneShard) {
+  for (int count = 1; count <= 5; ++count) {
+    for (int unit = 0; unit < 20; ++unit) {
+      int holders = 0;
+      for (int index = 0; index < count; ++index) holders += BenchShard{index, count}.Holds(unit);
+      EXPECT_EQ(holders, 1) << unit << " of " << count << " shards";
+      EXPECT_TRUE((BenchShard{unit % count, count}.Holds(unit)));
+    }
+  }
+}
+
 TEST(SimBench, ShardsAreParsedAndValidated) {
   EXPECT_EQ(ParseShard("1/3").index, 1);
   EXPECT_EQ(ParseShard("1/3").count, 3);

@@ -33,6 +33,7 @@
 #include <opencv2/core.hpp>
 
 #include "gads/core/pose.h"
+#include "gads/core/surfaces.h"
 
 namespace gads {
 
@@ -61,8 +62,7 @@ struct ContainerResult {
 /// are initialised and read, so a call costs in proportion to the object
 /// points, not to the frame. Not thread-safe; holds no result.
 struct ContainerScratch {
-  std::vector<int> parent;  ///< union-find parent of each object pixel
-  std::vector<int> slot;    ///< surface index of each union-find root, -1 none
+  SurfaceScratch surfaces;  ///< the split into surfaces (surfaces.h)
   std::vector<char> remove; ///< 1: the pixel belongs to a container
 };
 

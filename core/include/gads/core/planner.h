@@ -16,6 +16,7 @@
 #include "gads/core/analytic_quality_model.h"
 #include "gads/core/check.h"
 #include "gads/core/cem.h"
+#include "gads/core/centre_of_mass.h"
 #include "gads/core/direction.h"
 #include "gads/core/grasp_collision.h"
 #include "gads/core/gripper.h"
@@ -141,6 +142,9 @@ struct PlannerConfig {
   CollisionConfig collision;
   /// Best grasps of other, distinct directions (PlanResult::alternatives).
   AlternativesConfig alternatives;
+  /// Final grasps re-ranked by the target's estimated centre of mass
+  /// (centre_of_mass.h; off by default).
+  CentreOfMassConfig centre_of_mass;
 
   /// Checks every member; names the violated field (e.g. "k = 0: must be in
   /// [1, 100000]").

@@ -37,6 +37,10 @@ Variant ParseVariant(const std::string& name);
 struct BenchShard {
   int index = 0;  ///< this shard, in [0, count)
   int count = 1;  ///< number of shards, in [1, work units]
+
+  /// True when work unit `unit` (its index in the canonical order, >= 0)
+  /// belongs to this shard: unit % count == index.
+  bool Holds(int unit) const { return unit % count == index; }
 };
 /// Parses `--shard I/N` ("0/4"); throws InputError naming --shard and the
 /// limits unless it is two integers with 0 <= I < N.

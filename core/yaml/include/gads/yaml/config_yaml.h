@@ -129,6 +129,15 @@ template <class A> void Serialize(A* a, CollisionConfig* c) {
   a->Visit("fuse_frames", &c->fuse_frames);
 }
 
+template <class A> void Serialize(A* a, CentreOfMassConfig* c) {
+  a->Visit("enabled", &c->enabled);
+  a->Visit("depth_jump", &c->depth_jump);
+  a->Visit("scale_x", &c->scale_x);
+  a->Visit("scale_y", &c->scale_y);
+  a->Visit("scale_z", &c->scale_z);
+  a->Visit("min_points", &c->min_points);
+}
+
 template <class A> void Serialize(A* a, AlternativesConfig* c) {
   a->Visit("count", &c->count);
   a->Visit("min_separation", &c->min_separation);
@@ -174,6 +183,7 @@ template <class A> void Serialize(A* a, PlannerConfig* c) {
   a->Visit("model_file", &c->model_file);
   a->Visit("collision", &c->collision);
   a->Visit("alternatives", &c->alternatives);
+  a->Visit("centre_of_mass", &c->centre_of_mass);
 }
 
 namespace yaml {
