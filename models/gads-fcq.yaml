@@ -14,6 +14,9 @@ network:
   output: "quality"
   opset: 11
   ops: ["Conv", "Relu", "Sigmoid"]
+  combine: "mean"
+  residual_offset: null
+  mean_weight: 0.5
   architecture: "conv5x5 s2 p2 (1->8) ReLU; conv3x3 s2 p1 (8->16) ReLU; conv3x3 p1 (16->16) ReLU; conv3x3 dil2 p2 (16->16) ReLU; conv3x3 dil4 p4 (16->16) ReLU; conv1x1 (16->L*K); Sigmoid"
   channels: 256
   channel_index: "a*K + k"
@@ -34,6 +37,7 @@ training:
     unknown_scene_views: "drop"
   model:
     init_final_bias: -2.0
+    channels: [8, 16, 16, 16, 16]
   pretrain:
     epochs: 40
     batch_size: 8
@@ -67,6 +71,9 @@ training:
     grad_clip: 5.0
     freeze_layers: 0
     augment: null
+    select: "last"
+    combine: "replace"
+    residual_l2: 0.1
   validate:
     top_fractions: [0.1, 0.2]
     min_rows: 30
@@ -78,6 +85,8 @@ training:
     reference_size: 64
     model: "pretrain"
     calibrate: true
+    combine: "mean"
+    mean_weight: 0.5
   quick: false
 data:
   created: "2026-12-23T21:37:45Z"
@@ -391,6 +400,19 @@ validation:
         precision_top_10%: 0.9354838709677419
         precision_top_20%: 0.9354838709677419
         roc_auc_ci95: [0.6448278397830008, 0.7100943447970055]
+  mean:
+    rule: "(1 - w) analytic + w calibrated network"
+    weight: 0.5
+    val_scenes:
+      rows: 1081
+      roc_auc: 0.750620347394541
+      precision_top_10%: 0.963302752293578
+      precision_top_20%: 0.9723502304147466
+    heldout_objects:
+      rows: 638
+      roc_auc: 0.7898261151312237
+      precision_top_10%: 1.0
+      precision_top_20%: 1.0
   distillation_val:
     views: 50
     mae_feasible: 0.5783083261320803
@@ -407,4 +429,4 @@ reference:
   output_shape: [1, 256, 16, 16]
   input_source: "light-014 view 1 crop at (row 72, col 192) px"
   normalised: true
-created: "2026-12-24T00:00:56Z"
+created: "2026-12-24T05:57:25Z"

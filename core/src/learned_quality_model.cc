@@ -1,6 +1,7 @@
 #include "gads/core/learned_quality_model.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -150,6 +151,33 @@ float LearnedCalibration::Apply(float q) const {
 
 namespace {
 
+// kReplace and kMean from the network's sigmoid output `s`.
+float CalibratedOrMean(const LearnedModelInfo& info, float analytic, float s) {
+  const float network = info.calibration.Apply(std::clamp(s, 0.0f, 1.0f));
+  return info.combine == LearnedCombine::kMean
+             ? (1.0f - info.mean_weight) * analytic + info.mean_weight * network
+             : network;
+}
+
+}  // namespace
+
+float CombineLearnedQuality(const LearnedModelInfo& info, float analytic, float z) {
+  if (info.combine != LearnedCombine::kResidual)
+    return CalibratedOrMean(info, analytic, 1.0f / (1.0f + std::exp(-z)));
+  const float qa = std::clamp(analytic, 1e-4f, 1.0f - 1e-4f);
+  return 1.0f / (1.0f + std::exp(-(std::log(qa) - std::log1p(-qa) + z)));
+}
+
+namespace {
+
+// The quality of a feasible bin from the whole network's output `s` =
+// sigmoid(z) (the path without the sparse head).
+float CombineSigmoidOutput(const LearnedModelInfo& info, float analytic, float s) {
+  if (info.combine != LearnedCombine::kResidual) return CalibratedOrMean(info, analytic, s);
+  const float sc = std::clamp(s, 1e-7f, 1.0f - 1e-7f);
+  return CombineLearnedQuality(info, analytic, std::log(sc) - std::log1p(-sc));
+}
+
 // The knots of calibration.`key`: a sequence of numbers in [0, 1].
 std::vector<float> CalibrationKnots(const YAML::Node& node, const char* key,
                                     const std::string& path) {
@@ -237,7 +265,25 @@ LearnedModelInfo ReadLearnedModelInfo(const std::string& onnx_path) {
                       path << ": network.receptive_field = " << info.receptive_field
                            << ": must be >= 1 [px]");
   }
+  if (const YAML::Node net = root["network"]; net && net.IsMap() && net["combine"]) {
+    const std::string combine = net["combine"].IsScalar() ? net["combine"].Scalar() : "";
+    GADS_THROW_UNLESS(combine == "replace" || combine == "residual" || combine == "mean",
+                      path << ": network.combine = '" << combine
+                           << "': must be 'replace', 'residual' or 'mean'");
+    info.combine = combine == "residual" ? LearnedCombine::kResidual
+                   : combine == "mean"   ? LearnedCombine::kMean
+                                         : LearnedCombine::kReplace;
+    if (info.combine == LearnedCombine::kMean) {
+      const double w = Required<double>(net, "mean_weight", path, "network.");
+      GADS_THROW_UNLESS(w > 0.0 && w <= 1.0, path << ": network.mean_weight = " << w
+                                                  << ": must be in (0, 1] with combine 'mean'");
+      info.mean_weight = static_cast<float>(w);
+    }
+  }
   if (const YAML::Node cal = root["calibration"]; cal && !cal.IsNull()) {
+    GADS_THROW_UNLESS(info.combine != LearnedCombine::kResidual,
+                      path << ": calibration: must be null with network.combine 'residual' "
+                              "(a correction of the analytic model is on its scale)");
     GADS_THROW_UNLESS(cal.IsMap(), path << ": calibration: must be a map with network and "
                                            "analytic knots (or null)");
     info.calibration = ReadCalibration(cal, path);
@@ -466,8 +512,7 @@ void LearnedQualityModel::ApplyNetwork(const cv::Mat& net_out, const cv::Rect& w
       const std::size_t net_cell = static_cast<std::size_t>(r) * net_cols + c;
       float* q = out->quality.data() + cell * L * K;
       for (int ch = 0; ch < L * K; ++ch) {
-        if (q[ch] > 0.0f)
-          q[ch] = info_.calibration.Apply(std::clamp(q_net[ch * plane + net_cell], 0.0f, 1.0f));
+        if (q[ch] > 0.0f) q[ch] = CombineSigmoidOutput(info_, q[ch], q_net[ch * plane + net_cell]);
       }
     }
   }
@@ -499,7 +544,7 @@ void LearnedQualityModel::ApplySparseHead(const cv::Mat& features, const cv::Rec
         const float* w = head_.weights.data() + static_cast<std::size_t>(ch) * F;
         float z = head_.bias[ch];
         for (int i = 0; i < F; ++i) z += w[i] * f[i];
-        q[ch] = info_.calibration.Apply(std::clamp(1.0f / (1.0f + std::exp(-z)), 0.0f, 1.0f));
+        q[ch] = CombineLearnedQuality(info_, q[ch], z);
       }
     }
   }

@@ -109,6 +109,143 @@ def check_layout():
     assert train.net_macs(256) < 55e6
 
 
+def check_channels():
+    import torch
+    # model.channels sets the hidden convolutions; the default is the shipped net.
+    default = train.build_net(256, 0.0)
+    assert [m.out_channels for m in default if isinstance(m, torch.nn.Conv2d)] == \
+        train.DEFAULT_CHANNELS + [256]
+    wide = train.build_net(256, 0.0, [8, 24, 24, 24, 32])
+    convs = [m for m in wide if isinstance(m, torch.nn.Conv2d)]
+    assert [m.out_channels for m in convs] == [8, 24, 24, 24, 32, 256]
+    assert [m.in_channels for m in convs] == [1, 8, 24, 24, 24, 32]
+    assert tuple(wide(torch.zeros(1, 1, 64, 64)).shape) == (1, 256, 16, 16)
+    assert train.receptive_field(wide) == train.receptive_field(default)
+    # MACs follow the channels: the 1x1 head alone at stride 4 is c[4] x 256 per cell.
+    m16 = train.net_macs(256)
+    m_head32 = train.net_macs(256, channels=[8, 16, 16, 16, 32])
+    assert m_head32 - m16 == 64 * 64 * (16 * 16 * 9 + 16 * 256), (m16, m_head32)
+    for bad in ([8, 16, 16, 16], [8, 16, 16, 16, 0], [8, 16, 16, 16, 2.5], "16"):
+        try:
+            train.build_net(256, 0.0, bad)
+        except SystemExit as e:
+            assert "model.channels" in str(e), e
+        else:
+            raise AssertionError("model.channels %r accepted" % (bad,))
+
+
+def check_select():
+    """finetune.select: best_val_auc keeps the epoch with the highest
+    validation-scene AUC (on make_fake_data's tiny set), and validate reports
+    that epoch's AUC for the fine-tuned network."""
+    import json
+    import subprocess
+    import tempfile
+    import torch
+    here = os.path.dirname(os.path.abspath(__file__))
+    with tempfile.TemporaryDirectory() as d:
+        subprocess.run([sys.executable, os.path.join(here, "make_fake_data.py"), "--out",
+                        os.path.join(d, "data")], check=True, stdout=subprocess.DEVNULL)
+        cfg = os.path.join(d, "cfg.yaml")
+        with open(cfg, "w") as f:
+            f.write("threads: 1\npretrain:\n  epochs: 4\n  crop: 32\n"
+                    "finetune:\n  epochs: 8\n  lr: 0.01\n  select: best_val_auc\n"
+                    "validate:\n  min_rows: 4\n  min_per_class: 1\n  bootstrap: 0\n")
+        subprocess.run([sys.executable, os.path.join(here, "train.py"), "--data",
+                        os.path.join(d, "data"), "--out", os.path.join(d, "train"), "--config",
+                        cfg], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        ft = torch.load(os.path.join(d, "train", "finetune.pt"))
+        aucs = [h["val_auc"] for h in ft["history"]]
+        assert len(aucs) == 8 and all(a is not None for a in aucs), aucs
+        assert ft["selected_epoch"] == int(np.argmax(aucs)) + 1, (ft["selected_epoch"], aucs)
+        with open(os.path.join(d, "train", "validation.json")) as f:
+            got = json.load(f)["sets"]["val_scenes"]["all"]["learned"]["roc_auc"]
+        assert abs(got - max(aucs)) < 1e-9, (got, aucs)
+        # A bad value is an error naming the key.
+        with open(cfg, "w") as f:
+            f.write("finetune:\n  select: best\n")
+        r = subprocess.run([sys.executable, os.path.join(here, "train.py"), "--data",
+                            os.path.join(d, "data"), "--out", os.path.join(d, "bad"),
+                            "--config", cfg], capture_output=True, text=True)
+        assert r.returncode != 0 and "finetune.select" in r.stderr, r.stderr[-500:]
+
+
+def read_sidecar(path):
+    with open(path) as f:
+        return train.load_yaml_text(f.read())
+
+
+def check_export_combine():
+    """export.combine: mean writes network.combine mean with its weight, the
+    calibration and validation.mean; a residual fine-tuned network exports as
+    combine residual without a calibration, its median correction at the
+    training labels folded out (so ~0 after the export)."""
+    import subprocess
+    import tempfile
+    import torch
+    here = os.path.dirname(os.path.abspath(__file__))
+    with tempfile.TemporaryDirectory() as d:
+        subprocess.run([sys.executable, os.path.join(here, "make_fake_data.py"), "--out",
+                        os.path.join(d, "data")], check=True, stdout=subprocess.DEVNULL)
+        common = ("threads: 1\npretrain:\n  epochs: 3\n  crop: 32\nvalidate:\n"
+                  "  min_rows: 4\n  min_per_class: 1\n  bootstrap: 0\n")
+        runs = {"mean": "finetune:\n  epochs: 1\nexport:\n  model: pretrain\n"
+                        "  combine: mean\n  mean_weight: 0.25\n",
+                "residual": "finetune:\n  epochs: 3\n  lr: 0.01\n  combine: residual\n"
+                            "export:\n  model: finetune\n"}
+        for name, extra in runs.items():
+            cfg = os.path.join(d, name + ".yaml")
+            with open(cfg, "w") as f:
+                f.write(common + extra)
+            out = os.path.join(d, name)
+            subprocess.run([sys.executable, os.path.join(here, "train.py"), "--data",
+                            os.path.join(d, "data"), "--out", out, "--config", cfg],
+                           check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            side = read_sidecar(os.path.join(out, "gads-fcq.yaml"))
+            net = side["network"]
+            if name == "mean":
+                assert net["combine"] == "mean" and net["mean_weight"] == 0.25, net
+                assert side["calibration"] and len(side["calibration"]["network"]) >= 2
+                assert side["validation"]["mean"]["weight"] == 0.25, side["validation"]
+                assert side["validation"]["mean"]["val_scenes"]["rows"] > 0
+            else:
+                assert net["combine"] == "residual" and side["calibration"] is None, net
+                # The exported head's median correction at the training labels is 0.
+                cfg_d = train.load_config(cfg, False)
+                with open(os.path.join(out, "stats.json")) as f:
+                    import json
+                    ds = train.dataset_from_stats(json.load(f), cfg_d)
+                st = torch.load(os.path.join(out, "finetune.pt"))
+                n = train.build_net(ds.layout["num_angles"] * ds.layout["num_depths"], 0.0)
+                n.load_state_dict(st["model"])
+                offset = train.fold_residual_offset(n, ds, torch)
+                assert abs(offset - net["residual_offset"]) < 1e-6, (offset, net)
+                assert abs(train.fold_residual_offset(n, ds, torch)) < 1e-5
+    # A residual fine-tuned network cannot also be exported as a mean.
+    with tempfile.NamedTemporaryFile("w", suffix=".yaml") as f:
+        f.write("finetune:\n  combine: residual\nexport:\n  model: finetune\n"
+                "  combine: mean\n")
+        f.flush()
+        try:
+            train.load_config(f.name, False)
+        except SystemExit as e:
+            assert "export.combine" in str(e), e
+        else:
+            raise AssertionError("residual + export.combine mean accepted")
+
+
+def check_label_offset():
+    # The constant of a residual model: the maximum-likelihood b of
+    # sigmoid(logit(q) + b), recovered from outcomes drawn with b = 2.
+    rng = np.random.default_rng(3)
+    q = rng.uniform(0.05, 0.9, 20000)
+    p = 1.0 / (1.0 + np.exp(-(np.log(q / (1 - q)) + 2.0)))
+    y = rng.random(q.size) < p
+    b = train.label_offset([{"analytic_quality": a, "success": int(s)} for a, s in zip(q, y)])
+    assert abs(b - 2.0) < 0.1, b
+    assert train.label_offset([]) == 0.0
+
+
 def check_calibration():
     rng = np.random.default_rng(1)
     analytic = rng.beta(2, 5, 20000) * 0.9 + 0.004    # in (0, 1)
@@ -134,7 +271,9 @@ def check_calibration():
 def main():
     import torch
     torch.set_num_threads(1)
-    for f in (check_normalise, check_metrics, check_yaml, check_layout, check_calibration):
+    for f in (check_normalise, check_metrics, check_yaml, check_layout, check_channels,
+              check_select, check_export_combine, check_label_offset,
+              check_calibration):
         f()
         print("ok", f.__name__)
     return 0

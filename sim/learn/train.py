@@ -38,6 +38,8 @@ LABEL_COLUMNS = ["unit", "condition", "scene", "view", "source", "row", "col", "
 OUTCOMES = ["success", "closed_on_nothing", "slipped_in_lift", "not_lifted",
             "pregrasp_collision"]
 STAGES = ["stats", "pretrain", "finetune", "validate", "export"]
+# model.channels: the hidden convolutions' output channels (build_net).
+DEFAULT_CHANNELS = [8, 16, 16, 16, 16]
 
 # Defaults; train_config.yaml overrides them, its `quick:` section overrides
 # those with --quick.
@@ -56,7 +58,7 @@ DEFAULTS = {
         # -<scene>): "drop" keeps them out (no validation-scene leak), "train".
         "unknown_scene_views": "drop",
     },
-    "model": {"init_final_bias": -2.0},
+    "model": {"init_final_bias": -2.0, "channels": list(DEFAULT_CHANNELS)},
     "pretrain": {"epochs": 60, "batch_size": 8, "crop": 128, "crops_per_view": 2,
                  "lr": 0.002, "lr_final": 0.0001, "weight_decay": 0.0, "zero_weight": 0.05,
                  "grad_clip": 5.0, "augment": None},
@@ -68,11 +70,12 @@ DEFAULTS = {
     "finetune": {"epochs": 30, "batch_size": 4, "crop": 0, "lr": 0.0005, "lr_final": 0.00003,
                  "weight_decay": 0.0, "distill_weight": 0.1, "zero_weight": 0.05,
                  "class_balance": "none", "max_pos_weight": 5.0, "grad_clip": 5.0,
-                 "freeze_layers": 0, "augment": None},
+                 "freeze_layers": 0, "augment": None, "select": "last",
+                 "combine": "replace", "residual_l2": 0.1},
     "validate": {"top_fractions": [0.1, 0.2], "min_rows": 30, "min_per_class": 5,
                  "bootstrap": 200},
     "export": {"stem": "gads-fcq", "opset": 11, "reference_size": 64, "model": "finetune",
-               "calibrate": True},
+               "calibrate": True, "combine": "replace", "mean_weight": 0.5},
 }
 
 
@@ -536,24 +539,41 @@ def summarise_labels(labels):
 # network
 
 
-def build_net(num_channels, init_final_bias):
+def check_channels(channels):
+    """model.channels: the output channels of the five hidden convolutions
+    (stem 5x5/2, 3x3/2, 3x3, 3x3 dilation 2, 3x3 dilation 4); the last one is
+    the head's feature count."""
+    if (not isinstance(channels, list) or len(channels) != 5
+            or not all(isinstance(c, int) and not isinstance(c, bool) and 1 <= c <= 256
+                       for c in channels)):
+        raise SystemExit("model.channels: %r (expected 5 integers in [1, 256], e.g. %r)"
+                         % (channels, DEFAULT_CHANNELS))
+    return channels
+
+
+def build_net(num_channels, init_final_bias, channels=None):
+    """The fully convolutional network (stride 4, logits of num_channels
+    bins); `channels` = model.channels (default DEFAULT_CHANNELS)."""
     import torch.nn as nn
+    c = check_channels(list(channels) if channels is not None else list(DEFAULT_CHANNELS))
     net = nn.Sequential(
-        nn.Conv2d(1, 8, 5, stride=2, padding=2), nn.ReLU(),
-        nn.Conv2d(8, 16, 3, stride=2, padding=1), nn.ReLU(),
-        nn.Conv2d(16, 16, 3, padding=1), nn.ReLU(),
-        nn.Conv2d(16, 16, 3, padding=2, dilation=2), nn.ReLU(),
-        nn.Conv2d(16, 16, 3, padding=4, dilation=4), nn.ReLU(),
-        nn.Conv2d(16, num_channels, 1))  # logits; the exported net adds the Sigmoid
+        nn.Conv2d(1, c[0], 5, stride=2, padding=2), nn.ReLU(),
+        nn.Conv2d(c[0], c[1], 3, stride=2, padding=1), nn.ReLU(),
+        nn.Conv2d(c[1], c[2], 3, padding=1), nn.ReLU(),
+        nn.Conv2d(c[2], c[3], 3, padding=2, dilation=2), nn.ReLU(),
+        nn.Conv2d(c[3], c[4], 3, padding=4, dilation=4), nn.ReLU(),
+        nn.Conv2d(c[4], num_channels, 1))  # logits; the exported net adds the Sigmoid
     import torch
     with torch.no_grad():
         net[-1].bias.fill_(float(init_final_bias))
     return net
 
 
-def net_macs(num_channels, h=256, w=256):
+def net_macs(num_channels, h=256, w=256, channels=None):
+    c = list(channels) if channels is not None else list(DEFAULT_CHANNELS)
     h2, w2, h4, w4 = h // 2, w // 2, h // 4, w // 4
-    return (h2 * w2 * 8 * 25 + h4 * w4 * (16 * 8 * 9 + 3 * 16 * 16 * 9 + 16 * num_channels))
+    return (h2 * w2 * c[0] * 25 + h4 * w4 * (c[1] * c[0] * 9 + c[2] * c[1] * 9 + c[3] * c[2] * 9
+                                            + c[4] * c[3] * 9 + c[4] * num_channels))
 
 
 # Quantile levels of the calibration table: finer towards the top, where the
@@ -628,9 +648,28 @@ def receptive_field(net):
     return rf
 
 
-ARCHITECTURE = ("conv5x5 s2 p2 (1->8) ReLU; conv3x3 s2 p1 (8->16) ReLU; conv3x3 p1 (16->16) "
-                "ReLU; conv3x3 dil2 p2 (16->16) ReLU; conv3x3 dil4 p4 (16->16) ReLU; "
-                "conv1x1 (16->L*K); Sigmoid")
+def architecture(channels):
+    """The sidecar's network.architecture line for model.channels."""
+    c = list(channels)
+    return ("conv5x5 s2 p2 (1->%d) ReLU; conv3x3 s2 p1 (%d->%d) ReLU; conv3x3 p1 (%d->%d) "
+            "ReLU; conv3x3 dil2 p2 (%d->%d) ReLU; conv3x3 dil4 p4 (%d->%d) ReLU; "
+            "conv1x1 (%d->L*K); Sigmoid" % (c[0], c[0], c[1], c[1], c[2], c[2], c[3], c[3],
+                                            c[4], c[4]))
+
+
+def analytic_logit(torch, q):
+    """logit of an analytic quality, clamped to [1e-4, 1 - 1e-4] (as C++)."""
+    q = q.clamp(1e-4, 1.0 - 1e-4)
+    return torch.log(q) - torch.log1p(-q)
+
+
+def combined_quality(torch, z, analytic_q, combine):
+    """The model's quality from the network's logit z: sigmoid(z) (replace),
+    or sigmoid(logit(analytic) + z) (residual: a learned correction of the
+    analytic model, which C++ evaluates anyway for feasibility)."""
+    if combine == "residual":
+        return torch.sigmoid(analytic_logit(torch, analytic_q) + z)
+    return torch.sigmoid(z)
 
 
 # ----------------------------------------------------------------------------
@@ -645,6 +684,32 @@ def random_crop(rng, h, w, crop):
     y0 = STRIDE * int(rng.integers(0, (h - ch) // STRIDE + 1))
     x0 = STRIDE * int(rng.integers(0, (w - cw) // STRIDE + 1))
     return y0, x0, ch, cw
+
+
+def label_offset(labels, iterations=50):
+    """The b that maximises the likelihood of the labels' outcomes under
+    sigmoid(logit(analytic_quality) + b) (Newton's method; 0 without labels)."""
+    if not labels:
+        return 0.0
+    q = np.clip(np.array([l["analytic_quality"] for l in labels], dtype=np.float64), 1e-4,
+                1 - 1e-4)
+    y = np.array([l["success"] for l in labels], dtype=np.float64)
+    t = np.log(q) - np.log1p(-q)
+    b = 0.0
+    for _ in range(iterations):
+        p = 1.0 / (1.0 + np.exp(-(t + b)))
+        step = np.sum(y - p) / max(np.sum(p * (1 - p)), 1e-12)
+        b += step
+        if abs(step) < 1e-10:
+            break
+    return float(b)
+
+
+def residual_terms(torch, logits, ana_u8):
+    """(sum of squared residual logits over the feasible bins, their count): the
+    pull of a residual model towards the analytic model (finetune.residual_l2)."""
+    m = (ana_u8 > 0).float()
+    return (logits * logits * m).sum(), m.sum()
 
 
 def distill_terms(torch, F, logits, ana_u8, zero_weight):
@@ -672,10 +737,10 @@ def make_items(ds, keys, rng, crop, crops_per_view, labels_by_view=None, aug=Non
             item = {"x": x[y0:y0 + ch, x0:x0 + cw],
                     "a": a[:, r0:r0 + ch // STRIDE, c0:c0 + cw // STRIDE], "labels": []}
             if labels_by_view is not None:
-                for (r, c, chan, y, w) in labels_by_view.get(key, []):
+                for (r, c, chan, y, w, qa) in labels_by_view.get(key, []):
                     rr, cc = r - r0, c - c0
                     if 0 <= rr < ch // STRIDE and 0 <= cc < cw // STRIDE:
-                        item["labels"].append((rr, cc, chan, y, w))
+                        item["labels"].append((rr, cc, chan, y, w, qa))
             items.append(item)
     return items
 
@@ -704,23 +769,44 @@ def train_stage(stage, ds, cfg, outdir, runlog, init_state):
     seed = int(cfg["seed"]) + (1000 if stage == "finetune" else 0)
     torch.manual_seed(seed)
     rng = np.random.Generator(np.random.PCG64(seed))
-    net = build_net(C, cfg["model"]["init_final_bias"])
+    net = build_net(C, cfg["model"]["init_final_bias"], cfg["model"]["channels"])
     if init_state is not None:
         net.load_state_dict(init_state)
+    combine = sc.get("combine", "replace") if stage == "finetune" else "replace"
+    if combine == "residual":
+        # A correction of the analytic model starts at none: zero head (a
+        # resumed run then loads its checkpoint over it).
+        with torch.no_grad():
+            net[-1].weight.zero_()
+            net[-1].bias.zero_()
     convs = [m for m in net if isinstance(m, torch.nn.Conv2d)]
     for m in convs[:int(sc.get("freeze_layers", 0))]:  # keep the first convs as distilled
         for prm in m.parameters():
             prm.requires_grad_(False)
-    opt = torch.optim.Adam([prm for prm in net.parameters() if prm.requires_grad], lr=sc["lr"],
-                           weight_decay=sc["weight_decay"])
+    params = [prm for prm in net.parameters() if prm.requires_grad]
+    # residual: one free constant added to every labelled logit, outside the
+    # residual_l2 pull, takes up the gap between the analytic scale and the
+    # labels' success rate, so that the network's output is only a
+    # correction of the ranking (the export drops the constant).
+    offset = None
+    if combine == "residual":
+        # Starts at the constant's maximum-likelihood value over the training
+        # labels (z = 0), so that z is not pushed to carry it first.
+        offset = torch.tensor([label_offset(ds.labels["train"])], requires_grad=True)
+        params.append(offset)
+    opt = torch.optim.Adam(params, lr=sc["lr"], weight_decay=sc["weight_decay"])
     start_epoch = 0
     history = []
+    ck = {}
     if os.path.isfile(ckpt_path):
         ck = torch.load(ckpt_path)
         if ck.get("config_hash") != chash:
             raise SystemExit("%s: checkpoint of a different config (delete it, or the OUTDIR, "
                              "to start %s again)" % (ckpt_path, stage))
         net.load_state_dict(ck["model"])
+        if offset is not None:
+            with torch.no_grad():
+                offset.fill_(float(ck.get("offset", 0.0)))
         opt.load_state_dict(ck["optimiser"])
         rng.bit_generator.state = ck["numpy_rng"]
         torch.set_rng_state(ck["torch_rng"])
@@ -750,10 +836,15 @@ def train_stage(stage, ds, cfg, outdir, runlog, init_state):
         for l in tl:
             labels_by_view.setdefault(l["key"], []).append(
                 (l["row"], l["col"], l["angle_bin"] * K + l["depth_bin"], float(l["success"]),
-                 pos_weight if l["success"] else 1.0))
+                 pos_weight if l["success"] else 1.0, float(l["analytic_quality"])))
         log("[finetune] %d training labels (%d successes), positive weight %.3f"
             % (len(tl), n_pos, pos_weight))
 
+    select = sc.get("select", "last")  # checked by load_config
+    if select == "best_val_auc" and not ds.labels["val_scenes"]:
+        raise SystemExit("%s.select: best_val_auc needs labels on validation scenes (none)"
+                         % stage)
+    best = ck.get("best") if start_epoch > 0 else None
     crops_per_view = sc.get("crops_per_view", 1)
     t_stage = time.time()
     for epoch in range(start_epoch, sc["epochs"]):
@@ -781,12 +872,15 @@ def train_stage(stage, ds, cfg, outdir, runlog, init_state):
                 x = torch.from_numpy(np.stack([it["x"] for it in its])[:, None])
                 a = torch.from_numpy(np.stack([it["a"] for it in its]))
                 logits = net(x)
-                s, w = distill_terms(torch, F, logits, a, sc["zero_weight"])
+                if combine == "residual":
+                    s, w = residual_terms(torch, logits, a)
+                else:
+                    s, w = distill_terms(torch, F, logits, a, sc["zero_weight"])
                 d_sum = d_sum + s
                 d_w = d_w + w
                 if labels_by_view is not None:
-                    idx = [(i, ch, r, c, y, wt) for i, it in enumerate(its)
-                           for (r, c, ch, y, wt) in it["labels"]]
+                    idx = [(i, ch, r, c, y, wt, qa) for i, it in enumerate(its)
+                           for (r, c, ch, y, wt, qa) in it["labels"]]
                     if idx:
                         t = torch.tensor(idx, dtype=torch.float64)
                         ii = t[:, 0].long()
@@ -794,6 +888,8 @@ def train_stage(stage, ds, cfg, outdir, runlog, init_state):
                         rr = t[:, 2].long()
                         cc = t[:, 3].long()
                         pred = logits[ii, chh, rr, cc]
+                        if combine == "residual":
+                            pred = analytic_logit(torch, t[:, 6].float()) + pred + offset
                         y = t[:, 4].float()
                         wt = t[:, 5].float()
                         l_sum = l_sum + (F.binary_cross_entropy_with_logits(
@@ -806,7 +902,8 @@ def train_stage(stage, ds, cfg, outdir, runlog, init_state):
                 label_loss = torch.zeros(())
             else:
                 label_loss = l_sum / max(l_w, 1e-6)
-                loss = label_loss + sc["distill_weight"] * distill
+                loss = label_loss + (sc["residual_l2"] if combine == "residual"
+                                     else sc["distill_weight"]) * distill
             opt.zero_grad()
             loss.backward()
             if sc.get("grad_clip", 0) > 0:
@@ -820,20 +917,36 @@ def train_stage(stage, ds, cfg, outdir, runlog, init_state):
         dt = time.time() - t0
         rec = {"epoch": epoch + 1, "epochs": sc["epochs"], "lr": lr, "loss": sums["loss"] / nb,
                "distill": sums["distill"] / nb, "seconds": dt, "items": len(items)}
+        if offset is not None:
+            rec["offset"] = float(offset)
         if labels_by_view is not None:
             rec["label"] = sums["label"] / nb
             rec["labels_seen"] = sums["labels"]
+        if select == "best_val_auc":
+            rec["val_auc"] = val_scenes_auc(net, ds, torch, combine)
+            if best is None or (rec["val_auc"] or 0.0) > best["val_auc"]:
+                best = {"epoch": epoch + 1, "val_auc": rec["val_auc"] or 0.0,
+                        "model": copy.deepcopy(net.state_dict())}
         history.append(rec)
-        log("[%s] epoch %d/%d lr %.2e loss %.4f distill %.4f%s  %.1fs (%d items)"
+        log("[%s] epoch %d/%d lr %.2e loss %.4f distill %.4f%s%s  %.1fs (%d items)"
             % (stage, epoch + 1, sc["epochs"], lr, rec["loss"], rec["distill"],
-               (" label %.4f" % rec["label"]) if "label" in rec else "", dt, len(items)))
+               (" label %.4f" % rec["label"]) if "label" in rec else "",
+               (" val AUC %s" % fmt(rec["val_auc"])) if "val_auc" in rec else "", dt,
+               len(items)))
         runlog(stage=stage, event="epoch", **rec)
         tmp = ckpt_path + ".tmp"
         torch.save({"epoch": epoch + 1, "model": net.state_dict(), "optimiser": opt.state_dict(),
                     "numpy_rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(),
-                    "history": history, "config_hash": chash}, tmp)
+                    "history": history, "config_hash": chash, "best": best,
+                    "offset": float(offset) if offset is not None else None}, tmp)
         os.replace(tmp, ckpt_path)
-    final = {"model": net.state_dict(), "history": history, "config": sc,
+    weights = net.state_dict()
+    if select == "best_val_auc" and best is not None:
+        weights = best["model"]
+        log("[%s] selected epoch %d of %d (validation-scene AUC %.3f)"
+            % (stage, best["epoch"], sc["epochs"], best["val_auc"]))
+    final = {"model": weights, "history": history, "config": sc,
+             "selected_epoch": best["epoch"] if select == "best_val_auc" and best else None,
              "config_hash": chash, "pos_weight": pos_weight, "layout": ds.layout,
              "train_views": len(train_keys), "finished": now_utc(),
              "seconds_this_run": time.time() - t_stage}
@@ -904,8 +1017,10 @@ def metric_block(scores_by_name, y, cfg_v, rng):
     return out
 
 
-def predict_at_labels(net, ds, labels, torch):
-    """The network's sigmoid output at each label's cell/channel (whole views)."""
+def predict_at_labels(net, ds, labels, torch, combine="replace"):
+    """The model's quality at each label's cell/channel (whole views): the
+    network's sigmoid output, or with combine residual sigmoid(logit(the
+    label's analytic quality) + the network's logit)."""
     K = ds.layout["num_depths"]
     by_view = {}
     for i, l in enumerate(labels):
@@ -915,11 +1030,21 @@ def predict_at_labels(net, ds, labels, torch):
     with torch.no_grad():
         for key, idxs in by_view.items():
             x = torch.from_numpy(ds.net_input(key)[None, None])
-            q = torch.sigmoid(net(x))[0].numpy()
+            z = net(x)[0]
             for i in idxs:
                 l = labels[i]
-                out[i] = q[l["angle_bin"] * K + l["depth_bin"], l["row"], l["col"]]
+                out[i] = float(combined_quality(
+                    torch, z[l["angle_bin"] * K + l["depth_bin"], l["row"], l["col"]],
+                    torch.tensor(float(l["analytic_quality"])), combine))
     return out
+
+
+def val_scenes_auc(net, ds, torch, combine="replace"):
+    """ROC-AUC of the model's quality at the validation scenes' labels
+    (finetune.select: best_val_auc); the network is left in eval mode."""
+    labels = ds.labels["val_scenes"]
+    y = np.array([l["success"] for l in labels], dtype=np.int64)
+    return roc_auc(predict_at_labels(net, ds, labels, torch, combine), y)
 
 
 def distill_fidelity(net, ds, keys, torch, max_views=50):
@@ -950,7 +1075,7 @@ def validate_stage(ds, cfg, outdir, runlog):
     nets = {}
     for name, f in (("learned", "finetune.pt"), ("pretrained", "pretrain.pt")):
         st = torch.load(os.path.join(outdir, f))
-        net = build_net(C, 0.0)
+        net = build_net(C, 0.0, cfg["model"]["channels"])
         net.load_state_dict(st["model"])
         nets[name] = net
     rng = np.random.Generator(np.random.PCG64(int(cfg["seed"]) + 2000))
@@ -964,7 +1089,9 @@ def validate_stage(ds, cfg, outdir, runlog):
             result["sets"][set_name] = {"rows": 0}
             continue
         y = np.array([l["success"] for l in labels], dtype=np.int64)
-        scores = {n: predict_at_labels(net, ds, labels, torch) for n, net in nets.items()}
+        scores = {n: predict_at_labels(net, ds, labels, torch,
+                                       cfg["finetune"]["combine"] if n == "learned" else "replace")
+                  for n, net in nets.items()}
         scores["analytic"] = np.array([l["analytic_quality"] for l in labels])
         block = {"all": metric_block(scores, y, cv, rng)}
         for src in ("best", "random"):
@@ -1037,6 +1164,55 @@ def replay_onnx(model, x):
     return vals[model.graph.output[0].name].numpy()
 
 
+def mean_blend_validation(net, ds, cfg, calibration):
+    """ROC-AUC and top-k precision of export.combine mean's quality, (1 - w)
+    analytic + w calibration(network), at the validation scenes' and the
+    held-out objects' labels."""
+    import torch
+    w = float(cfg["export"]["mean_weight"])
+    out = {"rule": "(1 - w) analytic + w calibrated network", "weight": w}
+    for set_name in ("val_scenes", "heldout_objects"):
+        labels = ds.labels[set_name]
+        if not labels:
+            out[set_name] = {"rows": 0}
+            continue
+        y = np.array([l["success"] for l in labels], dtype=np.int64)
+        qn = predict_at_labels(net, ds, labels, torch)
+        if calibration:
+            qn = apply_calibration(qn, calibration["network"], calibration["analytic"])
+        qa = np.array([l["analytic_quality"] for l in labels])
+        q = (1 - w) * qa + w * qn
+        m = {"rows": int(len(y)), "roc_auc": roc_auc(q, y)}
+        for f in cfg["validate"]["top_fractions"]:
+            m["precision_top_%d%%" % round(100 * f)] = precision_at(q, y, f)
+        out[set_name] = m
+    return out
+
+
+def fold_residual_offset(net, ds, torch):
+    """Subtracts the median residual logit at the training labels from the
+    head's bias and returns it: the success rate of the labelled grasps is far
+    above the analytic qualities, and without this the residual model would
+    lift every quality by that offset (min_quality and the direction scores
+    are set on the analytic scale). A constant does not change any ranking."""
+    labels = ds.labels["train"]
+    if not labels:
+        return 0.0
+    K = ds.layout["num_depths"]
+    by_view = {}
+    for l in labels:
+        by_view.setdefault(l["key"], []).append(l)
+    z = []
+    with torch.no_grad():
+        for key, ls in by_view.items():
+            out = net(torch.from_numpy(ds.net_input(key)[None, None]))[0]
+            z.extend(float(out[l["angle_bin"] * K + l["depth_bin"], l["row"], l["col"]])
+                     for l in ls)
+        offset = float(np.median(z))
+        net[-1].bias -= offset
+    return offset
+
+
 def export_stage(ds, cfg, outdir, stats, validation, runlog, stem):
     import torch
     import onnx
@@ -1046,9 +1222,17 @@ def export_stage(ds, cfg, outdir, stats, validation, runlog, stem):
     if ce["model"] not in ("finetune", "pretrain"):
         raise SystemExit("export.model: '%s' (expected finetune or pretrain)" % ce["model"])
     st = torch.load(os.path.join(outdir, ce["model"] + ".pt"))
-    net = build_net(C, 0.0)
+    net = build_net(C, 0.0, cfg["model"]["channels"])
     net.load_state_dict(st["model"])
     net.eval()
+    combine = cfg["finetune"]["combine"] if ce["model"] == "finetune" else "replace"
+    if combine == "replace":
+        combine = ce["combine"]
+    residual_offset = None
+    if combine == "residual":
+        residual_offset = fold_residual_offset(net, ds, torch)
+        log("[export] residual model: median correction %.3f (logit) at the training labels "
+            "folded out of the head's bias" % residual_offset)
     full = torch.nn.Sequential(*list(net.children()), torch.nn.Sigmoid())
     full.eval()
 
@@ -1113,7 +1297,9 @@ def export_stage(ds, cfg, outdir, stats, validation, runlog, stem):
     os.replace(tmp, onnx_path)
 
     calibration = None
-    if ce.get("calibrate", True):
+    if ce.get("calibrate", True) and combine == "residual":
+        log("[export] no calibration: a residual model's qualities are on the analytic scale")
+    elif ce.get("calibrate", True):
         nv, av = feasible_bin_values(ds, net)
         if nv.size >= 2:
             kx, ky = calibration_table(nv, av)
@@ -1124,6 +1310,14 @@ def export_stage(ds, cfg, outdir, stats, validation, runlog, stem):
             log("[export] calibration: %d knots from %d feasible bins; network 0.99-quantile "
                 "%.3f -> %.3f" % (len(kx), nv.size, np.quantile(nv, 0.99),
                                   apply_calibration(np.quantile(nv, 0.99), kx, ky)))
+
+    mean_validation = None
+    if combine == "mean":
+        mean_validation = mean_blend_validation(net, ds, cfg, calibration)
+        log("[export] mean of analytic and network (weight %.2f): validation-scene AUC %s, "
+            "held-out objects %s" % (ce["mean_weight"],
+                                     fmt(mean_validation["val_scenes"].get("roc_auc")),
+                                     fmt(mean_validation["heldout_objects"].get("roc_auc"))))
 
     base = os.path.basename(stem)
     np.save(stem + ".reference_input.npy", ref_in)
@@ -1149,8 +1343,11 @@ def export_stage(ds, cfg, outdir, stats, validation, runlog, stem):
         "network": {"file": base + ".onnx", "weights": ce["model"], "input": "depth",
                     "output": "quality",
                     "opset": opset[0] if opset else None, "ops": ops,
-                    "architecture": ARCHITECTURE, "channels": C, "channel_index": "a*K + k",
-                    "macs_per_256x256": net_macs(C),
+                    "combine": combine, "residual_offset": residual_offset,
+                    "mean_weight": float(ce["mean_weight"]) if combine == "mean" else None,
+                    "architecture": architecture(cfg["model"]["channels"]), "channels": C,
+                    "channel_index": "a*K + k",
+                    "macs_per_256x256": net_macs(C, channels=cfg["model"]["channels"]),
                     "receptive_field": receptive_field(net),
                     "parameters": int(sum(p.numel() for p in net.parameters()))},
         "training": cfg,
@@ -1160,7 +1357,8 @@ def export_stage(ds, cfg, outdir, stats, validation, runlog, stem):
                                             "checks") if k in stats},
                      units_per_dir={d: sum(1 for e in stats["units_used"] if e["dir"] == d)
                                     for d in stats["data_dirs"]}),
-        "validation": {k: vsum(v) for k, v in validation["sets"].items()},
+        "validation": dict({k: vsum(v) for k, v in validation["sets"].items()},
+                           **({"mean": mean_validation} if mean_validation else {})),
         "calibration": calibration,
         "reference": {"input": base + ".reference_input.npy",
                       "output": base + ".reference_output.npy",
@@ -1294,6 +1492,23 @@ def load_config(path, quick):
     if quick:
         cfg = deep_merge(cfg, quick_over)
     cfg["quick"] = bool(quick)
+    check_channels(cfg["model"]["channels"])
+    if cfg["finetune"]["combine"] not in ("replace", "residual"):
+        raise SystemExit("finetune.combine: '%s' (expected replace or residual)"
+                         % cfg["finetune"]["combine"])
+    if cfg["export"]["combine"] not in ("replace", "mean"):
+        raise SystemExit("export.combine: '%s' (expected replace or mean)"
+                         % cfg["export"]["combine"])
+    if (cfg["finetune"]["combine"] == "residual" and cfg["export"]["model"] == "finetune"
+            and cfg["export"]["combine"] != "replace"):
+        raise SystemExit("export.combine: '%s' with a residual fine-tuned network (it is "
+                         "exported as combine residual; set replace)" % cfg["export"]["combine"])
+    w = cfg["export"]["mean_weight"]
+    if not (isinstance(w, (int, float)) and not isinstance(w, bool) and 0 < w <= 1):
+        raise SystemExit("export.mean_weight: %r (expected a number in (0, 1])" % (w,))
+    if cfg["finetune"]["select"] not in ("last", "best_val_auc"):
+        raise SystemExit("finetune.select: '%s' (expected last or best_val_auc)"
+                         % cfg["finetune"]["select"])
     return cfg
 
 

@@ -19,6 +19,7 @@ split:
 
 model:
   init_final_bias: -2.0         # logit bias of the last conv at start (sigmoid 0.12)
+  channels: [8, 16, 16, 16, 16] # output channels of the five hidden convs (the last: head features)
 
 pretrain:                       # distil analytic.npy / 255
   epochs: 40
@@ -54,6 +55,11 @@ finetune:                       # BCE at labelled cells + distill_weight x disti
   max_pos_weight: 5.0           # bound of the positive weight with balanced
   grad_clip: 5.0
   freeze_layers: 0              # first N convs kept as distilled (0 = train all)
+  select: last                  # weights kept: last epoch | best_val_auc (epoch with the best
+                                # validation-scene ROC-AUC; held-out objects stay unseen)
+  combine: replace              # replace: the network is the quality | residual: it learns a
+                                # logit correction of the analytic quality (zero head at start)
+  residual_l2: 0.1              # residual: weight of the mean squared correction (feasible bins)
 
 validate:
   top_fractions: [0.1, 0.2]     # precision of the top 10% / 20% by score
@@ -69,6 +75,10 @@ export:
                                 # on 2026-12-23 fine-tuning overfit (validation AUC 0.67 vs 0.73)
   calibrate: true               # sidecar calibration: quantile map of the network's qualities
                                 # onto the analytic model's (training views' feasible bins)
+  combine: mean                 # sidecar network.combine: replace (the calibrated network is
+                                # the quality) | mean ((1 - w) analytic + w calibrated network)
+  mean_weight: 0.5              # w of combine: mean (0.5: validation-scene AUC 0.751 against
+                                # 0.739 at 0.25 and 0.749 at 0.75; 2026-12-24)
 
 quick:                          # --quick: a <= 30 s smoke run on a few views (ctest)
   pretrain:

@@ -3,6 +3,7 @@
 // the exported reference pair, bad model files are errors naming the file,
 // and the input normalisation follows the documented rule.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -208,9 +209,13 @@ TEST(LearnedQualityModelTest, NetworkRunsOnTheFeasibleWindowWithTheWholeViewsQua
   EXPECT_EQ(a.top_depth, b.top_depth);
 
   // Both equal the plain network (whole view, all channels, ONNX Sigmoid,
-  // then the calibration) at every feasible bin: neither the window nor the
-  // sparse head changes a value.
+  // then the calibration and the sidecar's combine) at every feasible bin:
+  // neither the window nor the sparse head changes a value.
   ASSERT_TRUE(windowed.has_sparse_head());
+  const AnalyticQualityModel analytic(GripperConfig{}, AnalyticModelConfig{});
+  auto s_a = analytic.MakeScratch();
+  QualityTensor q_a;
+  analytic.Evaluate(depth, k, s_a.get(), &q_a);
   std::vector<float> buffer;
   cv::Mat blob;
   NormaliseLearnedInput(depth, 256, 256, windowed.info().input, &buffer, &blob);
@@ -223,7 +228,10 @@ TEST(LearnedQualityModelTest, NetworkRunsOnTheFeasibleWindowWithTheWholeViewsQua
       const float q = a.quality[static_cast<std::size_t>(cell) * 256 + ch];
       if (q == 0.0f) continue;
       ++feasible;
-      const float want = windowed.info().calibration.Apply(plain.ptr<float>()[ch * plane + cell]);
+      const float s = plain.ptr<float>()[ch * plane + cell];
+      const float want = CombineLearnedQuality(windowed.info(),
+                                               q_a.quality[static_cast<std::size_t>(cell) * 256 + ch],
+                                               std::log(s) - std::log1p(-s));
       worst = std::max(worst, static_cast<double>(std::abs(q - want)));
     }
   }
@@ -280,6 +288,151 @@ TEST(LearnedQualityModelTest, CalibrationIsLinearBetweenKnotsAndClampsBeyondThem
   EXPECT_GT(shipped.Apply(0.0f), 0.0f);
   EXPECT_GT(shipped.Apply(0.3f), 0.3f);
   for (float q = 0.0f; q < 1.0f; q += 0.001f) ASSERT_LE(shipped.Apply(q), shipped.Apply(q + 0.001f));
+}
+
+/// The shipped network under `stem` in `dir` with a minimal sidecar whose
+/// network section is `network` (YAML flow map) and calibration `calibration`.
+std::string ShippedNetworkWithSidecar(const TempDir& dir, const std::string& stem,
+                                      const std::string& network,
+                                      const std::string& calibration = "null") {
+  fs::copy_file(ShippedModel(), dir / (stem + ".onnx"));
+  WriteText(dir / (stem + ".yaml"),
+            "format: gads-learned-quality-model/1\nlayout: {num_angles: 16, num_depths: 16, "
+            "stride: 4}\ninput: {scale: 0.05, clip: 4}\nnetwork: " + network +
+                "\ncalibration: " + calibration + "\n");
+  return (dir / (stem + ".onnx")).string();
+}
+
+/// Two learned models' and the analytic model's tensors of CornerObjectsView.
+struct CornerTensors {
+  cv::Mat depth;
+  CameraIntrinsics k;
+  QualityTensor first, second, analytic;
+};
+
+CornerTensors EvaluateCornerView(const LearnedQualityModel& first,
+                                 const LearnedQualityModel& second) {
+  CornerTensors t;
+  t.depth = CornerObjectsView(&t.k);
+  const AnalyticQualityModel analytic(GripperConfig{}, AnalyticModelConfig{});
+  auto s1 = first.MakeScratch();
+  auto s2 = second.MakeScratch();
+  auto s3 = analytic.MakeScratch();
+  first.Evaluate(t.depth, t.k, s1.get(), &t.first);
+  second.Evaluate(t.depth, t.k, s2.get(), &t.second);
+  analytic.Evaluate(t.depth, t.k, s3.get(), &t.analytic);
+  return t;
+}
+
+TEST(LearnedQualityModelTest, CombineResidualIsALogitCorrectionOfTheAnalyticQuality) {
+  LearnedModelInfo residual;
+  residual.combine = LearnedCombine::kResidual;
+  // z = 0 leaves the analytic quality; the correction is monotone in z.
+  for (const float qa : {0.01f, 0.2f, 0.5f, 0.93f}) {
+    EXPECT_NEAR(CombineLearnedQuality(residual, qa, 0.0f), qa, 1e-6);
+    EXPECT_GT(CombineLearnedQuality(residual, qa, 0.5f), qa);
+    EXPECT_LT(CombineLearnedQuality(residual, qa, -0.5f), qa);
+  }
+  EXPECT_NEAR(CombineLearnedQuality(residual, 0.2f, std::log(3.0f)), 0.75f / 1.75f,
+              1e-6);  // odds 0.25 x 3 = 0.75
+  EXPECT_NEAR(CombineLearnedQuality(residual, 0.5f, std::log(3.0f)), 0.75f, 1e-6);  // odds 1 x 3
+  // Replace ignores the analytic quality: sigmoid(z), then the calibration.
+  const LearnedModelInfo replace;
+  EXPECT_NEAR(CombineLearnedQuality(replace, 0.9f, 0.0f), 0.5f, 1e-6);
+
+  // A residual sidecar over the shipped network: every feasible bin is
+  // sigmoid(logit(analytic) + z) with z the plain network's logit, on the
+  // sparse-head path and on the whole network; infeasible bins stay 0.
+  TempDir dir;
+  const LearnedQualityModel sparse(
+      ShippedNetworkWithSidecar(dir, "res", "{receptive_field: 65, combine: residual}"),
+      GripperConfig{}, AnalyticModelConfig{});
+  ASSERT_EQ(sparse.info().combine, LearnedCombine::kResidual);
+  ASSERT_TRUE(sparse.has_sparse_head());
+  const LearnedQualityModel whole(ShippedNetworkWithSidecar(dir, "res-whole", "{combine: residual}"),
+                                  GripperConfig{}, AnalyticModelConfig{});
+  const CornerTensors t = EvaluateCornerView(sparse, whole);
+  const QualityTensor &a = t.first, &b = t.second, &q_a = t.analytic;
+  std::vector<float> buffer;
+  cv::Mat blob;
+  NormaliseLearnedInput(t.depth, 256, 256, sparse.info().input, &buffer, &blob);
+  auto s1 = sparse.MakeScratch();
+  const cv::Mat plain = sparse.RunNetwork(blob, s1.get());
+  const std::size_t plane = 64 * 64;
+  int feasible = 0, changed = 0;
+  double worst = 0;
+  for (int cell = 0; cell < 64 * 64; ++cell) {
+    for (int ch = 0; ch < 256; ++ch) {
+      const std::size_t i = static_cast<std::size_t>(cell) * 256 + ch;
+      if (q_a.quality[i] == 0.0f) {
+        ASSERT_EQ(a.quality[i], 0.0f);
+        ASSERT_EQ(b.quality[i], 0.0f);
+        continue;
+      }
+      ++feasible;
+      const double s = plain.ptr<float>()[ch * plane + cell];
+      const double qa = std::clamp(static_cast<double>(q_a.quality[i]), 1e-4, 1 - 1e-4);
+      const double want =
+          1 / (1 + std::exp(-(std::log(qa / (1 - qa)) + std::log(s / (1 - s)))));
+      worst = std::max({worst, std::abs(a.quality[i] - want), std::abs(b.quality[i] - want)});
+      changed += std::abs(a.quality[i] - q_a.quality[i]) > 1e-3f;
+    }
+  }
+  EXPECT_GT(feasible, 50);
+  EXPECT_GT(changed, feasible / 2);
+  EXPECT_LE(worst, 1e-4);
+}
+
+TEST(LearnedQualityModelTest, CombineMeanWeighsTheCalibratedNetworkAgainstTheAnalyticQuality) {
+  LearnedModelInfo mean;
+  mean.combine = LearnedCombine::kMean;
+  mean.mean_weight = 0.25f;
+  // (1 - w) q_a + w sigmoid(z): with z = 0 the network says 0.5.
+  EXPECT_NEAR(CombineLearnedQuality(mean, 0.9f, 0.0f), 0.75f * 0.9f + 0.25f * 0.5f, 1e-6);
+  EXPECT_NEAR(CombineLearnedQuality(mean, 0.2f, std::log(3.0f)), 0.75f * 0.2f + 0.25f * 0.75f,
+              1e-6);
+  // The network part is calibrated first.
+  mean.calibration.network = {0.0f, 1.0f};
+  mean.calibration.analytic = {0.1f, 0.6f};
+  EXPECT_NEAR(CombineLearnedQuality(mean, 0.4f, 0.0f), 0.75f * 0.4f + 0.25f * 0.35f, 1e-6);
+  // A weak network cannot pull a feasible grasp below (1 - w) of its
+  // analytic quality (the floor that keeps min_quality meaningful).
+  EXPECT_GE(CombineLearnedQuality(mean, 0.4f, -30.0f), 0.75f * 0.4f);
+
+  // The shipped model (combine mean, weight 0.5), on the sparse-head path:
+  // every feasible bin is the mean of the analytic quality and the same
+  // network's calibrated quality (its sidecar with combine: replace).
+  TempDir dir;
+  const std::string shipped_yaml = fs::path(ShippedModel()).replace_extension(".yaml").string();
+  std::ifstream in(shipped_yaml);
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string key = "  combine: \"mean\"\n";
+  const auto at = yaml.find(key);
+  ASSERT_NE(at, std::string::npos) << "the shipped sidecar combines by the mean";
+  yaml.replace(at, key.size(), "  combine: replace\n");
+  fs::copy_file(ShippedModel(), dir / "replace.onnx");
+  WriteText(dir / "replace.yaml", yaml);
+  const LearnedQualityModel blended(ShippedModel(), GripperConfig{}, AnalyticModelConfig{});
+  const LearnedQualityModel network((dir / "replace.onnx").string(), GripperConfig{},
+                                    AnalyticModelConfig{});
+  ASSERT_EQ(blended.info().combine, LearnedCombine::kMean);
+  ASSERT_FLOAT_EQ(blended.info().mean_weight, 0.5f);
+  ASSERT_EQ(network.info().combine, LearnedCombine::kReplace);
+  ASSERT_FALSE(blended.info().calibration.empty());
+  const CornerTensors t = EvaluateCornerView(blended, network);
+  const QualityTensor &b = t.first, &n = t.second, &q_a = t.analytic;
+  int feasible = 0;
+  double worst = 0;
+  for (std::size_t i = 0; i < q_a.size(); ++i) {
+    if (q_a.quality[i] == 0.0f) {
+      ASSERT_EQ(b.quality[i], 0.0f);
+      continue;
+    }
+    ++feasible;
+    worst = std::max(worst, std::abs(b.quality[i] - 0.5 * (q_a.quality[i] + n.quality[i])));
+  }
+  EXPECT_GT(feasible, 50);
+  EXPECT_LE(worst, 1e-5);
 }
 
 TEST(LearnedQualityModelTest, MissingModelFileIsAnErrorNamingIt) {
@@ -346,6 +499,33 @@ TEST(LearnedQualityModelTest, MalformedFilesAreErrorsNamingTheFileAndField) {
   EXPECT_NE(e.find("calibration.network missing"), std::string::npos) << e;
   e = calibrated("c7", "[0.1, 0.2]");
   EXPECT_NE(e.find("calibration: must be a map"), std::string::npos) << e;
+
+  // network.combine: only replace or residual, and a residual model has no
+  // calibration.
+  e = ErrorOf([&] {
+    LearnedQualityModel m(ShippedNetworkWithSidecar(dir, "blend", "{combine: blend}"),
+                          GripperConfig{}, AnalyticModelConfig{});
+  });
+  EXPECT_NE(e.find("network.combine = 'blend': must be 'replace', 'residual' or 'mean'"),
+            std::string::npos) << e;
+  e = ErrorOf([&] {
+    LearnedQualityModel m(ShippedNetworkWithSidecar(dir, "mean0", "{combine: mean, mean_weight: 0}"),
+                          GripperConfig{}, AnalyticModelConfig{});
+  });
+  EXPECT_NE(e.find("network.mean_weight = 0: must be in (0, 1] with combine 'mean'"),
+            std::string::npos) << e;
+  e = ErrorOf([&] {
+    LearnedQualityModel m(ShippedNetworkWithSidecar(dir, "meannow", "{combine: mean}"),
+                          GripperConfig{}, AnalyticModelConfig{});
+  });
+  EXPECT_NE(e.find("network.mean_weight"), std::string::npos) << e;
+  e = ErrorOf([&] {
+    LearnedQualityModel m(ShippedNetworkWithSidecar(dir, "rescal", "{combine: residual}",
+                                                    "{network: [0.1, 0.2], analytic: [0.1, 0.2]}"),
+                          GripperConfig{}, AnalyticModelConfig{});
+  });
+  EXPECT_NE(e.find("calibration: must be null with network.combine 'residual'"),
+            std::string::npos) << e;
 
   // A sidecar without layout.num_depths.
   fs::copy_file(shipped, dir / "nolayout.onnx");

@@ -339,14 +339,14 @@ TEST(Planner, RealFramesGraspCentreProjectsIntoAnObjectMask) {
 }
 
 // The same with the shipped learned model (issue 10: grasps on the masked
-// objects of real frames). Its qualities on these real frames are about a
-// third of the analytic model's (docs/learned-model.md): single_object frame 2
-// falls below min_quality (no_grasp); the other five plan, on the objects.
+// objects of real frames). Its sidecar combines the network with the analytic
+// model by their mean (docs/learned-model.md), so all six frames plan; with
+// the network's quality alone single_object frame 2 fell below min_quality.
 TEST(Planner, RealFramesLearnedModelGraspCentreProjectsIntoAnObjectMask) {
   GADS_REQUIRE_REAL_DATA(dir);
   PlannerConfig config = PrimesenseConfig();
   config.quality_model = QualityModelKind::kLearned;
-  ExpectRealFrameGraspsInsideTheMasks(dir, config, 5);
+  ExpectRealFrameGraspsInsideTheMasks(dir, config, 6);
 }
 
 // Full-size selection keeps each worker's best view: the chosen direction's

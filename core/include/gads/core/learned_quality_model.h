@@ -63,6 +63,22 @@ struct LearnedCalibration {
   float Apply(float q) const;
 };
 
+/// How a network's output becomes a quality (the sidecar's
+/// network.combine). The analytic model runs first in every case: it
+/// supplies the geometry and the feasible bins, and only those are changed.
+enum class LearnedCombine {
+  /// quality = calibration(sigmoid(z)): the network replaces the analytic
+  /// quality (absent network.combine means this).
+  kReplace,
+  /// quality = sigmoid(logit(q_analytic) + z), q_analytic clamped to
+  /// [1e-4, 1 - 1e-4]: the network is a learned correction of the analytic
+  /// model (z = 0 leaves it unchanged); no calibration.
+  kResidual,
+  /// quality = (1 - w) q_analytic + w calibration(sigmoid(z)), w =
+  /// network.mean_weight: an ensemble of the two models.
+  kMean,
+};
+
 /// What the sidecar YAML of a learned model says (path: the .onnx file with
 /// the extension .yaml).
 struct LearnedModelInfo {
@@ -77,9 +93,18 @@ struct LearnedModelInfo {
   /// ("same" padding); 0 when the sidecar does not say (the network then
   /// always runs on the whole view).
   int receptive_field = 0;
-  /// calibration: applied to every network quality (empty: none).
+  /// calibration: applied to every network quality (empty: none; always
+  /// empty with kResidual).
   LearnedCalibration calibration;
+  /// network.combine: "replace" (default), "residual" or "mean".
+  LearnedCombine combine = LearnedCombine::kReplace;
+  /// network.mean_weight: the network's weight w in (0, 1] with kMean (1 otherwise).
+  float mean_weight = 1.0f;
 };
+
+/// The quality of one feasible bin from its analytic quality `analytic`
+/// (> 0) and the network's logit `z`, as `info.combine` says.
+float CombineLearnedQuality(const LearnedModelInfo& info, float analytic, float z);
 
 /// Reads the sidecar of `onnx_path`; throws InputError naming the file and
 /// the field when it is missing or malformed.
@@ -109,8 +134,10 @@ class LearnedQualityModel : public QualityModel {
   /// A network instance and the analytic model's scratch for one worker.
   std::unique_ptr<QualityScratch> MakeScratch() const override;
   /// QualityModel::Evaluate: the analytic model's tensor, its non-zero
-  /// qualities replaced by the network's (throws as the analytic model does;
-  /// a network failure is an InvariantError).
+  /// qualities replaced by the network's, corrected by it or averaged with
+  /// it (info().combine;
+  /// throws as the analytic model does; a network failure is an
+  /// InvariantError).
   void Evaluate(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
                 QualityScratch* scratch, QualityTensor* out,
                 const cv::Mat* centre_mask = nullptr) const override;
