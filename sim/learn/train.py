@@ -657,19 +657,11 @@ def architecture(channels):
                                             c[4], c[4]))
 
 
-def analytic_logit(torch, q):
-    """logit of an analytic quality, clamped to [1e-4, 1 - 1e-4] (as C++)."""
-    q = q.clamp(1e-4, 1.0 - 1e-4)
-    return torch.log(q) - torch.log1p(-q)
-
-
-def combined_quality(torch, z, analytic_q, combine):
-    """The model's quality from the network's logit z: sigmoid(z) (replace),
-    or sigmoid(logit(analytic) + z) (residual: a learned correction of the
-    analytic model, which C++ evaluates anyway for feasibility)."""
-    if combine == "residual":
-        return torch.sigmoid(analytic_logit(torch, analytic_q) + z)
-    return torch.sigmoid(z)
+def analytic_logit(xp, q):
+    """logit of an analytic quality, clamped to [1e-4, 1 - 1e-4] (as C++);
+    xp: torch (tensors) or numpy (arrays)."""
+    q = q.clip(1e-4, 1.0 - 1e-4)
+    return xp.log(q) - xp.log1p(-q)
 
 
 # ----------------------------------------------------------------------------
@@ -1017,10 +1009,8 @@ def metric_block(scores_by_name, y, cfg_v, rng):
     return out
 
 
-def predict_at_labels(net, ds, labels, torch, combine="replace"):
-    """The model's quality at each label's cell/channel (whole views): the
-    network's sigmoid output, or with combine residual sigmoid(logit(the
-    label's analytic quality) + the network's logit)."""
+def logits_at_labels(net, ds, labels, torch):
+    """The network's logit z at each label's cell/channel (whole views)."""
     K = ds.layout["num_depths"]
     by_view = {}
     for i, l in enumerate(labels):
@@ -1029,14 +1019,23 @@ def predict_at_labels(net, ds, labels, torch, combine="replace"):
     net.eval()
     with torch.no_grad():
         for key, idxs in by_view.items():
-            x = torch.from_numpy(ds.net_input(key)[None, None])
-            z = net(x)[0]
+            z = net(torch.from_numpy(ds.net_input(key)[None, None]))[0].numpy()
             for i in idxs:
                 l = labels[i]
-                out[i] = float(combined_quality(
-                    torch, z[l["angle_bin"] * K + l["depth_bin"], l["row"], l["col"]],
-                    torch.tensor(float(l["analytic_quality"])), combine))
+                out[i] = z[l["angle_bin"] * K + l["depth_bin"], l["row"], l["col"]]
     return out
+
+
+def predict_at_labels(net, ds, labels, torch, combine="replace"):
+    """The model's quality at each label's cell/channel: sigmoid(z), or with
+    combine residual sigmoid(logit(the label's analytic quality) + z) (a
+    learned correction of the analytic model, which C++ evaluates anyway for
+    feasibility)."""
+    z = logits_at_labels(net, ds, labels, torch)
+    if combine == "residual":
+        qa = np.array([l["analytic_quality"] for l in labels], dtype=np.float64)
+        z = analytic_logit(np, qa) + z
+    return 1.0 / (1.0 + np.exp(-z))
 
 
 def val_scenes_auc(net, ds, torch, combine="replace"):
@@ -1198,17 +1197,8 @@ def fold_residual_offset(net, ds, torch):
     labels = ds.labels["train"]
     if not labels:
         return 0.0
-    K = ds.layout["num_depths"]
-    by_view = {}
-    for l in labels:
-        by_view.setdefault(l["key"], []).append(l)
-    z = []
+    offset = float(np.median(logits_at_labels(net, ds, labels, torch)))
     with torch.no_grad():
-        for key, ls in by_view.items():
-            out = net(torch.from_numpy(ds.net_input(key)[None, None]))[0]
-            z.extend(float(out[l["angle_bin"] * K + l["depth_bin"], l["row"], l["col"]])
-                     for l in ls)
-        offset = float(np.median(z))
         net[-1].bias -= offset
     return offset
 

@@ -475,14 +475,8 @@ TEST(LearnedQualityModelTest, MalformedFilesAreErrorsNamingTheFileAndField) {
 
   // Calibrations that are not monotone maps onto (0, 1].
   const auto calibrated = [&](const std::string& stem, const std::string& calibration) {
-    fs::copy_file(shipped, dir / (stem + ".onnx"));
-    WriteText(dir / (stem + ".yaml"),
-              "format: gads-learned-quality-model/1\nlayout: {num_angles: 16, num_depths: 16, "
-              "stride: 4}\ninput: {scale: 0.05, clip: 4}\ncalibration: " + calibration + "\n");
-    return ErrorOf([&] {
-      LearnedQualityModel m((dir / (stem + ".onnx")).string(), GripperConfig{},
-                            AnalyticModelConfig{});
-    });
+    const std::string onnx = ShippedNetworkWithSidecar(dir, stem, "{}", calibration);
+    return ErrorOf([&] { LearnedQualityModel m(onnx, GripperConfig{}, AnalyticModelConfig{}); });
   };
   e = calibrated("c1", "{network: [0.1, 0.1], analytic: [0.1, 0.2]}");
   EXPECT_NE(e.find("calibration.network[1] = 0.1: must be > calibration.network[0]"),
