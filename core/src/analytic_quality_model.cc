@@ -343,10 +343,15 @@ inline int SurfaceRunEnd(const AngleMaps& maps, int x, int y0, int step, int cap
   return y;
 }
 
-// Centring along the pads (term 9) at the run's middle column.
+// Centring along the pads (term 9) at the run's middle column, for fingertips
+// at depth z; 0 when centre_row_contact asks for material on the centre row.
 inline double PadCentring(const AngleMaps& maps, const CellParams& p, const Cell& cell,
-                          const Run& run) {
+                          const Run& run, float z) {
   const int xm = (run.xl + run.xr) / 2;
+  if (p.centre_row_contact) {
+    const float centre = RotatedAt(maps, xm, cell.y0);
+    if (!(centre > 0.0f && centre < z)) return 0.0;
+  }
   const int cap = 2 * cell.hw;
   const double slope_px = kRunSlope / p.f;  // allowed step per metre of depth
   const int y_up = SurfaceRunEnd(maps, xm, cell.y0, -1, cap, slope_px);
@@ -429,7 +434,8 @@ inline void ScoreBins(const AngleMaps& maps, const CellParams& p, const Cell& ce
     const double s_anti = std::min(a_left, a_right);
     if (!have_y) {
       have_y = true;
-      s_cy = PadCentring(maps, p, cell, run);
+      s_cy = PadCentring(maps, p, cell, run, z);
+      if (!(s_cy > 0.0)) return;  // every bin of the cell scores 0
     }
     if (FingersCollide(maps, p, cell, g.X0, g.open, z)) continue;
     const double quality = g.s_ins * g.s_width * s_anti * g.s_cx * s_cy;
@@ -998,6 +1004,7 @@ analytic_internal::CellParams MakeCellParams(const GripperConfig& gripper,
   p.margin = config.collision_margin;
   p.width_margin = config.width_margin;
   p.min_insertion = config.min_insertion;
+  p.centre_row_contact = config.centre_row_contact;
   p.z_near = z_near;
   p.tilt_cap = analytic_internal::FloorToInt(config.friction * view.hb);
   p.inv_mu2 = 1.0 / (config.friction * config.friction);

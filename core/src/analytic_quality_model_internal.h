@@ -115,6 +115,7 @@ struct CellParams {
   double margin = 0.0;            ///< collision_margin [m]
   double width_margin = 0.0;      ///< [m]
   double min_insertion = 0.0;     ///< [m]
+  bool centre_row_contact = false;  ///< term 9's hard condition (config)
   double z_near = 1.0;   ///< nearest valid depth of the view [m]
   int tilt_cap = 0;      ///< floor(mu hb): tilt search limit [columns]
   double inv_mu2 = 1.0;  ///< 1 / mu^2

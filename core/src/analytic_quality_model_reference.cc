@@ -39,6 +39,7 @@ struct RefView {
   double max_opening = 0.0, min_opening = 0.0, finger_thickness = 0.0;
   double finger_length = 0.0, finger_width = 0.0;
   double friction = 0.0, margin = 0.0, min_insertion = 0.0, width_margin = 0.0;
+  bool centre_row_contact = false;
 };
 
 // A rotated square-pixel map with its frame: pixel (x, y) has normalised
@@ -236,9 +237,14 @@ bool RefContact(const RefView& v, const RefCell& cell, int xl, int xr, int side,
   return !(*a <= 0.0);
 }
 
-// Term 9 at column xm: the depth-continuous surface run through y0.
-double RefPadCentring(const RefView& v, const RefCell& cell, int xm) {
+// Term 9 at column xm: the depth-continuous surface run through y0; with
+// centre_row_contact, 0 unless row y0 holds material nearer than z there.
+double RefPadCentring(const RefView& v, const RefCell& cell, int xm, float z) {
   const RefMap& m = *cell.m;
+  if (v.centre_row_contact) {
+    const float centre = m.Known(xm, cell.y0);
+    if (!(centre > 0.0f && centre < z)) return 0.0;
+  }
   const int cap = 2 * cell.hw;
   const double slope = kRunSlope / v.f;
   auto continuous = [&](int y_from, int y_to) {
@@ -373,7 +379,7 @@ void RefEvaluateCell(const RefView& v, const RefMap& m, double xf, double yf, fl
     if (!RefScoreBin(v, cell, z, &b)) continue;
     if (!have_y) {
       have_y = true;
-      s_cy = RefPadCentring(v, cell, (b.xl + b.xr) / 2);
+      s_cy = RefPadCentring(v, cell, (b.xl + b.xr) / 2, z);
     }
     const double half = 0.5 * b.open;
     const double z_clear = z + v.margin;
@@ -442,6 +448,7 @@ bool RefSetUp(const GripperConfig& gripper, const AnalyticModelConfig& config,
   v->margin = config.collision_margin;
   v->min_insertion = config.min_insertion;
   v->width_margin = config.width_margin;
+  v->centre_row_contact = config.centre_row_contact;
   v->offsets.resize(v->K);
   const double span = v->finger_length - v->min_insertion;
   for (int k = 0; k < v->K; ++k) {

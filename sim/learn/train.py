@@ -987,13 +987,19 @@ def precision_at(scores, labels, fraction):
     return float(total / k)
 
 
+def score_metrics(s, y, top_fractions):
+    """ROC-AUC and the precision of each top fraction of scores s on labels y."""
+    m = {"roc_auc": roc_auc(s, y)}
+    for f in top_fractions:
+        m["precision_top_%d%%" % round(100 * f)] = precision_at(s, y, f)
+    return m
+
+
 def metric_block(scores_by_name, y, cfg_v, rng):
     out = {"rows": int(len(y)), "successes": int(np.sum(y)),
            "success_rate": float(np.mean(y)) if len(y) else None}
     for name, s in scores_by_name.items():
-        m = {"roc_auc": roc_auc(s, y)}
-        for f in cfg_v["top_fractions"]:
-            m["precision_top_%d%%" % round(100 * f)] = precision_at(s, y, f)
+        m = score_metrics(s, y, cfg_v["top_fractions"])
         nb = int(cfg_v["bootstrap"])
         if nb > 0 and m["roc_auc"] is not None:
             vals = []
@@ -1181,10 +1187,8 @@ def mean_blend_validation(net, ds, cfg, calibration):
             qn = apply_calibration(qn, calibration["network"], calibration["analytic"])
         qa = np.array([l["analytic_quality"] for l in labels])
         q = (1 - w) * qa + w * qn
-        m = {"rows": int(len(y)), "roc_auc": roc_auc(q, y)}
-        for f in cfg["validate"]["top_fractions"]:
-            m["precision_top_%d%%" % round(100 * f)] = precision_at(q, y, f)
-        out[set_name] = m
+        out[set_name] = {"rows": int(len(y)),
+                         **score_metrics(q, y, cfg["validate"]["top_fractions"])}
     return out
 
 

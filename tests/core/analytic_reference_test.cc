@@ -73,6 +73,7 @@ RandomCase MakeCase(int variant, std::mt19937* rng) {
     case 2:  // tilted camera, anisotropic, unknown pixels
       c.intrinsics = base.Scaled(256, 256);
       tilt = 0.3 + 0.4 * unit(*rng);
+      c.config.centre_row_contact = true;
       break;
     case 3:  // tilted, square, other layout (even L: quarter turns)
       c.intrinsics = base.Scaled(192, 144);
@@ -88,6 +89,7 @@ RandomCase MakeCase(int variant, std::mt19937* rng) {
       c.config.friction = 1.2;
       c.config.width_margin = 0.004;
       c.config.collision_margin = 0.001;
+      c.config.centre_row_contact = true;
       break;
     case 5:  // width_margin 0 (its own branch of S_width; fingers then touch
              // the contacts, so nearly every grasp collides)

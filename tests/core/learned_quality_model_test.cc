@@ -146,20 +146,29 @@ TEST(LearnedQualityModelTest, OutputEqualsTheExportedReferenceWithin1e4) {
   EXPECT_LE(worst, 1e-4);
 }
 
+/// The shipped model copied into `dir` under `stem`, the line of its sidecar
+/// that starts with `key` replaced by `line` ("" drops it); the copy's path.
+std::string CopyShippedModelWithLine(const TempDir& dir, const std::string& stem,
+                                     const std::string& key, const std::string& line) {
+  const std::string shipped = ShippedModel();
+  std::ifstream in(fs::path(shipped).replace_extension(".yaml"));
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto found = yaml.find("\n" + key);
+  EXPECT_NE(found, std::string::npos) << "the shipped sidecar has a line '" << key << "'";
+  if (found != std::string::npos) {
+    const auto at = found + 1;
+    yaml.replace(at, yaml.find('\n', at) + 1 - at, line);
+  }
+  fs::copy_file(shipped, dir / (stem + ".onnx"));
+  WriteText(dir / (stem + ".yaml"), yaml);
+  return (dir / (stem + ".onnx")).string();
+}
+
 /// The shipped model copied into `dir` under `stem`, its sidecar's
 /// network.receptive_field line replaced by `receptive_field_line` ("" drops it).
 std::string CopyShippedModel(const TempDir& dir, const std::string& stem,
                              const std::string& receptive_field_line) {
-  const std::string shipped = ShippedModel();
-  std::ifstream in(fs::path(shipped).replace_extension(".yaml"));
-  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string key = "  receptive_field: ";
-  const auto at = yaml.find(key);
-  EXPECT_NE(at, std::string::npos) << "the shipped sidecar names network.receptive_field";
-  if (at != std::string::npos) yaml.replace(at, yaml.find('\n', at) + 1 - at, receptive_field_line);
-  fs::copy_file(shipped, dir / (stem + ".onnx"));
-  WriteText(dir / (stem + ".yaml"), yaml);
-  return (dir / (stem + ".onnx")).string();
+  return CopyShippedModelWithLine(dir, stem, "  receptive_field: ", receptive_field_line);
 }
 
 /// Two boxes in one corner of a 256^2 view: the feasible cells cover a small
@@ -403,18 +412,10 @@ TEST(LearnedQualityModelTest, CombineMeanWeighsTheCalibratedNetworkAgainstTheAna
   // every feasible bin is the mean of the analytic quality and the same
   // network's calibrated quality (its sidecar with combine: replace).
   TempDir dir;
-  const std::string shipped_yaml = fs::path(ShippedModel()).replace_extension(".yaml").string();
-  std::ifstream in(shipped_yaml);
-  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string key = "  combine: \"mean\"\n";
-  const auto at = yaml.find(key);
-  ASSERT_NE(at, std::string::npos) << "the shipped sidecar combines by the mean";
-  yaml.replace(at, key.size(), "  combine: replace\n");
-  fs::copy_file(ShippedModel(), dir / "replace.onnx");
-  WriteText(dir / "replace.yaml", yaml);
+  const std::string replace_onnx =
+      CopyShippedModelWithLine(dir, "replace", "  combine: ", "  combine: replace\n");
   const LearnedQualityModel blended(ShippedModel(), GripperConfig{}, AnalyticModelConfig{});
-  const LearnedQualityModel network((dir / "replace.onnx").string(), GripperConfig{},
-                                    AnalyticModelConfig{});
+  const LearnedQualityModel network(replace_onnx, GripperConfig{}, AnalyticModelConfig{});
   ASSERT_EQ(blended.info().combine, LearnedCombine::kMean);
   ASSERT_FLOAT_EQ(blended.info().mean_weight, 0.5f);
   ASSERT_EQ(network.info().combine, LearnedCombine::kReplace);

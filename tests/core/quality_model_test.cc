@@ -548,6 +548,51 @@ TEST(AnalyticQualityModelTest, CubeIsGraspedAcrossItsFacesNotAlongItsDiagonal) {
   EXPECT_LT(MaxNear(e, centre, 0.015, AngleBinOfWorldYaw(-M_PI / 4, L)), 0.05);
 }
 
+// Max quality at angle bin a over the cells whose centre, back-projected to
+// the depth `depth`, lies in the world box |x_W| <= x_max, y_lo <= |y_W| <= y_hi.
+double MaxInWorldBand(const Evaluated& e, int a, double depth, double x_max, double y_lo,
+                      double y_hi) {
+  const QualityTensor& t = e.tensor;
+  double best = 0.0;
+  for (int r = 0; r < t.rows; ++r) {
+    for (int c = 0; c < t.cols; ++c) {
+      const double u = c * t.stride + t.stride / 2;
+      const double v = r * t.stride + t.stride / 2;
+      const Eigen::Vector3d p_W = e.frame.X_WC * e.frame.image.intrinsics.Backproject(u, v, depth);
+      if (std::abs(p_W.x()) > x_max || std::abs(p_W.y()) < y_lo || std::abs(p_W.y()) > y_hi) {
+        continue;
+      }
+      for (int k = 0; k < t.num_depths; ++k) {
+        best = std::max(best, static_cast<double>(t.quality[t.Index(r, c, a, k)]));
+      }
+    }
+  }
+  return best;
+}
+
+TEST(AnalyticQualityModelTest, CentreRowContactRejectsPadsStraddlingAGap) {
+  // Two 4 cm boxes side by side along y_W with an 8 mm gap, closed along
+  // x_W: a grasp centred in the gap touches each box with one edge of its
+  // 22 mm pads, and its centre row sees the table. Without the condition
+  // both half bands find material and it scores; with it, it scores 0, and
+  // the grasps centred on a box keep their quality.
+  const double gap = 0.008;
+  const double y_box = 0.02 + 0.5 * gap;
+  const SyntheticScene scene = SceneOf(
+      {MakeBox({0.04, 0.04, 0.05}, 0.0, y_box), MakeBox({0.04, 0.04, 0.05}, 0.0, -y_box)});
+  AnalyticModelConfig on;
+  on.centre_row_contact = true;
+  const Evaluated off_e = Evaluate(scene);
+  const Evaluated on_e = Evaluate(scene, on);
+  const int a = AngleBinOfWorldYaw(0.0, off_e.tensor.num_angles);
+  const double top = kCameraHeight - 0.05;
+  EXPECT_GT(MaxInWorldBand(off_e, a, top, 0.01, 0.0, 0.003), 0.3);
+  EXPECT_EQ(MaxInWorldBand(on_e, a, top, 0.01, 0.0, 0.003), 0.0);
+  const double on_a_box = MaxInWorldBand(off_e, a, top, 0.01, y_box - 0.008, y_box + 0.008);
+  EXPECT_GT(on_a_box, 0.3);
+  EXPECT_EQ(MaxInWorldBand(on_e, a, top, 0.01, y_box - 0.008, y_box + 0.008), on_a_box);
+}
+
 TEST(AnalyticQualityModelTest, FrictionConeRejectsPadsInclinedToTheFaces) {
   // Camera tilted by 0.9 rad (52 deg) about y_W: its image u axis stays
   // horizontal (along y_W), its v axis is tilted. Closing along image v

@@ -20,6 +20,11 @@ struct AnalyticModelConfig {
   double collision_margin = 0.003;  ///< finger clearance above the scene [m], >= 0
   double min_insertion = 0.01;   ///< shallowest useful insertion [m], > 0
   double width_margin = 0.01;    ///< opening beyond the object width [m], >= 0
+  /// Term 9 (docs/quality-model.md): the pads' centre row must meet the
+  /// material between the jaws (at the run's middle column, nearer than the
+  /// fingertips); false keeps only the half-score penalty, so a grasp whose
+  /// pads touch the object with their edge alone still scores.
+  bool centre_row_contact = false;
 
   /// Checks every bound above (gads::Checker); on failure writes the first
   /// violation to `*error` (may be null) as "field = value: what".

@@ -109,6 +109,7 @@ template <class A> void Serialize(A* a, AnalyticModelConfig* c) {
   a->Visit("collision_margin", &c->collision_margin);
   a->Visit("min_insertion", &c->min_insertion);
   a->Visit("width_margin", &c->width_margin);
+  a->Visit("centre_row_contact", &c->centre_row_contact);
 }
 
 /// "free", "occupied" (names of ToString(UnknownSpace)).
