@@ -10,6 +10,7 @@ daemon:
   max_width: 8192
   max_height: 8192
   session_capacity: 256
+  session_timeout: 60
   shutdown_grace: 0.5
   latency_window: 1000
   log_level: info

@@ -1,12 +1,12 @@
 planner:
   gripper:
-    max_opening: 0.085000000000000006
+    max_opening: 0.085
     min_opening: 0
-    finger_width: 0.021999999999999999
+    finger_width: 0.022
     finger_thickness: 0.01
-    finger_length: 0.044999999999999998
+    finger_length: 0.045
     palm_width: 0.125
-    palm_depth: 0.040000000000000001
-    palm_height: 0.059999999999999998
+    palm_depth: 0.04
+    palm_height: 0.06
     max_force: 60
-    pregrasp_distance: 0.10000000000000001
+    pregrasp_distance: 0.1

@@ -1,3 +1,3 @@
 planner:
   hemisphere:
-    center_height: 0.050000000000000003
+    center_height: 0.05

@@ -3,5 +3,5 @@ planner:
     width: 256
     height: 256
     hole_fill_radius: 2
-    fill_with_table: true
+    fill_with_table: false
     input_stride: 0

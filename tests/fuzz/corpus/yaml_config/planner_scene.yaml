@@ -1,18 +1,26 @@
 planner:
   scene:
     range:
-      z_min: 0.10000000000000001
+      z_min: 0.1
       z_max: 5
     table:
-      ransac_distance: 0.0060000000000000001
+      ransac_distance: 0.006
       ransac_iterations: 500
-      min_table_fraction: 0.10000000000000001
-      max_table_tilt: 1.3999999999999999
-      object_margin: 0.0050000000000000001
+      min_table_fraction: 0.1
+      max_table_tilt: 1.4
+      object_margin: 0.005
       max_object_height: 0.5
       min_object_points: 30
       workspace: ~
       seed: 1
     normals:
-      max_depth_change_factor: 0.0050000000000000001
+      max_depth_change_factor: 0.005
       smoothing_size: 10
+    containers:
+      enabled: true
+      depth_jump: 0.01
+      min_area: 0.05
+      rim_width: 0.02
+      min_wall_height: 0.02
+      min_rim_coverage: 0.6
+      min_points: 200

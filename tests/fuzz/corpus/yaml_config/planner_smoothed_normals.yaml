@@ -1,5 +1,5 @@
 planner:
   smoothed_normals:
     m: 12
-    epsilon: 0.014999999999999999
+    epsilon: 0.015
     max_tries: 50

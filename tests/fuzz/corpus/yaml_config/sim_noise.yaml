@@ -1,7 +1,7 @@
 sim:
   noise:
     enabled: false
-    sigma_0: 0.00050000000000000001
+    sigma_0: 5e-04
     sigma_2: 0.002
     edge_threshold: 0.01
     edge_dropout: 0.5
