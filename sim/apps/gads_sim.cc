@@ -204,6 +204,7 @@ nlohmann::ordered_json AttemptJson(const AttemptRecord& r, const World& world,
   }
   if (r.p_GCm) j["p_GCm"] = gads::Vector3ToJson(*r.p_GCm);
   j["approach_blocked"] = r.approach_blocked;
+  j["aimed_at_bin_wall"] = r.aimed_at_bin_wall;
   if (r.blocked)
     j["blocked"] = {{"part", r.blocked->part}, {"obstacle", r.blocked->obstacle},
                     {"object", r.blocked->object}, {"shortfall", r.blocked->shortfall}};

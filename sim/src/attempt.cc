@@ -98,16 +98,23 @@ void CleanUp(World* world, AttemptRecord* record) {
 
 namespace {
 
-/// The object a grasp aims at: the first object hit by a ray from the
-/// pre-grasp TCP along z_G, else the on-table object nearest the grasp
-/// centre; -1 when the table is empty.
-int FindTarget(const World& world, const Pose& X_WP, const Pose& X_WG) {
+/// The first geom (not the gripper's) met by a ray from the pre-grasp TCP
+/// along z_G; -1 when none.
+int FirstGeomAlongApproach(const World& world, const Pose& X_WP, const Pose& X_WG) {
   const Eigen::Vector3d p = X_WP.translation();
   const Eigen::Vector3d z = X_WG.linear().col(2);
   const mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 0, 0};  // scene and objects, not the gripper
   int geom = -1;
   const mjtNum dist = mj_ray(world.model(), world.data(), p.data(), z.data(), groups, 1, -1, &geom);
-  if (dist >= 0 && geom >= 0) {
+  return dist >= 0 ? geom : -1;
+}
+
+/// The object a grasp aims at: the first object hit by a ray from the
+/// pre-grasp TCP along z_G, else the on-table object nearest the grasp
+/// centre; -1 when the table is empty.
+int FindTarget(const World& world, const Pose& X_WP, const Pose& X_WG) {
+  const int geom = FirstGeomAlongApproach(world, X_WP, X_WG);
+  if (geom >= 0) {
     const int i = world.ObjectOfBody(world.model()->geom_bodyid[geom]);
     if (i >= 0) return i;
   }
@@ -146,7 +153,7 @@ Blockage DescribeBlockage(const World& world, int target, double shortfall) {
     const int mine = g1 ? con.geom1 : con.geom2, other = g1 ? con.geom2 : con.geom1;
     b.part = world.IsFingerBody(m->geom_bodyid[mine]) ? "finger" : "palm";
     const int obj = world.ObjectOfBody(m->geom_bodyid[other]);
-    b.obstacle = obj < 0 ? "table" : obj == target ? "target" : "neighbour";
+    b.obstacle = world.IsBinGeom(other) ? "bin" : obj < 0 ? "table" : obj == target ? "target" : "neighbour";
     b.object = obj < 0 ? "" : world.objects()[obj].name;
   }
   return b;
@@ -282,6 +289,7 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
   double t = NowMs();
   const Pose X_WP = PlaceAtPregrasp(world, grasp);
   record->target = FindTarget(*world, X_WP, grasp.X_WG);
+  record->aimed_at_bin_wall = world->IsBinWallGeom(FirstGeomAlongApproach(*world, X_WP, grasp.X_WG));
   if (record->target >= 0) record->p_GCm = TargetComInGrasp(*world, record->target, grasp.X_WG);
   if (world->GripperContacts() > 0) {
     record->outcome = Outcome::kPregraspCollision;

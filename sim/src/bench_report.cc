@@ -54,6 +54,7 @@ bool StillGripped(const AttemptRecord& r) {
 }
 
 void CountBlockage(const AttemptRecord& r, BenchCell* cell) {
+  cell->aimed_at_bin_wall += r.aimed_at_bin_wall;
   if (!r.approach_blocked) return;
   ++cell->blocked;
   if (r.outcome == Outcome::kSuccess) ++cell->blocked_successes;
@@ -63,6 +64,7 @@ void CountBlockage(const AttemptRecord& r, BenchCell* cell) {
   cell->blocked_target += r.blocked->obstacle == "target";
   cell->blocked_neighbour += r.blocked->obstacle == "neighbour";
   cell->blocked_table += r.blocked->obstacle == "table";
+  cell->blocked_bin += r.blocked->obstacle == "bin";
 }
 
 BenchCell AggregateCell(const BenchResult& result, Method m, const std::string& v,
@@ -260,6 +262,7 @@ ojson AttemptJson(const BenchAttempt& a) {
   x["p_GCm"] = r.p_GCm ? ojson(Vector3ToJson(*r.p_GCm)) : ojson(nullptr);
   // The execution.
   x["approach_blocked"] = r.approach_blocked;
+  x["aimed_at_bin_wall"] = r.aimed_at_bin_wall;
   x["blocked"] = BlockedJson(r.blocked);
   x["approach_depth"] = r.approach_depth;
   x["closed_width"] = r.closed_width;
@@ -295,11 +298,13 @@ ojson CellJson(const BenchCell& c, const BenchComparison* cmp) {
   x["cleared"] = c.cleared;
   x["blocked"] = {{"count", c.blocked}, {"palm", c.blocked_palm}, {"finger", c.blocked_finger},
                   {"target", c.blocked_target}, {"neighbour", c.blocked_neighbour},
-                  {"table", c.blocked_table}, {"successes", c.blocked_successes},
+                  {"table", c.blocked_table}, {"bin", c.blocked_bin},
+                  {"successes", c.blocked_successes},
                   {"unblocked", c.attempts - c.blocked},
                   {"unblocked_successes", c.successes - c.blocked_successes},
                   {"median_shortfall", Nullable(c.median_shortfall)}};
   x["fallbacks"] = {{"count", c.fallbacks}, {"successes", c.fallback_successes}};
+  x["aimed_at_bin_wall"] = c.aimed_at_bin_wall;
   x["median_slip"] = Nullable(c.median_slip);
   x["mean_selection_s"] = c.mean_selection_s;
   x["mean_plan_s"] = c.mean_plan_s;
@@ -431,6 +436,7 @@ BenchAttempt AttemptFromJson(const json& x) {
   a.fallen = x.at("fallen").get<std::vector<std::string>>();
   r.fallen = x.at("fallen_indices").get<std::vector<int>>();
   r.approach_blocked = x.at("approach_blocked").get<bool>();
+  r.aimed_at_bin_wall = x.value("aimed_at_bin_wall", false);  // absent in runs before the bin
   r.blocked = BlockedFromJson(x.at("blocked"));
   r.approach_depth = Num(x.at("approach_depth"));
   r.closed_width = Num(x.at("closed_width"));
@@ -663,18 +669,21 @@ void MdBlocked(std::ostream& f, const BenchResult& r) {
   f << "\nApproaches stopped on contact (by gripper part and obstacle), the median approach left "
        "when they stopped, the success rate of blocked and unblocked attempts, and the "
        "fallbacks (an alternative direction executed because the plan's grasp had its "
-       "pre-grasp pose in contact):\n\n"
-       "| Method | variant | condition | blocked | palm | finger | target | neighbour | table | "
-       "median shortfall | success blocked | success unblocked | fallbacks | success fallbacks |\n"
-       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "pre-grasp pose in contact); with a bin (sim.world.bin), the approaches it stopped and "
+       "the grasps aimed at its walls rather than at an object:\n\n"
+       "| Method | variant | condition | blocked | palm | finger | target | neighbour | table | bin | "
+       "median shortfall | success blocked | success unblocked | fallbacks | success fallbacks | "
+       "aimed at bin wall |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& x : r.cells)
     f << "| " << ToString(x.method) << " | " << x.variant << " | " << x.condition << " | "
       << x.blocked << " | " << x.blocked_palm << " | " << x.blocked_finger << " | "
       << x.blocked_target << " | " << x.blocked_neighbour << " | " << x.blocked_table << " | "
-      << MillimetresOrDash(x.median_shortfall) << " | "
+      << x.blocked_bin << " | " << MillimetresOrDash(x.median_shortfall) << " | "
       << RateOrDash(x.blocked_successes, x.blocked) << " | "
       << RateOrDash(x.successes - x.blocked_successes, x.attempts - x.blocked) << " | "
-      << x.fallbacks << " | " << RateOrDash(x.fallback_successes, x.fallbacks) << " |\n";
+      << x.fallbacks << " | " << RateOrDash(x.fallback_successes, x.fallbacks) << " | "
+      << x.aimed_at_bin_wall << " |\n";
 }
 
 void MdPictures(std::ostream& f, const BenchResult& r) {

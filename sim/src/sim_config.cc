@@ -35,6 +35,18 @@ bool DepthNoiseConfig::IsValid(std::string* error) const {
   return c.ok();
 }
 
+bool BinConfig::IsValid(std::string* error) const {
+  Checker c(error);
+  c.Positive("wall_thickness", wall_thickness);
+  c.Positive("wall_height", wall_height);
+  c.Positive("floor_thickness", floor_thickness);
+  c.Require(std::isfinite(outer_size.x()) && outer_size.x() > 2 * wall_thickness, "outer_size.x",
+            outer_size.x(), "must be > 2 wall_thickness");
+  c.Require(std::isfinite(outer_size.y()) && outer_size.y() > 2 * wall_thickness, "outer_size.y",
+            outer_size.y(), "must be > 2 wall_thickness");
+  return c.ok();
+}
+
 bool WorldConfig::IsValid(std::string* error) const {
   Checker c(error);
   c.Require(std::isfinite(timestep) && timestep > 0 && timestep <= 0.01, "timestep", timestep,
@@ -59,6 +71,9 @@ bool WorldConfig::IsValid(std::string* error) const {
   c.Require(std::isfinite(pad_timeconst) && pad_timeconst >= 2 * timestep, "pad_timeconst",
             pad_timeconst, "must be >= 2 timestep (MuJoCo: slower than the step)");
   c.Require(pad_priority >= 0, "pad_priority", pad_priority, "must be >= 0");
+  c.Nested("bin.", bin);
+  c.Require(!bin.enabled || (bin.outer_size.x() <= table_size.x() && bin.outer_size.y() <= table_size.y()),
+            "bin.outer_size.x", bin.outer_size.x(), "must fit on the table (table_size)");
   return c.ok();
 }
 

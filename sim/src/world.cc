@@ -173,6 +173,24 @@ void AppendGripper(std::ostringstream& x, const GripperConfig& g, const SimConfi
 
 /// Coupled fingers: the joint equality q_l = q_r that keeps the jaw
 /// symmetric about the gripper's centre (nothing when uncoupled).
+// The bin of WorldConfig::bin (nothing when it is off): a floor on the table
+// and four walls standing on the table around it, static, rendered like the
+// table (group 0).
+void AppendBin(std::ostringstream& x, const BinConfig& b) {
+  if (!b.enabled) return;
+  const double t = b.wall_thickness, h = b.floor_thickness + b.wall_height;
+  const double sx = b.outer_size.x(), sy = b.outer_size.y();
+  auto box = [&](const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& pos) {
+    x << "    <geom name=\"" << name << "\" type=\"box\" size=\"" << Vec(size / 2) << "\" pos=\""
+      << Vec(pos) << "\" rgba=\"0.35 0.45 0.6 1\" group=\"0\"/>\n";
+  };
+  box("bin_floor", {sx - 2 * t, sy - 2 * t, b.floor_thickness}, {0, 0, b.floor_thickness / 2});
+  box("bin_wall_0", {t, sy, h}, {(sx - t) / 2, 0, h / 2});
+  box("bin_wall_1", {t, sy, h}, {-(sx - t) / 2, 0, h / 2});
+  box("bin_wall_2", {sx - 2 * t, t, h}, {0, (sy - t) / 2, h / 2});
+  box("bin_wall_3", {sx - 2 * t, t, h}, {0, -(sy - t) / 2, h / 2});
+}
+
 void AppendFingerEquality(std::ostringstream& x, const WorldConfig& w) {
   if (!w.finger_coupling) return;
   x << "    <joint joint1=\"gripper_finger_l_joint\" joint2=\"gripper_finger_r_joint\" "
@@ -255,6 +273,7 @@ std::string BuildMjcf(const SimConfig& c, const GripperConfig& g,
     << "    <geom name=\"table\" type=\"box\" size=\"" << w.table_size.x() / 2 << ' '
     << w.table_size.y() / 2 << ' ' << kTableThickness / 2 << "\" pos=\"0 0 " << -kTableThickness / 2
     << "\" friction=\"" << w.table_friction << " 0.005 0.0001\" rgba=\"0.62 0.5 0.38 1\" group=\"0\"/>\n";
+  AppendBin(x, w.bin);
   const Eigen::Vector2d drop = DropTableSize(n);
   x << "    <geom name=\"drop_table\" type=\"box\" size=\"" << drop.x() / 2 << ' ' << drop.y() / 2
     << ' ' << kTableThickness / 2 << "\" pos=\"" << w.drop_zone_x << " 0 " << -kTableThickness / 2
@@ -365,6 +384,12 @@ World::World(const SimConfig& config, const GripperConfig& gripper, std::vector<
     ghost_finger_geom_[s] =
         mj_name2id(model_, mjOBJ_GEOM, s == 0 ? "ghost_finger_l" : "ghost_finger_r");
     model_->dof_damping[finger_qvel_[s]] = config_.world.finger_damping;
+  }
+  if (config_.world.bin.enabled) {
+    bin_geom_begin_ = mj_name2id(model_, mjOBJ_GEOM, "bin_floor");
+    bin_geom_end_ = mj_name2id(model_, mjOBJ_GEOM, "bin_wall_3") + 1;
+    GADS_INVARIANT(bin_geom_begin_ >= 0 && bin_geom_end_ == bin_geom_begin_ + 5,
+                   "World: the bin's geoms are not consecutive, its floor first");
   }
   gripper_geom_begin_ = mj_name2id(model_, mjOBJ_GEOM, "gripper_palm");
   gripper_geom_end_ = gripper_geom_begin_ + 1;

@@ -131,6 +131,56 @@ TEST(SimWorld, GripperReachesCommandedPose) {
   EXPECT_NEAR(world.Opening(), 0.03, 1e-3);
 }
 
+/// The default config with the bin of WorldConfig::bin on.
+SimConfig BinConfigOn() {
+  SimConfig config;
+  config.world.bin.enabled = true;
+  return config;
+}
+
+TEST(SimWorld, BinStandsOnTheTableAroundTheScene) {
+  const SimConfig config = BinConfigOn();
+  const BinConfig& b = config.world.bin;
+  World world(config, GripperConfig{}, {});
+  int bin_geoms = 0;
+  for (int g = 0; g < world.model()->ngeom; ++g) bin_geoms += world.IsBinGeom(g);
+  EXPECT_EQ(bin_geoms, 5);
+  EXPECT_TRUE(world.IsBinGeom(mj_name2id(world.model(), mjOBJ_GEOM, "bin_wall_2")));
+  EXPECT_FALSE(world.IsBinGeom(mj_name2id(world.model(), mjOBJ_GEOM, "table")));
+  EXPECT_TRUE(world.IsBinWallGeom(mj_name2id(world.model(), mjOBJ_GEOM, "bin_wall_0")));
+  EXPECT_FALSE(world.IsBinWallGeom(mj_name2id(world.model(), mjOBJ_GEOM, "bin_floor")));
+  EXPECT_FALSE(World(SimConfig{}, GripperConfig{}, {}).IsBinGeom(
+      mj_name2id(world.model(), mjOBJ_GEOM, "bin_floor")));
+  // The top view sees the floor's top and the walls' tops at their heights.
+  Renderer renderer(&world);
+  Pose X_WC;
+  const DepthImage image =
+      Capture(&world, &renderer, TopViewCameraPose(config.attempt), nullptr, &X_WC);
+  auto depth_at = [&](const Eigen::Vector3d& p_W) {
+    const Eigen::Vector2d uv = image.intrinsics.Project(X_WC.inverse() * p_W);
+    return image.depth.at<float>(static_cast<int>(std::lround(uv.y())),
+                                 static_cast<int>(std::lround(uv.x())));
+  };
+  const double top = b.floor_thickness + b.wall_height;
+  const double wall_x = (b.outer_size.x() - b.wall_thickness) / 2;
+  EXPECT_NEAR(depth_at({0.05, 0.03, b.floor_thickness}), config.attempt.view_height - b.floor_thickness, 2e-3);
+  EXPECT_NEAR(depth_at({wall_x, 0.02, top}), config.attempt.view_height - top, 2e-3);
+  // The table outside the bin, beyond what the walls hide from the camera.
+  EXPECT_NEAR(depth_at({b.outer_size.x() / 2 + 0.06, 0.0, 0.0}), config.attempt.view_height, 2e-3);
+}
+
+TEST(SimWorld, InvalidBinNamesTheField) {
+  SimConfig config = BinConfigOn();
+  config.world.bin.outer_size.x() = 2.0;  // wider than the 1.2 m table
+  std::string why;
+  EXPECT_FALSE(config.IsValid(&why));
+  EXPECT_NE(why.find("world.bin.outer_size.x"), std::string::npos) << why;
+  config = BinConfigOn();
+  config.world.bin.wall_thickness = 0.0;
+  EXPECT_FALSE(config.IsValid(&why));
+  EXPECT_NE(why.find("world.bin.wall_thickness"), std::string::npos) << why;
+}
+
 TEST(SimScene, GenerationIsDeterministicAndObjectsSettle) {
   SimConfig config;
   SceneRequest req;
@@ -209,6 +259,30 @@ TEST(SimAttempt, HandPlacedGraspLiftsABox) {
   EXPECT_NEAR(rec.p_GCm->x(), 0.0, 0.003);
   EXPECT_NEAR(rec.p_GCm->y(), 0.0, 0.003);
   EXPECT_NEAR(rec.p_GCm->z(), -(z0 - 0.015), 0.003);
+}
+
+TEST(SimAttempt, GraspOnTheBinWallIsAimedAtTheBinAndOneInsideIsNot) {
+  const SimConfig config = BinConfigOn();
+  const BinConfig& b = config.world.bin;
+  World world(config, GripperConfig{}, {Builtin("brick")});
+  world.SetObjectPose(0, MakePose({0, 0, b.floor_thickness + 0.025}, Eigen::Quaterniond::Identity()));
+  world.Settle(0.01, 1.0);
+  // Pads around the wall's top: the ray along z_G meets the wall first.
+  const double top = b.floor_thickness + b.wall_height;
+  AttemptRecord on_wall;
+  ExecuteGrasp(&world, TopDownGrasp((b.outer_size.x() - b.wall_thickness) / 2, 0, top - 0.015, 0.04),
+               &on_wall);
+  EXPECT_TRUE(on_wall.aimed_at_bin_wall);
+  EXPECT_NE(on_wall.outcome, Outcome::kSuccess) << ToString(on_wall.outcome);
+  EXPECT_TRUE(world.OnTable(0));
+  // The brick lying on the bin floor, grasped across its 5 cm.
+  GraspCommand g = TopDownGrasp(0, 0, b.floor_thickness + 0.015, 0.05);
+  g.X_WG.linear() = g.X_WG.linear() * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  AttemptRecord on_brick;
+  ExecuteGrasp(&world, g, &on_brick);
+  EXPECT_FALSE(on_brick.aimed_at_bin_wall);
+  EXPECT_EQ(on_brick.target, 0);
+  EXPECT_EQ(on_brick.outcome, Outcome::kSuccess) << ToString(on_brick.outcome);
 }
 
 TEST(SimAttempt, GraspInEmptyAirFails) {

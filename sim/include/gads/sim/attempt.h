@@ -74,7 +74,7 @@ const char* ToString(Failure failure);
 /// force on the gripper when the approach force limit was exceeded.
 struct Blockage {
   std::string part;      ///< gripper part: "palm" or "finger"
-  std::string obstacle;  ///< "target" (the grasped object), "neighbour" (another object) or "table"
+  std::string obstacle;  ///< "target" (the grasped object), "neighbour" (another object), "table" or "bin" (WorldConfig::bin)
   std::string object;    ///< name of the object hit; "" for the table
   double shortfall = 0.0;  ///< planned approach left when it stopped [m]
 };
@@ -119,6 +119,11 @@ struct AttemptRecord {
   std::vector<int> fallen;        ///< objects that left the table (removed)
   Failure failure = Failure::kPlanFailed;  ///< why it failed (kNone on success)
   int target = -1;                ///< object the grasp aimed at (ray along z_G from the pre-grasp), -1: none found
+  /// The same ray meets a wall of the bin (WorldConfig::bin) before any
+  /// object: the grasp aims at the container, not at an object. (A ray that
+  /// meets the bin's floor is a grasp centred between objects, as one that
+  /// meets the table.)
+  bool aimed_at_bin_wall = false;
   /// The target's centre of mass in the gripper frame G of the planned
   /// grasp, before the approach (p_GCm; x_G closing axis, y_G along the
   /// pads, z_G approach) [m]; unset without a target. Failure analysis:

@@ -122,6 +122,8 @@ struct BenchCell {
   int blocked_target = 0;     ///< ... against the target object
   int blocked_neighbour = 0;  ///< ... against another object
   int blocked_table = 0;      ///< ... against the table
+  int blocked_bin = 0;        ///< ... against the bin (WorldConfig::bin)
+  int aimed_at_bin_wall = 0;  ///< executed grasps aimed at a wall of the bin, not an object (AttemptRecord::aimed_at_bin_wall)
   int blocked_successes = 0;  ///< successes among the blocked attempts
   /// Attempts that executed an alternative across directions because the
   /// plan's grasp had its pre-grasp pose in contact (AttemptRecord::alternative > 0).

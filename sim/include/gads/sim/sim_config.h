@@ -54,6 +54,21 @@ struct DepthNoiseConfig {
 /// jaws (robotiq_2f85: one actuator on a tendon over both fingers, a joint
 /// equality keeping them symmetric, pad geoms); docs/simulation.md gives each
 /// value's source and deploy/sim-legacy-physics.yaml the settings before.
+/// A bin on the table for bin-picking scenes: a floor and four walls, static,
+/// centred at the origin (the scenes are dropped into it). Its geoms are
+/// named bin_floor and bin_wall_0 .. bin_wall_3 in the MJCF.
+struct BinConfig {
+  bool enabled = false;                    ///< put the bin on the table
+  Eigen::Vector2d outer_size{0.36, 0.36};  ///< outer x, y extent [m], > 2 wall_thickness, within the table
+  double wall_height = 0.08;               ///< walls above the floor's top [m], > 0
+  double wall_thickness = 0.01;            ///< [m], > 0
+  double floor_thickness = 0.01;           ///< [m], > 0
+
+  /// Checks every bound above but the table's (WorldConfig::IsValid); names
+  /// the violated field.
+  bool IsValid(std::string* error) const;
+};
+
 struct WorldConfig {
   double timestep = 0.002;        ///< physics step [s], (0, 0.01]
   std::string integrator = "implicit";  ///< MuJoCo integrator: implicit | Euler | RK4
@@ -75,6 +90,7 @@ struct WorldConfig {
   double pad_thickness = 0.003;   ///< pad extent along x_G [m], in (0, finger_thickness]
   double pad_timeconst = 0.004;   ///< pad contact solref time constant [s], >= 2 timestep
   int pad_priority = 1;           ///< pad contact priority (its friction and solref win), >= 0
+  BinConfig bin;                  ///< a bin around the scene (off by default)
 
   /// Checks every bound above; names the violated field.
   bool IsValid(std::string* error) const;

@@ -37,6 +37,13 @@ template <class A> void Serialize(A* a, DepthNoiseConfig* c) {
   a->Visit("random_dropout", &c->random_dropout);
   a->Visit("seed", &c->seed);
 }
+template <class A> void Serialize(A* a, BinConfig* c) {
+  a->Visit("enabled", &c->enabled);
+  a->Visit("outer_size", &c->outer_size);
+  a->Visit("wall_height", &c->wall_height);
+  a->Visit("wall_thickness", &c->wall_thickness);
+  a->Visit("floor_thickness", &c->floor_thickness);
+}
 template <class A> void Serialize(A* a, WorldConfig* c) {
   a->Visit("timestep", &c->timestep);
   a->Visit("integrator", &c->integrator);
@@ -58,6 +65,7 @@ template <class A> void Serialize(A* a, WorldConfig* c) {
   a->Visit("pad_thickness", &c->pad_thickness);
   a->Visit("pad_timeconst", &c->pad_timeconst);
   a->Visit("pad_priority", &c->pad_priority);
+  a->Visit("bin", &c->bin);
 }
 template <class A> void Serialize(A* a, SceneGenConfig* c) {
   a->Visit("light_objects", &c->light_objects);

@@ -105,6 +105,11 @@ class World {
   bool IsFingerBody(int b) const { return b == finger_body_[0] || b == finger_body_[1]; }
   /// True when MuJoCo geom `g` belongs to the gripper (palm or fingers).
   bool IsGripperGeom(int g) const { return g >= gripper_geom_begin_ && g < gripper_geom_end_; }
+  /// True when MuJoCo geom `g` is part of the bin (WorldConfig::bin: its
+  /// floor or a wall); always false without a bin.
+  bool IsBinGeom(int g) const { return g >= bin_geom_begin_ && g < bin_geom_end_; }
+  /// True when MuJoCo geom `g` is one of the bin's four walls (not its floor).
+  bool IsBinWallGeom(int g) const { return g > bin_geom_begin_ && g < bin_geom_end_; }
   /// MuJoCo body id of object i.
   int ObjectBody(int i) const { return obj_body_[i]; }
   /// Object index of MuJoCo body `b`, or -1 when it is no object.
@@ -174,6 +179,7 @@ class World {
   int ghost_finger_geom_[2] = {-1, -1};
   int finger_body_[2] = {-1, -1};
   int gripper_geom_begin_ = 0, gripper_geom_end_ = 0;  // [begin, end) geoms of the gripper
+  int bin_geom_begin_ = 0, bin_geom_end_ = 0;  // [begin, end) geoms of the bin (empty without one)
   int wrist_cam_ = -1, overview_cam_ = -1;
   long steps_ = 0;
 };

@@ -20,3 +20,9 @@ sim:
     pad_thickness: 0.003
     pad_timeconst: 0.004
     pad_priority: 1
+    bin:
+      enabled: false
+      outer_size: [0.36, 0.36]
+      wall_height: 0.08
+      wall_thickness: 0.01
+      floor_thickness: 0.01
