@@ -89,7 +89,7 @@ bool FindContainerAt(const std::vector<std::vector<int>>& surfaces, const std::v
 ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, int width, int height,
                                  const Pose& X_TC, const ContainerConfig& config,
                                  std::vector<int>* object_indices, cv::Mat* object_mask,
-                                 ContainerScratch* scratch) {
+                                 ContainerScratch* scratch, std::vector<int>* container_indices) {
   GADS_INVARIANT(object_indices != nullptr && object_mask != nullptr,
                  "RemoveContainers: null object_indices or object_mask");
   GADS_INVARIANT(static_cast<int>(points_C.size()) == width * height && object_mask->type() == CV_8UC1 &&
@@ -121,6 +121,7 @@ ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, i
     if (!remove[i]) continue;
     ++result.container_points;
     m[i] = 0;
+    if (container_indices != nullptr) container_indices->push_back(i);
   }
   if (result.containers > 0) {
     object_indices->erase(std::remove_if(object_indices->begin(), object_indices->end(),

@@ -1061,7 +1061,38 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   result.direction = direction;
   result.X_WV = X_WV;
   const LeasePool<SceneScratch>::Lease scratch = impl_->scene_scratch.Borrow();
+  // The earlier frames, analysed with the same scratch one after the other
+  // (a Scene does not point into it): up to their table for the fused
+  // collision check, up to their containers when the second sight takes
+  // those over (a close view holds too little of a bin to recognise it).
+  const bool fuse = config_.collision.enabled && config_.collision.fuse_frames;
+  const bool carry_containers = config_.scene.containers.enabled;
+  std::vector<Scene> earlier_scenes;
+  if (fuse || carry_containers) {
+    const auto earlier_start = Clock::now();
+    for (const ObservedFrame& frame : options.earlier_frames) {
+      earlier_scenes.push_back(AnalyzeScene(frame.image, &frame.X_WC, config_.scene, scratch.get(),
+                                            carry_containers ? SceneStages::kObjects : SceneStages::kTable));
+    }
+    result.timing_ms.collision += MillisecondsSince(earlier_start);
+  }
   Scene scene = AnalyzeFrame(image, &X_WV, config_.scene, scratch.get(), &result);
+  if (carry_containers && scene.status == SceneStatus::kOk) {
+    int carried = 0;
+    for (const Scene& e : earlier_scenes) {
+      if (e.status == SceneStatus::kOk) {
+        carried += RemoveEarlierContainerPoints(e, config_.scene.containers.depth_jump, &scene);
+      }
+    }
+    if (carried > 0) {
+      scene.message += " (" + std::to_string(carried) +
+                       " points of a container seen in an earlier frame excluded: obstacles, not targets)";
+    }
+    if (static_cast<int>(scene.object_indices.size()) < config_.scene.table.min_object_points) {
+      scene.status = SceneStatus::kNoObjects;
+      scene.message = "only container points (of a container seen in an earlier frame) above the table";
+    }
+  }
   const bool targeted = !options.target_mask.empty();
   if (MarkUnusableScene(scene, kSecondSight, &result) ||
       (targeted && !RestrictToTarget(options.target_mask, config_.scene.table.min_object_points,
@@ -1071,20 +1102,10 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   }
   // The real view itself, resampled to the virtual-view size (same scale the
   // quality model saw during selection), holes filled as for virtual views.
-  // The earlier frames' clouds for the collision check (analysed up to their
-  // table, all the check reads, with the same scratch, one after the other:
-  // a Scene does not point into it).
-  std::vector<Scene> earlier_scenes;
-  if (config_.collision.enabled && config_.collision.fuse_frames) {
-    const auto fuse_start = Clock::now();
-    for (const ObservedFrame& frame : options.earlier_frames) {
-      earlier_scenes.push_back(AnalyzeScene(frame.image, &frame.X_WC, config_.scene, scratch.get(),
-                                            SceneStages::kTable));
-    }
-    result.timing_ms.collision += MillisecondsSince(fuse_start);
-  }
   std::vector<const Scene*> earlier;
-  for (const Scene& s : earlier_scenes) earlier.push_back(&s);
+  if (fuse) {
+    for (const Scene& s : earlier_scenes) earlier.push_back(&s);
+  }
   // Labelled views (centres must show an object point) when some observed
   // points are not grasp targets: a target mask or a container's walls.
   const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted || scene.containers > 0);

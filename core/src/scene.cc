@@ -704,6 +704,45 @@ std::string OkMessage(int table_inliers, size_t num_valid, size_t num_objects) {
 
 }  // namespace
 
+int RemoveEarlierContainerPoints(const Scene& earlier, double depth_jump, Scene* scene) {
+  GADS_INVARIANT(scene != nullptr && scene->status == SceneStatus::kOk,
+                 "RemoveEarlierContainerPoints: the scene must be analysed (status ok)");
+  if (earlier.container_indices.empty()) return 0;
+  const Pose X_CE = scene->X_WC.inverse() * earlier.X_WC;  // earlier camera E in this camera C
+  const CameraIntrinsics& k = scene->intrinsics;
+  const double f_earlier = std::sqrt(earlier.intrinsics.fx * earlier.intrinsics.fy);
+  const int width = scene->cloud.width, height = scene->cloud.height;
+  uchar* mask = scene->object_mask.ptr<uchar>(0);
+  int removed = 0;
+  for (int i : earlier.container_indices) {
+    const Eigen::Vector3f& p_E = earlier.cloud.points_C[i];
+    const Eigen::Vector3d p_C = X_CE * p_E.cast<double>();
+    if (!(p_C.z() > 0.0)) continue;
+    const double size = p_E.z() / f_earlier;  // the earlier pixel's size at its depth [m]
+    const Eigen::Vector2d uv = k.Project(p_C);
+    const int r = std::max(1, static_cast<int>(std::ceil(0.5 * size * k.fx / p_C.z())));
+    const int u0 = static_cast<int>(std::lround(uv.x())), v0 = static_cast<int>(std::lround(uv.y()));
+    const double reach2 = (depth_jump + size) * (depth_jump + size);
+    for (int v = std::max(0, v0 - r); v <= std::min(height - 1, v0 + r); ++v) {
+      for (int u = std::max(0, u0 - r); u <= std::min(width - 1, u0 + r); ++u) {
+        const int j = v * width + u;
+        if (mask[j] == 0) continue;
+        if ((scene->cloud.points_C[j].cast<double>() - p_C).squaredNorm() > reach2) continue;
+        mask[j] = 0;
+        scene->container_indices.push_back(j);
+        ++removed;
+      }
+    }
+  }
+  if (removed == 0) return 0;
+  scene->object_indices.erase(std::remove_if(scene->object_indices.begin(), scene->object_indices.end(),
+                                             [&](int j) { return mask[j] == 0; }),
+                              scene->object_indices.end());
+  scene->container_points += removed;
+  scene->containers = std::max(scene->containers, 1);
+  return removed;
+}
+
 Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config) {
   SceneScratch scratch;
   return AnalyzeScene(image, X_WC, config, &scratch);
@@ -756,11 +795,19 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
                      &scene.object_mask);
   const ContainerResult containers =
       RemoveContainers(points, image.depth.cols, image.depth.rows, scene.X_TC(), config.containers,
-                       &scene.object_indices, &scene.object_mask, &scratch.containers);
+                       &scene.object_indices, &scene.object_mask, &scratch.containers,
+                       &scene.container_indices);
   scene.containers = containers.containers;
   scene.container_points = containers.container_points;
   scene.timing_ms.objects = clock.Lap();
   if (!EnoughObjectPoints(tc.min_object_points, &scene)) return clock.Finish(&scene);
+  if (stages == SceneStages::kObjects) {
+    SetOutcome(SceneStatus::kOk,
+               OkMessage(table->counts.inliers, valid.size(), scene.object_indices.size()) +
+                   " (normals not estimated)",
+               &scene);
+    return clock.Finish(&scene);
+  }
 
   EstimateObjectNormals(config.normals, scene.cloud, scene.object_indices, scratch.crop_cloud,
                         &scratch.estimator, &scratch.estimator_crop, scratch.indices,

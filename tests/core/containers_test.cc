@@ -4,6 +4,7 @@
 
 #include "gads/core/containers.h"
 
+#include <cmath>
 #include <iostream>
 #include <string>
 
@@ -159,6 +160,45 @@ TEST(Containers, ConfigValidationNamesTheField) {
 
 // The planner on the bin: every grasp centre lies on an object inside, none
 // on the walls or the floor, and the gripper clears the walls.
+// A close view over the bin's +x wall (what a second sight near it sees):
+// too little of the floor to recognise the bin.
+SyntheticFrame CloseViewOfTheWall() {
+  return RenderFrame(BinWithObjects(), LookAtCamera({0.10, 0.0, 0.28}, {0.12, 0.0, 0.0}));
+}
+
+TEST(Containers, ACloseViewTakesOverTheContainerOfAnEarlierFrame) {
+  const SyntheticFrame overview = RenderFrame(BinWithObjects(), StraightDownCamera(kCameraHeight));
+  SceneScratch scratch;
+  const Scene earlier = AnalyzeScene(overview.image, &overview.X_WC, SceneConfig{}, &scratch, SceneStages::kObjects);
+  ASSERT_EQ(earlier.status, SceneStatus::kOk) << earlier.message;
+  ASSERT_EQ(earlier.containers, 1) << earlier.message;
+  EXPECT_EQ(static_cast<int>(earlier.container_indices.size()), earlier.container_points);
+  EXPECT_TRUE(std::isnan(earlier.normals_C[earlier.object_indices.front()].x())) << "kObjects: no normals";
+
+  const SyntheticFrame close = CloseViewOfTheWall();
+  Scene scene = AnalyzeScene(close.image, &close.X_WC, SceneConfig{});
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  const cv::Mat bin = IdMask(close, 1, 5), objects = IdMask(close, 6, 8);
+  ASSERT_GT(cv::countNonZero(objects), 500);
+  // On its own the close view does not recognise the bin: its walls and
+  // floor are object points.
+  EXPECT_EQ(scene.containers, 0) << scene.message;
+  ASSERT_GT(CountAnd(scene.object_mask, bin), 1000);
+
+  const int removed = RemoveEarlierContainerPoints(earlier, ContainerConfig{}.depth_jump, &scene);
+  EXPECT_GT(removed, 1000);
+  EXPECT_EQ(scene.containers, 1);
+  EXPECT_EQ(scene.container_points, removed);
+  EXPECT_LT(CountAnd(scene.object_mask, bin), 0.05 * cv::countNonZero(bin));
+  EXPECT_GT(CountAnd(scene.object_mask, objects), 0.9 * cv::countNonZero(objects));
+  EXPECT_EQ(static_cast<int>(scene.object_indices.size()), cv::countNonZero(scene.object_mask));
+  // An earlier frame without a container changes nothing.
+  const SyntheticFrame clutter = RenderFrame(MakeClutterScene(14, 0.12, 4), StraightDownCamera(kCameraHeight));
+  const Scene none = AnalyzeScene(clutter.image, &clutter.X_WC, SceneConfig{}, &scratch, SceneStages::kObjects);
+  ASSERT_EQ(none.containers, 0);
+  EXPECT_EQ(RemoveEarlierContainerPoints(none, 0.01, &scene), 0);
+}
+
 TEST(PlannerContainers, GraspsGoToTheObjectsInTheBinNotItsWalls) {
   PlannerConfig config;
   config.num_workers = 2;
@@ -187,6 +227,28 @@ TEST(PlannerContainers, GraspsGoToTheObjectsInTheBinNotItsWalls) {
     }
   }
   EXPECT_GT(grasps, 0);
+}
+
+TEST(PlannerContainers, ASecondSightNearTheWallGraspsTheObjectsNotTheWall) {
+  PlannerConfig config;
+  config.num_workers = 2;
+  config.top_n = 5;
+  const Planner planner(config);
+  const SyntheticScene world = BinWithObjects();
+  const SyntheticFrame overview = RenderFrame(world, StraightDownCamera(kCameraHeight));
+  const SyntheticFrame close = CloseViewOfTheWall();
+  PlanOptions options;
+  options.earlier_frames.push_back({overview.image, overview.X_WC});
+  const PlanResult r = planner.PlanSecondSight(close.image, close.X_WC, ApproachDirection{}, options);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  for (const Grasp6& g : r.grasps) {
+    const Eigen::Vector3d p_W = g.X_WG.translation();
+    int on = -1;
+    for (std::size_t i = 0; i < world.objects.size(); ++i) {
+      if (testing::PointInside(world.objects[i], p_W, 0.03)) on = static_cast<int>(i);
+    }
+    EXPECT_GE(on, 5) << "grasp at " << p_W.transpose() << " is not on an object in the bin (object " << on << ")";
+  }
 }
 
 }  // namespace

@@ -72,10 +72,12 @@ struct ContainerScratch {
 /// the organized cloud (row-major, width x height; borrowed), `X_TC` the
 /// camera in the table frame. Does nothing when config.enabled is false.
 /// `scratch`: the caller's work buffers (borrowed for the call), or nullptr
-/// for buffers of the call's own.
+/// for buffers of the call's own. `container_indices` (borrowed; nullptr:
+/// not wanted) receives the removed pixels' indices, appended.
 ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, int width, int height,
                                  const Pose& X_TC, const ContainerConfig& config,
                                  std::vector<int>* object_indices, cv::Mat* object_mask,
-                                 ContainerScratch* scratch = nullptr);
+                                 ContainerScratch* scratch = nullptr,
+                                 std::vector<int>* container_indices = nullptr);
 
 }  // namespace gads

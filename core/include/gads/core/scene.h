@@ -107,6 +107,7 @@ enum class SceneStages {
   kTable,  ///< up to the table (cloud, plane, frame T): what a collision check
            ///< of another frame needs; no object points (object_indices
            ///< empty), normals_C unknown (NaN), status kOk or kNoTable
+  kObjects,  ///< up to the object points and containers; normals_C unknown (NaN)
 };
 
 /// Organized point cloud: points[v * width + u] is the point seen at pixel
@@ -150,6 +151,7 @@ struct Scene {
   int valid_points = 0;              ///< pixels with valid depth
   int containers = 0;                ///< containers found (their points are not object points)
   int container_points = 0;          ///< points of those containers
+  std::vector<int> container_indices;  ///< pixel indices of those points (not object points)
   SceneTiming timing_ms;             ///< where the call's time went
 
   /// Pose of T in the world.
@@ -207,9 +209,22 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
 
 /// AnalyzeScene() that stops after `stages` (SceneStages::kTable: no object
 /// points, containers or normals, for the earlier frames of a fused
-/// collision check).
+/// collision check; kObjects: no normals, for the earlier frames whose
+/// containers a second sight takes over).
 Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
                    const SceneConfig& config, SceneScratch* scratch, SceneStages stages);
+
+/// Removes from `scene`'s object points (borrowed, not null, status kOk) the
+/// points of the containers found in `earlier`, an earlier frame of the
+/// same scene in the same world frame (both with world poses): a second
+/// sight near a bin sees too little of it to recognise it. Each container
+/// point of `earlier`, seen from `scene`'s camera, claims the object pixels
+/// within its footprint (its pixel's size at its depth, at least 1 px) whose
+/// points lie within `depth_jump` plus that size of it. Adds the pixels to
+/// scene->container_indices and container_points, and one container when
+/// any; returns how many it removed. Nothing when `earlier` has no
+/// container points.
+int RemoveEarlierContainerPoints(const Scene& earlier, double depth_jump, Scene* scene);
 
 /// AnalyzeScene() with a scratch of its own for this one call (its buffers,
 /// about 15 MB for VGA, are allocated and freed each call: for one-shot
