@@ -160,6 +160,16 @@ TEST(Containers, ConfigValidationNamesTheField) {
 
 // The planner on the bin: every grasp centre lies on an object inside, none
 // on the walls or the floor, and the gripper clears the walls.
+// The last object of `world` within 3 cm of p_W (the bin's are 0-4, the
+// objects in it 5-7), -1 when none.
+int ObjectAt(const SyntheticScene& world, const Eigen::Vector3d& p_W) {
+  int on = -1;
+  for (std::size_t i = 0; i < world.objects.size(); ++i) {
+    if (testing::PointInside(world.objects[i], p_W, 0.03)) on = static_cast<int>(i);
+  }
+  return on;
+}
+
 // A close view over the bin's +x wall (what a second sight near it sees):
 // too little of the floor to recognise the bin.
 SyntheticFrame CloseViewOfTheWall() {
@@ -216,10 +226,7 @@ TEST(PlannerContainers, GraspsGoToTheObjectsInTheBinNotItsWalls) {
     ASSERT_EQ(r.status, PlanStatus::kOk) << ToString(method) << ": " << r.message;
     for (const Grasp6& g : r.grasps) {
       const Eigen::Vector3d p_W = g.X_WG.translation();
-      int on = -1;
-      for (std::size_t i = 0; i < world.objects.size(); ++i) {
-        if (testing::PointInside(world.objects[i], p_W, 0.03)) on = static_cast<int>(i);
-      }
+      const int on = ObjectAt(world, p_W);
       EXPECT_GE(on, 5) << ToString(method) << ": grasp at " << p_W.transpose()
                        << " is not on an object in the bin (object " << on << ")";
       EXPECT_FALSE(checker.Check(g.X_CG, g.width).collides) << ToString(method);
@@ -243,10 +250,7 @@ TEST(PlannerContainers, ASecondSightNearTheWallGraspsTheObjectsNotTheWall) {
   ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
   for (const Grasp6& g : r.grasps) {
     const Eigen::Vector3d p_W = g.X_WG.translation();
-    int on = -1;
-    for (std::size_t i = 0; i < world.objects.size(); ++i) {
-      if (testing::PointInside(world.objects[i], p_W, 0.03)) on = static_cast<int>(i);
-    }
+    const int on = ObjectAt(world, p_W);
     EXPECT_GE(on, 5) << "grasp at " << p_W.transpose() << " is not on an object in the bin (object " << on << ")";
   }
 }

@@ -98,16 +98,15 @@ double LateralDistance(const SyntheticFrame& frame, double u, double v,
   return (q_C - p_C).head<2>().norm();
 }
 
-// Max quality over depth bins and all centres within `radius` metres (in the
-// table plane) of p_W, for angle bin a (a < 0: every angle).
-double MaxNear(const Evaluated& e, const Eigen::Vector3d& p_W, double radius, int a) {
+// Max quality over depth bins and the grid centres (u, v) [px] where
+// keep(u, v) holds, for angle bin a (a < 0: every angle).
+template <class Keep>
+double MaxWhere(const Evaluated& e, int a, Keep keep) {
   const QualityTensor& t = e.tensor;
   double best = 0.0;
   for (int r = 0; r < t.rows; ++r) {
     for (int c = 0; c < t.cols; ++c) {
-      const double u = c * t.stride + t.stride / 2;
-      const double v = r * t.stride + t.stride / 2;
-      if (LateralDistance(e.frame, u, v, p_W) > radius) continue;
+      if (!keep(c * t.stride + t.stride / 2, r * t.stride + t.stride / 2)) continue;  // DecodeGrasp's centre
       for (int ai = 0; ai < t.num_angles; ++ai) {
         if (a >= 0 && ai != a) continue;
         for (int k = 0; k < t.num_depths; ++k) {
@@ -117,6 +116,12 @@ double MaxNear(const Evaluated& e, const Eigen::Vector3d& p_W, double radius, in
     }
   }
   return best;
+}
+
+// Max quality over depth bins and all centres within `radius` metres (in the
+// table plane) of p_W, for angle bin a (a < 0: every angle).
+double MaxNear(const Evaluated& e, const Eigen::Vector3d& p_W, double radius, int a) {
+  return MaxWhere(e, a, [&](double u, double v) { return LateralDistance(e.frame, u, v, p_W) <= radius; });
 }
 
 double MaxAtAngle(const QualityTensor& t, int a) {
@@ -552,22 +557,10 @@ TEST(AnalyticQualityModelTest, CubeIsGraspedAcrossItsFacesNotAlongItsDiagonal) {
 // the depth `depth`, lies in the world box |x_W| <= x_max, y_lo <= |y_W| <= y_hi.
 double MaxInWorldBand(const Evaluated& e, int a, double depth, double x_max, double y_lo,
                       double y_hi) {
-  const QualityTensor& t = e.tensor;
-  double best = 0.0;
-  for (int r = 0; r < t.rows; ++r) {
-    for (int c = 0; c < t.cols; ++c) {
-      const double u = c * t.stride + t.stride / 2;
-      const double v = r * t.stride + t.stride / 2;
-      const Eigen::Vector3d p_W = e.frame.X_WC * e.frame.image.intrinsics.Backproject(u, v, depth);
-      if (std::abs(p_W.x()) > x_max || std::abs(p_W.y()) < y_lo || std::abs(p_W.y()) > y_hi) {
-        continue;
-      }
-      for (int k = 0; k < t.num_depths; ++k) {
-        best = std::max(best, static_cast<double>(t.quality[t.Index(r, c, a, k)]));
-      }
-    }
-  }
-  return best;
+  return MaxWhere(e, a, [&](double u, double v) {
+    const Eigen::Vector3d p_W = e.frame.X_WC * e.frame.image.intrinsics.Backproject(u, v, depth);
+    return std::abs(p_W.x()) <= x_max && std::abs(p_W.y()) >= y_lo && std::abs(p_W.y()) <= y_hi;
+  });
 }
 
 TEST(AnalyticQualityModelTest, CentreRowContactRejectsPadsStraddlingAGap) {
