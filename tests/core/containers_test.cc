@@ -160,6 +160,14 @@ TEST(Containers, ConfigValidationNamesTheField) {
 
 // The planner on the bin: every grasp centre lies on an object inside, none
 // on the walls or the floor, and the gripper clears the walls.
+// The planner config of the bin tests: 2 workers, the 5 best grasps.
+PlannerConfig TwoWorkersTopFive() {
+  PlannerConfig config;
+  config.num_workers = 2;
+  config.top_n = 5;
+  return config;
+}
+
 // The last object of `world` within 3 cm of p_W (the bin's are 0-4, the
 // objects in it 5-7), -1 when none.
 int ObjectAt(const SyntheticScene& world, const Eigen::Vector3d& p_W) {
@@ -210,9 +218,7 @@ TEST(Containers, ACloseViewTakesOverTheContainerOfAnEarlierFrame) {
 }
 
 TEST(PlannerContainers, GraspsGoToTheObjectsInTheBinNotItsWalls) {
-  PlannerConfig config;
-  config.num_workers = 2;
-  config.top_n = 5;
+  const PlannerConfig config = TwoWorkersTopFive();
   const Planner planner(config);
   const SyntheticScene world = BinWithObjects();
   const SyntheticFrame f = RenderFrame(world, StraightDownCamera(kCameraHeight));
@@ -237,9 +243,7 @@ TEST(PlannerContainers, GraspsGoToTheObjectsInTheBinNotItsWalls) {
 }
 
 TEST(PlannerContainers, ASecondSightNearTheWallGraspsTheObjectsNotTheWall) {
-  PlannerConfig config;
-  config.num_workers = 2;
-  config.top_n = 5;
+  const PlannerConfig config = TwoWorkersTopFive();
   const Planner planner(config);
   const SyntheticScene world = BinWithObjects();
   const SyntheticFrame overview = RenderFrame(world, StraightDownCamera(kCameraHeight));
