@@ -1068,15 +1068,17 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   const bool fuse = config_.collision.enabled && config_.collision.fuse_frames;
   const bool carry_containers = config_.scene.containers.enabled;
   std::vector<Scene> earlier_scenes;
+  double earlier_ms = 0.0;
   if (fuse || carry_containers) {
     const auto earlier_start = Clock::now();
     for (const ObservedFrame& frame : options.earlier_frames) {
       earlier_scenes.push_back(AnalyzeScene(frame.image, &frame.X_WC, config_.scene, scratch.get(),
                                             carry_containers ? SceneStages::kObjects : SceneStages::kTable));
     }
-    result.timing_ms.collision += MillisecondsSince(earlier_start);
+    earlier_ms = MillisecondsSince(earlier_start);
   }
   Scene scene = AnalyzeFrame(image, &X_WV, config_.scene, scratch.get(), &result);
+  (fuse ? result.timing_ms.collision : result.timing_ms.scene) += earlier_ms;
   if (carry_containers && scene.status == SceneStatus::kOk) {
     int carried = 0;
     for (const Scene& e : earlier_scenes) {

@@ -268,6 +268,7 @@ BenchResult SyntheticResult() {
           x.held = {"mug"};
         }
         if (a == 1) rec.alternative = 1;  // a fallback to the first alternative
+        if (a == 1) rec.aimed_at_bin_wall = true;
         if (a == 2) {
           rec.approach_blocked = true;
           rec.blocked = Blockage{"palm", "neighbour", "bowl", 0.0125};
@@ -308,6 +309,8 @@ TEST(SimBench, ReportsCarryIntervalsDifferencesAndFailureKinds) {
   EXPECT_DOUBLE_EQ(td_light->rate_ci.lo, WilsonInterval(4, 12).lo);
   EXPECT_EQ(td_light->fallbacks, 4);
   EXPECT_EQ(td_light->fallback_successes, 0);
+  EXPECT_EQ(td_light->aimed_at_bin_wall, 4);
+  EXPECT_EQ(td_light->blocked_bin, 0);
   for (const auto& c : r.cells) {
     if (c.method != Method::kGads || c.condition != "light") continue;
     EXPECT_EQ(c.fallbacks, 4);
@@ -325,7 +328,7 @@ TEST(SimBench, ReportsCarryIntervalsDifferencesAndFailureKinds) {
   EXPECT_NE(md.find("- gads − top-down, k10, dense: −8.3 points ["), std::string::npos) << md;
   EXPECT_NE(md.find("]: not significant at 95 % (4 scenes)"), std::string::npos) << md;
   EXPECT_NE(md.find("Significant at 95 %: gads k10 light (+66.7)."), std::string::npos) << md;
-  EXPECT_NE(md.find("| top-down | k10 | light | 4 | 4 | 0 | 0 | 4 | 0 | 12.5 mm | 0.0 % (0/4) | "
+  EXPECT_NE(md.find("| top-down | k10 | light | 4 | 4 | 0 | 0 | 4 | 0 | 0 | 12.5 mm | 0.0 % (0/4) | "
                     "50.0 % (4/8) |"),
             std::string::npos)
       << md;
@@ -344,7 +347,10 @@ TEST(SimBench, ReportsCarryIntervalsDifferencesAndFailureKinds) {
   EXPECT_EQ(j["attempts"][0]["phase_ms"]["plan"], 20.25);
   EXPECT_EQ(j["attempts"][0]["alternative"], 0);
   EXPECT_EQ(j["attempts"][1]["alternative"], 1);
-  EXPECT_NE(md.find("| 4 | 0.0 % (0/4) |\n"), std::string::npos) << md;  // top-down's fallbacks
+  EXPECT_EQ(j["attempts"][0]["aimed_at_bin_wall"], false);
+  EXPECT_EQ(j["attempts"][1]["aimed_at_bin_wall"], true);
+  // top-down's fallbacks, then its grasps aimed at a bin wall
+  EXPECT_NE(md.find("| 4 | 0.0 % (0/4) | 4 |\n"), std::string::npos) << md;
 }
 
 /// Writes shard `index` of `count` of `full` (its units u % count == index)

@@ -214,7 +214,7 @@ struct AlternativeGrasp {
 
 /// Wall-clock breakdown [ms].
 struct PlanTiming {
-  double scene = 0.0;         ///< cloud, table, normals
+  double scene = 0.0;         ///< cloud, table, normals (a second sight without the fused check: and the earlier frames' containers)
   SceneTiming scene_stages;   ///< the scene's stages (AnalyzeScene's own timing)
   double seeds = 0.0;         ///< candidate generation
   double reprojection = 0.0;  ///< summed over views (CPU time on workers)
@@ -222,7 +222,7 @@ struct PlanTiming {
   double selection = 0.0;     ///< seeds + search, wall clock
   double grasps = 0.0;        ///< the chosen (or second-sight) view: render, quality, ranking; wall clock
   double ranking = 0.0;       ///< of which: distinct best grasps, quality map, 6-DoF poses, collision checks
-  double collision = 0.0;     ///< collision checks of the final grasps, wall clock
+  double collision = 0.0;     ///< collision checks of the final grasps (a fused second sight: and the earlier frames' analysis), wall clock
   /// Alternatives across directions: their views (when not kept from the
   /// selection), grasps and collision checks, wall clock.
   double alternatives = 0.0;
