@@ -720,7 +720,7 @@ int RemoveEarlierContainerPoints(const Scene& earlier, double depth_jump, Scene*
     if (!(p_C.z() > 0.0)) continue;
     const double size = p_E.z() / f_earlier;  // the earlier pixel's size at its depth [m]
     const Eigen::Vector2d uv = k.Project(p_C);
-    const int r = std::max(1, static_cast<int>(std::ceil(0.5 * size * k.fx / p_C.z())));
+    const int r = std::max(1, static_cast<int>(std::ceil(0.5 * size * std::max(k.fx, k.fy) / p_C.z())));
     const int u0 = static_cast<int>(std::lround(uv.x())), v0 = static_cast<int>(std::lround(uv.y()));
     const double reach2 = (depth_jump + size) * (depth_jump + size);
     for (int v = std::max(0, v0 - r); v <= std::min(height - 1, v0 + r); ++v) {

@@ -171,11 +171,9 @@ void AppendGripper(std::ostringstream& x, const GripperConfig& g, const SimConfi
   x << "    </body>\n";
 }
 
-/// Coupled fingers: the joint equality q_l = q_r that keeps the jaw
-/// symmetric about the gripper's centre (nothing when uncoupled).
 // The bin of WorldConfig::bin (nothing when it is off): a floor on the table
 // and four walls standing on the table around it, static, rendered like the
-// table (group 0).
+// table (group 0), with MuJoCo's default friction.
 void AppendBin(std::ostringstream& x, const BinConfig& b) {
   if (!b.enabled) return;
   const double t = b.wall_thickness, h = b.floor_thickness + b.wall_height;
@@ -191,6 +189,8 @@ void AppendBin(std::ostringstream& x, const BinConfig& b) {
   box("bin_wall_3", {sx - 2 * t, t, h}, {0, -(sy - t) / 2, h / 2});
 }
 
+/// Coupled fingers: the joint equality q_l = q_r that keeps the jaw
+/// symmetric about the gripper's centre (nothing when uncoupled).
 void AppendFingerEquality(std::ostringstream& x, const WorldConfig& w) {
   if (!w.finger_coupling) return;
   x << "    <joint joint1=\"gripper_finger_l_joint\" joint2=\"gripper_finger_r_joint\" "
