@@ -109,13 +109,12 @@ int FirstGeomAlongApproach(const World& world, const Pose& X_WP, const Pose& X_W
   return dist >= 0 ? geom : -1;
 }
 
-/// The object a grasp aims at: the first object hit by a ray from the
-/// pre-grasp TCP along z_G, else the on-table object nearest the grasp
-/// centre; -1 when the table is empty.
-int FindTarget(const World& world, const Pose& X_WP, const Pose& X_WG) {
-  const int geom = FirstGeomAlongApproach(world, X_WP, X_WG);
-  if (geom >= 0) {
-    const int i = world.ObjectOfBody(world.model()->geom_bodyid[geom]);
+/// The object a grasp at X_WG aims at: the object of `first_geom` (the
+/// first geom along the approach, FirstGeomAlongApproach), else the on-table
+/// object nearest the grasp centre; -1 when the table is empty.
+int FindTarget(const World& world, int first_geom, const Pose& X_WG) {
+  if (first_geom >= 0) {
+    const int i = world.ObjectOfBody(world.model()->geom_bodyid[first_geom]);
     if (i >= 0) return i;
   }
   int best = -1;
@@ -288,8 +287,9 @@ void ExecuteGrasp(World* world, const GraspCommand& grasp, AttemptRecord* record
   // fingers open to the width.
   double t = NowMs();
   const Pose X_WP = PlaceAtPregrasp(world, grasp);
-  record->target = FindTarget(*world, X_WP, grasp.X_WG);
-  record->aimed_at_bin_wall = world->IsBinWallGeom(FirstGeomAlongApproach(*world, X_WP, grasp.X_WG));
+  const int first_geom = FirstGeomAlongApproach(*world, X_WP, grasp.X_WG);
+  record->target = FindTarget(*world, first_geom, grasp.X_WG);
+  record->aimed_at_bin_wall = world->IsBinWallGeom(first_geom);
   if (record->target >= 0) record->p_GCm = TargetComInGrasp(*world, record->target, grasp.X_WG);
   if (world->GripperContacts() > 0) {
     record->outcome = Outcome::kPregraspCollision;

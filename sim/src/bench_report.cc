@@ -54,7 +54,6 @@ bool StillGripped(const AttemptRecord& r) {
 }
 
 void CountBlockage(const AttemptRecord& r, BenchCell* cell) {
-  cell->aimed_at_bin_wall += r.aimed_at_bin_wall;
   if (!r.approach_blocked) return;
   ++cell->blocked;
   if (r.outcome == Outcome::kSuccess) ++cell->blocked_successes;
@@ -85,6 +84,7 @@ BenchCell AggregateCell(const BenchResult& result, Method m, const std::string& 
     cell.cleared += static_cast<int>(a.held.size());
     if (!first_objects.count(a.scene)) first_objects[a.scene] = r.objects_before;
     CountBlockage(r, &cell);
+    cell.aimed_at_bin_wall += r.aimed_at_bin_wall;
     if (r.alternative > 0) {
       ++cell.fallbacks;
       if (r.outcome == Outcome::kSuccess) ++cell.fallback_successes;
