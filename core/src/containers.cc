@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
 #include "gads/core/check.h"
@@ -20,12 +21,17 @@ bool ContainerConfig::IsValid(std::string* error) const {
   c.Require(min_rim_coverage > 0 && min_rim_coverage <= 1, "min_rim_coverage", min_rim_coverage,
             "must lie in (0, 1]");
   c.Require(min_points >= 1, "min_points", min_points, "must be >= 1");
+  c.Positive("max_wall_thickness", max_wall_thickness);
+  c.Require(min_wall_length > max_wall_thickness, "min_wall_length", min_wall_length,
+            "must exceed max_wall_thickness");
   return c.ok();
 }
 
 namespace {
 
 constexpr int kRimSectors = 36;  // angular sectors of the rim around a floor
+constexpr double kMinWallPiece = 0.04;  // wall pieces shorter than this are not looked for [m]
+constexpr double kMinRidgeDensity = 0.8;  // fraction of a wall piece's cells on the ridge
 
 // Every object point in the table plane (x_T, y_T) and its height z_T.
 struct PlanarPoints {
@@ -33,14 +39,209 @@ struct PlanarPoints {
   std::vector<double> z;
 };
 
+// A straight run of thin ridge in the table plane: its end points [m].
+struct WallSegment {
+  Eigen::Vector2d a, b;
+  double height = 0.0;  // the median height of its ridge cells above the table [m]
+};
+
+// The object points' height map in the table plane and its thin ridges
+// (containers.h): each cell holds the highest object point over it (0 where
+// there is none); a ridge cell rises at least depth_jump above the map's
+// grey-scale opening by a disc wider than max_wall_thickness (a white
+// top-hat) and stands min_wall_height above the table.
+class RidgeMap {
+ public:
+  RidgeMap(const std::vector<PlanarPoints>& planar, const ContainerConfig& config) {
+    constexpr int kMaxCells = 2048;  // per side: a coarser grid for a wider frame
+    Eigen::AlignedBox2d bounds;
+    for (const PlanarPoints& s : planar)
+      for (const cv::Point2f& p : s.xy) bounds.extend(Eigen::Vector2d(p.x, p.y));
+    if (bounds.isEmpty()) return;
+    origin_ = bounds.min();
+    cell_ = std::max(config.max_wall_thickness / 8, bounds.sizes().maxCoeff() / (kMaxCells - 4));
+    const int disc = 2 * static_cast<int>(std::ceil(config.max_wall_thickness / (2 * cell_))) + 1;
+    margin_ = disc + 1;  // empty cells around: the opening sees the table beyond the outermost wall
+    height_ = cv::Mat(static_cast<int>(std::ceil(bounds.sizes().y() / cell_)) + 2 * margin_,
+                      static_cast<int>(std::ceil(bounds.sizes().x() / cell_)) + 2 * margin_, CV_32FC1, cv::Scalar(0));
+    for (const PlanarPoints& s : planar) {
+      for (std::size_t k = 0; k < s.xy.size(); ++k) {
+        float& h = height_.at<float>(CellOf(s.xy[k]));
+        h = std::max(h, static_cast<float>(s.z[k]));
+      }
+    }
+    const cv::Mat square3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+    cv::morphologyEx(height_, height_, cv::MORPH_CLOSE, square3);  // the gaps between samples
+    cv::Mat tophat;
+    cv::morphologyEx(height_, tophat, cv::MORPH_TOPHAT, cv::getStructuringElement(cv::MORPH_ELLIPSE, {disc, disc}));
+    ridge_ = (tophat >= config.depth_jump) & (height_ >= config.min_wall_height);
+    cv::dilate(ridge_, near_ridge_, square3);
+  }
+
+  /// The cell of table-plane point `p`.
+  cv::Point CellOf(const cv::Point2f& p) const {
+    return cv::Point(static_cast<int>((p.x - origin_.x()) / cell_) + margin_,
+                     static_cast<int>((p.y - origin_.y()) / cell_) + margin_);
+  }
+  /// The centre of cell (c, r) in the table plane [m].
+  Eigen::Vector2d CentreOf(int c, int r) const {
+    return origin_ + Eigen::Vector2d(c - margin_ + 0.5, r - margin_ + 0.5) * cell_;
+  }
+  /// True when object point `p` lies on a ridge cell or next to one.
+  bool NearRidge(const cv::Point2f& p) const { return near_ridge_.at<uchar>(CellOf(p)) != 0; }
+
+  double cell() const { return cell_; }
+  const cv::Mat& height() const { return height_; }
+  const cv::Mat& ridge() const { return ridge_; }
+
+ private:
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double cell_ = 1.0;
+  int margin_ = 0;
+  cv::Mat height_, ridge_, near_ridge_;
+};
+
+// The straight runs of `map`'s ridges, each at least kMinWallPiece long
+// with kMinRidgeDensity of its cells on the ridge (a wall is solid).
+std::vector<WallSegment> FindThinStraightRidges(const RidgeMap& map) {
+  if (map.ridge().empty()) return {};
+  const double piece_cells = kMinWallPiece / map.cell();
+  std::vector<cv::Vec4i> runs;
+  cv::HoughLinesP(map.ridge(), runs, 1, CV_PI / 180, static_cast<int>(kMinRidgeDensity * piece_cells), piece_cells, 2);
+  std::vector<WallSegment> segments;
+  for (const cv::Vec4i& r : runs) {
+    std::vector<float> heights;
+    cv::LineIterator it(map.ridge(), {r[0], r[1]}, {r[2], r[3]});
+    for (int n = 0; n < it.count; ++n, ++it)
+      if (map.ridge().at<uchar>(it.pos())) heights.push_back(map.height().at<float>(it.pos()));
+    if (heights.size() < kMinRidgeDensity * it.count) continue;
+    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+    segments.push_back({map.CentreOf(r[0], r[1]), map.CentreOf(r[2], r[3]), heights[heights.size() / 2]});
+  }
+  return segments;
+}
+
+// |cos| of the angle between two segments.
+double AbsCos(const WallSegment& s, const WallSegment& t) {
+  return std::abs((s.b - s.a).normalized().dot((t.b - t.a).normalized()));
+}
+
+// The ridges on one straight line at one height.
+struct WallLine {
+  std::vector<WallSegment> pieces;
+
+  // How much of the line its pieces cover [m]: the union of their extents
+  // along it (the Hough transform returns overlapping runs of one ridge).
+  double Covered() const {
+    const Eigen::Vector2d o = pieces.front().a, d = (pieces.front().b - o).normalized();
+    std::vector<std::pair<double, double>> spans;
+    for (const WallSegment& p : pieces) spans.push_back(std::minmax((p.a - o).dot(d), (p.b - o).dot(d)));
+    std::sort(spans.begin(), spans.end());
+    double covered = 0.0, begin = spans.front().first, end = spans.front().second;
+    for (const auto& [b, e] : spans) {
+      if (b > end) {
+        covered += end - begin;
+        begin = b;
+      }
+      end = std::max(end, e);
+    }
+    return covered + end - begin;
+  }
+};
+
+// `ridges` grouped by the line they lie on (directions within 3 degrees,
+// each piece's midpoint within max_wall_thickness / 2 of the first piece's
+// line, its height within depth_jump of the first's: a wall's top is
+// level); only the lines whose pieces cover min_wall_length.
+std::vector<WallLine> WallLines(const std::vector<WallSegment>& ridges, const ContainerConfig& config) {
+  const double cos3 = std::cos(3 * M_PI / 180);
+  std::vector<WallLine> lines;
+  for (const WallSegment& r : ridges) {
+    const Eigen::Vector2d mid = (r.a + r.b) / 2;
+    WallLine* on = nullptr;
+    for (WallLine& l : lines) {
+      const WallSegment& f = l.pieces.front();
+      const Eigen::Vector2d d = (f.b - f.a).normalized();
+      const Eigen::Vector2d offset = mid - f.a;
+      if (AbsCos(r, f) >= cos3 && std::abs(offset.x() * d.y() - offset.y() * d.x()) <= config.max_wall_thickness / 2 &&
+          std::abs(r.height - f.height) <= config.depth_jump) {
+        on = &l;
+        break;
+      }
+    }
+    if (on == nullptr) on = &lines.emplace_back();
+    on->pieces.push_back(r);
+  }
+  lines.erase(std::remove_if(lines.begin(), lines.end(),
+                             [&](const WallLine& l) { return l.Covered() < config.min_wall_length; }),
+              lines.end());
+  return lines;
+}
+
+// The walls of a bin among `ridges`: when the pieces of two perpendicular
+// lines (+- 10 degrees) at one height (+- depth_jump: a bin's rim is
+// level) each cover min_wall_length, the pieces of those two lines and
+// of every such line parallel or perpendicular to them at that height;
+// none otherwise. (Objects leaning over a wall cut it into pieces, so the
+// two lines need not meet where they show.)
+std::vector<WallSegment> WallsOfACorner(const std::vector<WallSegment>& ridges, const ContainerConfig& config) {
+  const double cos80 = std::cos(80 * M_PI / 180), cos10 = std::cos(10 * M_PI / 180);
+  const std::vector<WallLine> lines = WallLines(ridges, config);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    for (std::size_t j = i + 1; j < lines.size(); ++j) {
+      const WallSegment& first = lines[i].pieces.front();
+      const auto level = [&](const WallLine& l) {
+        return std::abs(l.pieces.front().height - first.height) <= config.depth_jump;
+      };
+      if (AbsCos(first, lines[j].pieces.front()) > cos80 || !level(lines[j])) continue;
+      std::vector<WallSegment> walls;
+      for (const WallLine& l : lines) {
+        const double c = AbsCos(l.pieces.front(), first);
+        if ((c < cos80 || c > cos10) && level(l)) walls.insert(walls.end(), l.pieces.begin(), l.pieces.end());
+      }
+      return walls;
+    }
+  }
+  return {};
+}
+
+// Distance from `p` to segment `s` [m].
+double DistanceToSegment(const Eigen::Vector2d& p, const WallSegment& s) {
+  const Eigen::Vector2d d = s.b - s.a;
+  const double t = std::clamp((p - s.a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (p - (s.a + t * d)).norm();
+}
+
+// Walls without a floor (containers.h): marks in `remove` the object points
+// within max_wall_thickness / 2 of the walls of a bin; true when it found one.
+bool FindWallsWithoutFloor(const std::vector<std::vector<int>>& surfaces, const std::vector<PlanarPoints>& planar,
+                           const RidgeMap& ridges, const ContainerConfig& config, std::vector<char>* remove) {
+  const std::vector<WallSegment> walls = WallsOfACorner(FindThinStraightRidges(ridges), config);
+  if (walls.empty()) return false;
+  const double reach = config.max_wall_thickness / 2;
+  for (std::size_t s = 0; s < surfaces.size(); ++s) {
+    for (std::size_t k = 0; k < planar[s].xy.size(); ++k) {
+      const Eigen::Vector2d p(planar[s].xy[k].x, planar[s].xy[k].y);
+      for (const WallSegment& w : walls) {
+        if (DistanceToSegment(p, w) > reach) continue;
+        (*remove)[surfaces[s][k]] = 1;
+        break;
+      }
+    }
+  }
+  return true;
+}
+
 // The container test of candidate floor surface `f` (containers.h). Its
 // floor is the part of the surface at the floor's height (its 10th
 // percentile height, +- depth_jump): objects seen with their sides joining
-// the floor in an inclined view stay out of it. On success marks the
-// container's pixels in `remove`: the floor, the surface's rim points and
-// the surfaces that are walls.
+// the floor in an inclined view stay out of it. With config.thin_rim only
+// rim points on `ridges`' ridges count. On success marks the container's
+// pixels in `remove`: the floor, the surface's rim points and the surfaces
+// that are walls.
 bool FindContainerAt(const std::vector<std::vector<int>>& surfaces, const std::vector<PlanarPoints>& planar,
-                     std::size_t f, const ContainerConfig& config, std::vector<char>* remove) {
+                     std::size_t f, const RidgeMap& ridges, const ContainerConfig& config,
+                     std::vector<char>* remove) {
   std::vector<double> heights = planar[f].z;
   const auto p10 = heights.begin() + static_cast<std::ptrdiff_t>(heights.size() / 10);
   std::nth_element(heights.begin(), p10, heights.end());
@@ -69,6 +270,7 @@ bool FindContainerAt(const std::vector<std::vector<int>>& surfaces, const std::v
       ++in_band;
       if (s == f) rim_px.push_back(surfaces[s][k]);  // floor or wall: the floor's own band
       if (planar[s].z[k] < floor_height + config.min_wall_height) continue;
+      if (config.thin_rim && !ridges.NearRidge(p)) continue;
       const double angle = std::atan2(p.y - centre.y, p.x - centre.x);
       const int a = static_cast<int>(std::floor((angle + M_PI) / (2 * M_PI) * kRimSectors));
       sector[static_cast<std::size_t>(std::clamp(a, 0, kRimSectors - 1))] = true;
@@ -113,10 +315,15 @@ ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, i
   std::vector<char>& remove = work.remove;
   if (remove.size() < points_C.size()) remove.resize(points_C.size());
   for (int i : *object_indices) remove[i] = 0;  // containers are made of object pixels
+  const bool need_ridges = config.walls_without_floor || config.thin_rim;
+  const RidgeMap ridges(need_ridges ? planar : std::vector<PlanarPoints>{}, config);
   for (std::size_t f = 0; f < surfaces.size(); ++f) {
     if (static_cast<int>(surfaces[f].size()) < config.min_points || remove[surfaces[f].front()]) continue;
-    if (FindContainerAt(surfaces, planar, f, config, &remove)) ++result.containers;
+    if (FindContainerAt(surfaces, planar, f, ridges, config, &remove)) ++result.containers;
   }
+  if (config.walls_without_floor && FindWallsWithoutFloor(surfaces, planar, ridges, config, &remove) &&
+      result.containers == 0)
+    ++result.containers;
   for (int i : *object_indices) {
     if (!remove[i]) continue;
     ++result.container_points;

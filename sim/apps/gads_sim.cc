@@ -27,6 +27,7 @@
 
 #include "gads/config/cli_flags.h"
 #include "gads/core/check.h"
+#include "gads/core/depth_io.h"
 #include "gads/json/float_json.h"
 #include "gads/json/pose_json.h"
 #include "gads/sim/attempt.h"
@@ -49,7 +50,7 @@ struct SimOptions {
       method, lcm_url, robot = "gads_sim", prefix;
   int scenes = 1, first_scene = 0, attempts = 0, k = 0;
   std::uint64_t seed = 0;
-  bool no_second_sight = false, quiet = false, print_config = false, jsonl = false;
+  bool no_second_sight = false, quiet = false, print_config = false, jsonl = false, frames = false;
   double timeout = 60.0;
 };
 
@@ -74,6 +75,9 @@ void AddOptions(CLI::App* app, SimOptions* o) {
   app->add_option("--robot", o->robot, "robot name in the LCM frames")->capture_default_str();
   app->add_option("--channel-prefix", o->prefix, "LCM channel prefix");
   app->add_option("--timeout", o->timeout, "seconds to wait for one plan (LCM)")->capture_default_str();
+  app->add_flag("--frames", o->frames,
+                "also write each attempt's depth frames (overview, then second sights) as .npy + .intr + "
+                "_pose.json, the input of 'gads plan'");
   app->add_flag("--quiet", o->quiet, "print only the summary");
   app->add_flag("--jsonl", o->jsonl, "attempts as JSON lines on stdout (the summary goes to stderr)");
   app->add_flag("--print-config", o->print_config,
@@ -290,6 +294,18 @@ std::string AttemptLine(const AttemptRecord& r, const World& world, const std::s
   return s.str();
 }
 
+/// Writes the frames an attempt kept (AttemptRecord::frames) as
+/// `<stem>_frame<i>.npy` (float32 metres), `.intr` (JSON intrinsics) and
+/// `_pose.json` (X_WC): frame 0 the overview, then the second sights.
+void WriteFrames(const AttemptRecord& r, const std::string& stem, RunOutputs* outputs) {
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    const std::string frame = stem + "_frame" + std::to_string(i);
+    gads::WriteDepthMap(outputs->File(frame + ".npy"), r.frames[i].first.depth);
+    gads::WriteIntrinsics(outputs->File(frame + ".intr"), r.frames[i].first.intrinsics);
+    gads::WritePose(outputs->File(frame + "_pose.json"), r.frames[i].second);
+  }
+}
+
 /// Runs the attempts of scene `s` (pictures into `outputs`); appends them to
 /// `log` and `tallies`.
 void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vector<ObjectSpec>& objects,
@@ -312,7 +328,9 @@ void RunScene(const SimOptions& o, const SimFileConfig& config, const std::vecto
     ao.second_sight = config.sim.attempt.second_sight;  // --no-second-sight applied in Run
     ao.noise_seed = *ao.plan.seed;
     ao.picture = true;
+    ao.keep_frames = o.frames;
     const AttemptRecord r = RunAttempt(world.get(), &renderer, backend, ao);
+    WriteFrames(r, name + "_attempt" + std::to_string(a), outputs);
     const std::string picture = name + "_attempt" + std::to_string(a) + ".png";
     const std::string picture_path = outputs->File(picture);
     GADS_THROW_UNLESS(cv::imwrite(picture_path, r.picture), picture_path << ": cannot write PNG");

@@ -367,6 +367,7 @@ AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backe
   const DepthImage image = Capture(world, renderer, TopViewCameraPose(world->config().attempt),
                                    &rng, &X_WC);
   rec.phase_ms.render += NowMs() - t0;
+  if (options.keep_frames) rec.frames.emplace_back(image, X_WC);
   t0 = NowMs();
   const PlanResult first = backend->Plan(image, X_WC, options.plan);
   rec.phase_ms.plan += NowMs() - t0;
@@ -398,6 +399,7 @@ AttemptRecord RunAttempt(World* world, Renderer* renderer, PlannerBackend* backe
       double t = NowMs();
       const DepthImage frame = Capture(world, renderer, X_WV_planned, &rng, &X_WV);
       rec.phase_ms.render += NowMs() - t;
+      if (options.keep_frames) rec.frames.emplace_back(frame, X_WV);
       t = NowMs();
       PlanResult r = backend->PlanSecondSight(frame, X_WV, direction, second_options);
       rec.phase_ms.plan += NowMs() - t;

@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "gads/core/containers.h"
 #include "gads/core/depth_io.h"
 #include "gads/core/hemisphere.h"
 #include "gads/core/reprojection.h"
@@ -50,6 +51,41 @@ void BM_CloudTableNormalsRealFrame(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CloudTableNormalsRealFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The container test alone (RemoveContainers) on the real frame's object
+// points: arg 0 the floor rule only (walls_without_floor and thin_rim off),
+// 1 with thin_rim, 2 the defaults (thin_rim and the walls rule: the height
+// map's ridges, their straight runs and the corner test).
+void BM_ContainerTestRealFrame(benchmark::State& state) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(GADS_SOURCE_DIR) / ".." / "shared" / "data" / "real-depth" /
+                       "clutter-primesense";
+  if (!fs::exists(dir / "depth_0.npy")) {
+    state.SkipWithError("../shared/data/real-depth absent: real-frame case skipped");
+    return;
+  }
+  DepthImage image;
+  image.depth = ReadDepthMap((dir / "depth_0.npy").string(), DepthReadOptions{});
+  image.intrinsics = ReadIntrinsics((dir / "primesense.intr").string());
+  const Pose X_WC = ReadPose((dir / "primesense.tf").string());
+  SceneConfig off;
+  off.containers.enabled = false;
+  SceneScratch scene_scratch;
+  const Scene scene = AnalyzeScene(image, &X_WC, off, &scene_scratch, SceneStages::kObjects);
+  ContainerConfig config;
+  config.thin_rim = state.range(0) >= 1;
+  config.walls_without_floor = state.range(0) >= 2;
+  ContainerScratch scratch;
+  for (auto _ : state) {
+    std::vector<int> indices = scene.object_indices;
+    cv::Mat mask = scene.object_mask.clone();
+    const ContainerResult r = RemoveContainers(scene.cloud.points_C, scene.cloud.width, scene.cloud.height,
+                                               scene.X_TC(), config, &indices, &mask, &scratch);
+    benchmark::DoNotOptimize(r.container_points);
+  }
+  state.counters["object_points"] = static_cast<double>(scene.object_indices.size());
+}
+BENCHMARK(BM_ContainerTestRealFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Reprojection256(benchmark::State& state) {
   const Scene scene = AnalyzeScene(ClutterFrame(), nullptr, SceneConfig{});

@@ -145,6 +145,64 @@ TEST(Containers, FlatTopsStacksAndClutterAreNotContainers) {
   }
 }
 
+// A bin full to the brim: nine boxes 5.5 cm tall fill it, so no floor
+// shows (the gaps between them are 0.5 mm), and the walls rise 1.5 cm above
+// them (less than min_wall_height: their flat tops are no floor either):
+// objects 6-14.
+SyntheticScene FullBin() {
+  SyntheticScene s{Bin(0.32, 0.08)};
+  const double pitch = 0.1, side = 0.0995;
+  for (int i = -1; i <= 1; ++i)
+    for (int j = -1; j <= 1; ++j) s.objects.push_back(OnFloor({side, side, 0.055}, i * pitch, j * pitch));
+  return s;
+}
+
+TEST(Containers, AFullBinIsFoundByItsWallsAlone) {
+  const SyntheticFrame f = RenderFrame(FullBin(), StraightDownCamera(kCameraHeight));
+  const cv::Mat walls = IdMask(f, 2, 5), objects = IdMask(f, 6, 14);
+  ASSERT_GT(cv::countNonZero(walls), 1000);
+  SceneConfig floor_only;
+  floor_only.containers.walls_without_floor = false;
+  const Scene without = AnalyzeScene(f.image, &f.X_WC, floor_only);
+  ASSERT_EQ(without.status, SceneStatus::kOk) << without.message;
+  EXPECT_EQ(without.containers, 0) << "the floor rule finds a full bin: " << without.message;
+  EXPECT_GT(CountAnd(without.object_mask, walls), 0.8 * cv::countNonZero(walls));
+
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  EXPECT_EQ(scene.containers, 1) << scene.message;
+  EXPECT_LT(CountAnd(scene.object_mask, walls), 0.05 * cv::countNonZero(walls)) << "wall pixels left as object points";
+  // The walls' band (max_wall_thickness / 2 either side of their centre
+  // lines) takes the outer boxes' last 5 mm.
+  EXPECT_GT(CountAnd(scene.object_mask, objects), 0.85 * cv::countNonZero(objects));
+}
+
+TEST(Containers, AFullBinSeenFromAnInclinedCamera) {
+  // Inclined, the walls' outer faces show (the floor rule takes their L for
+  // a floor, with the walls as its rim): either way, no wall is an object.
+  const SyntheticFrame f = RenderFrame(FullBin(), LookAtCamera({-0.3, -0.1, 0.6}, Eigen::Vector3d::Zero()));
+  const cv::Mat walls = IdMask(f, 2, 5), objects = IdMask(f, 6, 14);
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  EXPECT_EQ(scene.containers, 1) << scene.message;
+  EXPECT_LT(CountAnd(scene.object_mask, walls), 0.05 * cv::countNonZero(walls)) << "wall pixels left as object points";
+  EXPECT_GT(CountAnd(scene.object_mask, objects), 0.7 * cv::countNonZero(objects));
+}
+
+TEST(Containers, OneThinBoardOrALongBoxIsNotAWall) {
+  // One board standing on its edge (a straight thin ridge but no corner),
+  // and a long narrow box beside a block (thick, so no ridge).
+  SyntheticScene board{{MakeBox({0.01, 0.30, 0.08}), MakeBox({0.05, 0.05, 0.06}, 0.08, 0.0)}};
+  SyntheticScene boxes{{MakeBox({0.03, 0.25, 0.05}), MakeBox({0.25, 0.03, 0.05}, 0.12, 0.14),
+                        MakeBox({0.05, 0.05, 0.06}, 0.08, 0.0)}};
+  for (const SyntheticScene& world : {board, boxes}) {
+    const SyntheticFrame f = RenderFrame(world, StraightDownCamera(kCameraHeight));
+    const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
+    ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+    EXPECT_EQ(scene.containers, 0) << scene.message;
+  }
+}
+
 TEST(Containers, ConfigValidationNamesTheField) {
   SceneConfig config;
   std::string error;
@@ -156,6 +214,10 @@ TEST(Containers, ConfigValidationNamesTheField) {
   config.containers.min_points = 0;
   EXPECT_FALSE(config.IsValid(&error));
   EXPECT_NE(error.find("containers.min_points"), std::string::npos) << error;
+  config.containers = {};
+  config.containers.min_wall_length = config.containers.max_wall_thickness;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("containers.min_wall_length"), std::string::npos) << error;
 }
 
 // The planner on the bin: every grasp centre lies on an object inside, none
@@ -194,12 +256,15 @@ TEST(Containers, ACloseViewTakesOverTheContainerOfAnEarlierFrame) {
   EXPECT_TRUE(std::isnan(earlier.normals_C[earlier.object_indices.front()].x())) << "kObjects: no normals";
 
   const SyntheticFrame close = CloseViewOfTheWall();
-  Scene scene = AnalyzeScene(close.image, &close.X_WC, SceneConfig{});
+  // The floor rule alone: on its own the close view does not recognise the
+  // bin, so its walls and floor are object points. (Its walls alone find it:
+  // walls_without_floor.)
+  SceneConfig floor_only;
+  floor_only.containers.walls_without_floor = false;
+  Scene scene = AnalyzeScene(close.image, &close.X_WC, floor_only);
   ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
   const cv::Mat bin = IdMask(close, 1, 5), objects = IdMask(close, 6, 8);
   ASSERT_GT(cv::countNonZero(objects), 500);
-  // On its own the close view does not recognise the bin: its walls and
-  // floor are object points.
   EXPECT_EQ(scene.containers, 0) << scene.message;
   ASSERT_GT(CountAnd(scene.object_mask, bin), 1000);
 

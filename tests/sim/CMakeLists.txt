@@ -16,7 +16,7 @@ gads_add_test(sim_datagen_test sim_datagen_test.cc LIBS gads::sim)
 
 # gads-sim on bad inputs and failures: exit 2 naming the file, no outputs left.
 if(TARGET gads-sim)
-  gads_add_test(sim_outputs_test sim_outputs_test.cc LIBS gads::json nlohmann_json::nlohmann_json)
+  gads_add_test(sim_outputs_test sim_outputs_test.cc LIBS gads::core gads::json nlohmann_json::nlohmann_json)
   add_dependencies(sim_outputs_test gads-sim)
   if(TARGET gads::lcm_client)
     set(sim_has_lcm 1)

@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "gads/core/depth_io.h"
 #include "gads/json/float_json.h"
 #include "test_util.h"
 
@@ -152,6 +153,34 @@ TEST_F(SimOutputs, AGoodRunLeavesItsOutputsAndNoTempFile) {
     const double x = log[0][key].get<double>();
     EXPECT_EQ(ShortestFloatValue(static_cast<float>(x)), x) << key << " " << log[0][key].dump();
   }
+}
+
+// --frames: each attempt's frames in the format 'gads plan' reads, frame 0
+// the overview from above the table, frame 1 the second sight.
+TEST_F(SimOutputs, FramesAreWrittenForGadsPlan) {
+  const SimRun r = Sim(dir_, "--out frames --scenes 1 --attempts 1 --seed 3 --quiet --frames");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(dir_ + "/frames/attempts.json");
+  const auto log = nlohmann::ordered_json::parse(in);
+  ASSERT_EQ(log.size(), 1u);
+  ASSERT_EQ(log[0]["second_status"], "ok") << log[0].dump();  // seed 3: a second sight
+  for (int i : {0, 1}) {
+    SCOPED_TRACE(i);
+    const std::string stem = dir_ + "/frames/light_0_attempt0_frame" + std::to_string(i);
+    const cv::Mat depth = ReadDepthMap(stem + ".npy", DepthReadOptions{});
+    const CameraIntrinsics k = ReadIntrinsics(stem + ".intr");
+    const Pose X_WC = ReadPose(stem + "_pose.json");
+    EXPECT_EQ(depth.cols, k.width);
+    EXPECT_EQ(depth.rows, k.height);
+    EXPECT_GT(cv::countNonZero(depth > 0), depth.total() / 2);
+    EXPECT_GT(X_WC.translation().z(), 0.2) << "the camera looks down from above the table";
+    EXPECT_LT((X_WC.linear() * Eigen::Vector3d::UnitZ()).z(), -0.8);
+  }
+  EXPECT_FALSE(fs::exists(dir_ + "/frames/light_0_attempt0_frame2.npy"));
+  // Without --frames, none.
+  const SimRun plain = Sim(dir_, "--out plain --scenes 1 --attempts 1 --seed 3 --quiet");
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  EXPECT_FALSE(fs::exists(dir_ + "/plain/light_0_attempt0_frame0.npy"));
 }
 
 // A person gets a line per attempt and a summary table (rate with its 95 %

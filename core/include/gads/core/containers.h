@@ -4,27 +4,56 @@
 /// and floor are obstacles, never grasp targets (docs/configuration.md,
 /// `scene.containers`).
 ///
-/// Rule. The object points are split into surfaces: 4-connected pixels
-/// whose depths differ by less than `depth_jump` (objects in a bin are cut
-/// from its floor by the depth step at their edges, and so are the tops of
-/// its walls when the camera cannot see their inner faces). A surface is a
-/// container's floor when its floor part (the points at its 10th percentile
-/// height, +- depth_jump: in an inclined view the objects' visible sides
-/// join them to the floor, but they rise above it), in the table plane
-/// (x_T, y_T):
+/// Thin ridges. Both rules below read the object points' height map in the
+/// table plane (x_T, y_T): cells of max_wall_thickness / 8 holding the
+/// highest object point over them (0 where there is none). A ridge cell
+/// rises at least `depth_jump` above the map's grey-scale opening by a disc
+/// wider than `max_wall_thickness` (a white top-hat: what is narrower than
+/// the disc, a wall's top, stands out; an object's flat top or its edge
+/// does not) and stands at least `min_wall_height` above the table. A wall
+/// touching a taller object is no ridge there.
+///
+/// The floor rule. The object points are split into surfaces: 4-connected
+/// pixels whose depths differ by less than `depth_jump` (objects in a bin
+/// are cut from its floor by the depth step at their edges, and so are the
+/// tops of its walls when the camera cannot see their inner faces). A
+/// surface is a container's floor when its floor part (the points at its
+/// 10th percentile height, +- depth_jump: in an inclined view the objects'
+/// visible sides join them to the floor, but they rise above it), in the
+/// table plane:
 ///   * has a convex hull that covers at least `min_area` (a bin, not a mug or a
 ///     lying box: the largest ycb-dev face, the cracker box's, is 0.034 m^2),
 ///   * and a rim surrounds it: object points (its own or other surfaces')
-///     within `rim_width` of the hull's boundary and at least
-///     `min_wall_height` above the floor's median height, in at least
+///     within `rim_width` of the hull's boundary, at least
+///     `min_wall_height` above the floor's median height and, with
+///     `thin_rim`, on a ridge cell or next to one, in at least
 ///     `min_rim_coverage` of 36 angular sectors around the hull's centre.
+///     Without thin_rim, objects standing around a flat top (a lying box,
+///     several joined at one height) make a rim: in the simulator's open
+///     clutter that took 4 of 32 built-in frames for containers.
 /// The floor part, its surface's points within rim_width of the floor's
 /// boundary (the walls' inner faces, at any height) and every surface with >= 80 %
 /// of its points within rim_width of the floor's boundary (the walls) are
-/// the container. Limits: a bin
-/// without a visible floor (full to the brim) is not found; an object that
-/// leans on a wall without a depth step to it joins the wall; a tray or
-/// large bowl is a container.
+/// the container.
+///
+/// The walls rule (`walls_without_floor`). A bin full to the brim hides its
+/// floor, but its walls still show as long, straight, level ridges. Straight
+/// runs of ridge cells at least 4 cm long, 80 % of their cells on the ridge
+/// (OpenCV's probabilistic Hough transform, which is deterministic), are
+/// grouped by line: directions within 3 degrees, within
+/// max_wall_thickness / 2 of the line, heights within depth_jump. A line
+/// whose runs cover at least `min_wall_length` is a wall (objects leaning
+/// over it cut it into pieces). Two walls at one height (+- depth_jump: a
+/// bin's rim is level) perpendicular within 10 degrees make a container,
+/// with every wall at that height parallel or perpendicular to them: every
+/// object point (at any height) within max_wall_thickness / 2 of a wall's
+/// runs is a container point. A lone straight ridge is not a container.
+///
+/// Limits: an object that leans on a wall without a depth step to it joins
+/// the wall; a tray or large bowl is a container; flat objects filling a
+/// bin below its rim by more than min_wall_height can look like its floor;
+/// a bin seen with one wall only is found only through an earlier frame
+/// (RemoveEarlierContainerPoints).
 
 #include <string>
 #include <vector>
@@ -46,6 +75,10 @@ struct ContainerConfig {
   double min_wall_height = 0.02; ///< rim points rise this far above the floor's median [m], > 0
   double min_rim_coverage = 0.6; ///< fraction of the 36 sectors around the floor with rim points, (0, 1]
   int min_points = 200;          ///< surfaces with fewer points are not tested, >= 1
+  bool walls_without_floor = true;  ///< also find a bin by its walls alone (its floor hidden)
+  bool thin_rim = true;             ///< only rim points on thin ridges count (walls, not objects around a flat top)
+  double max_wall_thickness = 0.02; ///< a wall's width in the table plane at most [m], > 0
+  double min_wall_length = 0.10;    ///< a wall's straight run at least [m], > max_wall_thickness
 
   /// Checks every bound above (gads::Checker); names the violated field.
   bool IsValid(std::string* error) const;

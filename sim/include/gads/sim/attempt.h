@@ -143,6 +143,10 @@ struct AttemptRecord {
   int objects_before = 0;         ///< objects on the table before
   int objects_after = 0;          ///< objects on the table after
   cv::Mat picture;                ///< overview picture with the planned grasp (when asked)
+  /// The depth frames the planner got, with the camera poses X_WC (when
+  /// AttemptOptions::keep_frames): the overview first, then each second
+  /// sight. What `gads plan` needs to replay a plan.
+  std::vector<std::pair<DepthImage, Pose>> frames;
 };
 
 /// Per-attempt options.
@@ -151,6 +155,7 @@ struct AttemptOptions {
   bool second_sight = true;     ///< re-capture at the chosen viewpoint
   std::uint64_t noise_seed = 0; ///< seed of the depth noise of this attempt
   bool picture = false;         ///< render AttemptRecord::picture
+  bool keep_frames = false;     ///< keep AttemptRecord::frames
 };
 
 /// The top-view camera pose: `view_height` above the table centre, looking

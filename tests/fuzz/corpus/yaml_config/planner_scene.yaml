@@ -24,3 +24,7 @@ planner:
       min_wall_height: 0.02
       min_rim_coverage: 0.6
       min_points: 200
+      walls_without_floor: true
+      thin_rim: true
+      max_wall_thickness: 0.02
+      min_wall_length: 0.1

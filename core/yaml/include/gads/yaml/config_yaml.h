@@ -50,6 +50,10 @@ template <class A> void Serialize(A* a, ContainerConfig* c) {
   a->Visit("min_wall_height", &c->min_wall_height);
   a->Visit("min_rim_coverage", &c->min_rim_coverage);
   a->Visit("min_points", &c->min_points);
+  a->Visit("walls_without_floor", &c->walls_without_floor);
+  a->Visit("thin_rim", &c->thin_rim);
+  a->Visit("max_wall_thickness", &c->max_wall_thickness);
+  a->Visit("min_wall_length", &c->min_wall_length);
 }
 template <class A> void Serialize(A* a, SceneConfig* c) {
   a->Visit("range", &c->range);
