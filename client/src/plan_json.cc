@@ -86,6 +86,10 @@ ojson PlanResultToJson(const PlanResult& r, const std::string& stage) {
   j["viewpoint"] = PoseToJson(r.X_WV);
   j["table_frame"] = PoseToJson(r.X_WT);
   j["grasps_in_collision"] = r.grasps_in_collision;
+  j["scene"] = r.scene ? ojson{{"object_points", r.scene->object_points},
+                                {"containers", r.scene->containers},
+                                {"container_points", r.scene->container_points}}
+                       : ojson();
   j["grasps"] = ojson::array();
   for (const auto& g : r.grasps) j["grasps"].push_back(GraspToJson(g));
   j["alternatives"] = ojson::array();

@@ -75,7 +75,10 @@ class RidgeMap {
     cv::Mat tophat;
     cv::morphologyEx(height_, tophat, cv::MORPH_TOPHAT, cv::getStructuringElement(cv::MORPH_ELLIPSE, {disc, disc}));
     ridge_ = (tophat >= config.depth_jump) & (height_ >= config.min_wall_height);
-    cv::dilate(ridge_, near_ridge_, square3);
+    if (config.thin_rim) {
+      near_ridge_ = WithoutShortPieces(ridge_, kMinWallPiece / cell_);
+      cv::dilate(near_ridge_, near_ridge_, square3);
+    }
   }
 
   /// The cell of table-plane point `p`.
@@ -87,7 +90,8 @@ class RidgeMap {
   Eigen::Vector2d CentreOf(int c, int r) const {
     return origin_ + Eigen::Vector2d(c - margin_ + 0.5, r - margin_ + 0.5) * cell_;
   }
-  /// True when object point `p` lies on a ridge cell or next to one.
+  /// True when object point `p` lies on a ridge cell of a piece at least
+  /// kMinWallPiece long or next to one (built only with config.thin_rim).
   bool NearRidge(const cv::Point2f& p) const { return near_ridge_.at<uchar>(CellOf(p)) != 0; }
 
   double cell() const { return cell_; }
@@ -95,6 +99,21 @@ class RidgeMap {
   const cv::Mat& ridge() const { return ridge_; }
 
  private:
+  // `mask` without its 8-connected pieces that span fewer than `cells` in
+  // both directions: the opening also leaves an object's corners standing.
+  static cv::Mat WithoutShortPieces(const cv::Mat& mask, double cells) {
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    std::vector<uchar> keep(static_cast<std::size_t>(n), 0);
+    for (int i = 1; i < n; ++i)
+      keep[i] = std::max(stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT)) >= cells;
+    cv::Mat out = mask.clone();
+    for (int r = 0; r < out.rows; ++r)
+      for (int c = 0; c < out.cols; ++c)
+        if (!keep[static_cast<std::size_t>(labels.at<int>(r, c))]) out.at<uchar>(r, c) = 0;
+    return out;
+  }
+
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
   double cell_ = 1.0;
   int margin_ = 0;
@@ -315,7 +334,7 @@ ContainerResult RemoveContainers(const std::vector<Eigen::Vector3f>& points_C, i
   std::vector<char>& remove = work.remove;
   if (remove.size() < points_C.size()) remove.resize(points_C.size());
   for (int i : *object_indices) remove[i] = 0;  // containers are made of object pixels
-  const bool need_ridges = config.walls_without_floor || config.thin_rim;
+  const bool need_ridges = config.walls_without_floor || config.thin_rim;  // else an empty map
   const RidgeMap ridges(need_ridges ? planar : std::vector<PlanarPoints>{}, config);
   for (std::size_t f = 0; f < surfaces.size(); ++f) {
     if (static_cast<int>(surfaces[f].size()) < config.min_points || remove[surfaces[f].front()]) continue;

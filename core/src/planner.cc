@@ -445,6 +445,11 @@ Scene AnalyzeFrame(const DepthImage& image, const Pose* X_WC, const SceneConfig&
   return scene;
 }
 
+// The counts of `scene` a PlanResult reports.
+SceneSummary SummaryOf(const Scene& scene) {
+  return {static_cast<int>(scene.object_indices.size()), scene.containers, scene.container_points};
+}
+
 // Per-call working memory for concurrent Plan() calls (a const Planner is
 // shared by threads): each call borrows one T for its duration; the pool
 // grows to the number of calls in flight at once and keeps them, so their
@@ -1024,6 +1029,7 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC, const PlanOp
   PlanResult result = NewResult(config_, options);
   const LeasePool<SceneScratch>::Lease scratch = impl_->scene_scratch.Borrow();
   Scene scene = AnalyzeFrame(image, X_WC, config_.scene, scratch.get(), &result);
+  result.scene = SummaryOf(scene);
   const bool targeted = !options.target_mask.empty();
   if (MarkUnusableScene(scene, "", &result) ||
       (targeted && !RestrictToTarget(options.target_mask, config_.scene.table.min_object_points,
@@ -1095,6 +1101,7 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
       scene.message = "only container points (of a container seen in an earlier frame) above the table";
     }
   }
+  result.scene = SummaryOf(scene);
   const bool targeted = !options.target_mask.empty();
   if (MarkUnusableScene(scene, kSecondSight, &result) ||
       (targeted && !RestrictToTarget(options.target_mask, config_.scene.table.min_object_points,

@@ -36,7 +36,7 @@ TEST(PlanJson, StatusAndTheChosenGraspComeFirstAndTheLongListsLast) {
   const std::vector<std::string> keys = Keys(j);
   const std::vector<std::string> expected = {
       "status", "message", "stage", "method", "k", "seed", "grasp", "approach", "viewpoint",
-      "table_frame", "grasps_in_collision", "grasps", "alternatives", "directions", "timing_ms"};
+      "table_frame", "grasps_in_collision", "scene", "grasps", "alternatives", "directions", "timing_ms"};
   EXPECT_EQ(keys, expected);
   // The text itself starts with the status (the dump keeps the order).
   EXPECT_EQ(j.dump(2).rfind("{\n  \"status\": \"ok\",\n  \"message\"", 0), 0u) << j.dump(2).substr(0, 80);
@@ -44,6 +44,17 @@ TEST(PlanJson, StatusAndTheChosenGraspComeFirstAndTheLongListsLast) {
   EXPECT_EQ(grasp_keys.front(), "position_world");
   EXPECT_EQ(grasp_keys.back(), "approach");
   EXPECT_EQ(Keys(j["grasp"]["approach"]), (std::vector<std::string>{"theta", "phi"}));
+}
+
+TEST(PlanJson, SceneIsItsCountsOrNullWhenUnknown) {
+  PlanResult r = OkResult();
+  EXPECT_TRUE(PlanResultToJson(r)["scene"].is_null()) << "a plan read back from LCM carries no scene";
+  r.scene = SceneSummary{1200, 1, 345};
+  const nlohmann::ordered_json scene = PlanResultToJson(r)["scene"];
+  EXPECT_EQ(Keys(scene), (std::vector<std::string>{"object_points", "containers", "container_points"}));
+  EXPECT_EQ(scene["object_points"], 1200);
+  EXPECT_EQ(scene["containers"], 1);
+  EXPECT_EQ(scene["container_points"], 345);
 }
 
 TEST(PlanJson, FloatsPrintAsTheirShortestFormAndDoublesRoundTrip) {

@@ -203,6 +203,30 @@ TEST(Containers, OneThinBoardOrALongBoxIsNotAWall) {
   }
 }
 
+TEST(Containers, WithThinRimObjectsStandingAroundAFlatTopAreNoRim) {
+  // A large flat box (a "floor" of 0.075 m^2) with 12 taller blocks around
+  // its edges: thick, so no ridge. Without thin_rim (the default) they make
+  // a rim.
+  SyntheticScene world{{MakeBox({0.30, 0.25, 0.03})}};
+  for (int i = 0; i < 12; ++i) {
+    const double a = 2 * M_PI * i / 12;
+    world.objects.push_back(MakeBox({0.05, 0.05, 0.08}, 0.18 * std::cos(a), 0.155 * std::sin(a)));
+  }
+  const SyntheticFrame f = RenderFrame(world, StraightDownCamera(kCameraHeight));
+  SceneConfig any_rim;
+  any_rim.containers.thin_rim = false;
+  any_rim.containers.walls_without_floor = false;
+  const Scene old_rule = AnalyzeScene(f.image, &f.X_WC, any_rim);
+  ASSERT_EQ(old_rule.status, SceneStatus::kOk) << old_rule.message;
+  EXPECT_EQ(old_rule.containers, 1) << "no rim without thin_rim either: " << old_rule.message;
+  SceneConfig thin;
+  thin.containers.thin_rim = true;
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, thin);
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  EXPECT_EQ(scene.containers, 0) << scene.message;
+  EXPECT_EQ(cv::countNonZero(scene.object_mask), cv::countNonZero(old_rule.object_mask) + old_rule.container_points);
+}
+
 TEST(Containers, ConfigValidationNamesTheField) {
   SceneConfig config;
   std::string error;
@@ -295,6 +319,10 @@ TEST(PlannerContainers, GraspsGoToTheObjectsInTheBinNotItsWalls) {
     options.method = method;
     const PlanResult r = planner.Plan(f.image, &f.X_WC, options);
     ASSERT_EQ(r.status, PlanStatus::kOk) << ToString(method) << ": " << r.message;
+    ASSERT_TRUE(r.scene.has_value());
+    EXPECT_EQ(r.scene->containers, 1);
+    EXPECT_EQ(r.scene->container_points, scene.container_points);
+    EXPECT_EQ(r.scene->object_points, static_cast<int>(scene.object_indices.size()));
     for (const Grasp6& g : r.grasps) {
       const Eigen::Vector3d p_W = g.X_WG.translation();
       const int on = ObjectAt(world, p_W);

@@ -105,6 +105,10 @@ echo "plan_roi_rc=$?"
   for (const auto& [key, value] : offline.items()) {
     if (key == "timing_ms") continue;
     ASSERT_TRUE(sent.contains(key)) << key;
+    if (key == "scene") {  // gads.plan_t does not carry it (docs/plan-json.md)
+      EXPECT_TRUE(sent[key].is_null()) << sent[key].dump();
+      continue;
+    }
     EXPECT_TRUE(JsonNear(sent[key], value, key));
   }
   EXPECT_TRUE(sent.contains("daemon"));

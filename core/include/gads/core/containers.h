@@ -26,11 +26,12 @@
 ///   * and a rim surrounds it: object points (its own or other surfaces')
 ///     within `rim_width` of the hull's boundary, at least
 ///     `min_wall_height` above the floor's median height and, with
-///     `thin_rim`, on a ridge cell or next to one, in at least
-///     `min_rim_coverage` of 36 angular sectors around the hull's centre.
-///     Without thin_rim, objects standing around a flat top (a lying box,
-///     several joined at one height) make a rim: in the simulator's open
-///     clutter that took 4 of 32 built-in frames for containers.
+///     `thin_rim`, on a ridge at least 4 cm long or next to one, in at
+///     least `min_rim_coverage` of 36 angular sectors around the hull's
+///     centre. Without thin_rim (the default) objects standing around a
+///     flat top (a lying box, several joined at one height) can make a rim
+///     on an open table. With it, a full bin whose visible floor lies well
+///     inside its walls is found only by the walls rule (docs/configuration.md).
 /// The floor part, its surface's points within rim_width of the floor's
 /// boundary (the walls' inner faces, at any height) and every surface with >= 80 %
 /// of its points within rim_width of the floor's boundary (the walls) are
@@ -76,7 +77,7 @@ struct ContainerConfig {
   double min_rim_coverage = 0.6; ///< fraction of the 36 sectors around the floor with rim points, (0, 1]
   int min_points = 200;          ///< surfaces with fewer points are not tested, >= 1
   bool walls_without_floor = true;  ///< also find a bin by its walls alone (its floor hidden)
-  bool thin_rim = true;             ///< only rim points on thin ridges count (walls, not objects around a flat top)
+  bool thin_rim = false;            ///< only rim points on thin ridges count (walls, not objects around a flat top)
   double max_wall_thickness = 0.02; ///< a wall's width in the table plane at most [m], > 0
   double min_wall_length = 0.10;    ///< a wall's straight run at least [m], > max_wall_thickness
 

@@ -229,6 +229,13 @@ struct PlanTiming {
   double total = 0.0;         ///< whole Plan call, wall clock
 };
 
+/// What the scene analysis of a plan's frame found (Scene's counts).
+struct SceneSummary {
+  int object_points = 0;     ///< object points, containers excluded (before a target mask)
+  int containers = 0;        ///< containers found (a second sight: also those of earlier frames)
+  int container_points = 0;  ///< their points: obstacles, never grasp targets
+};
+
 /// Everything a plan produced (a Ceres Summary-like result).
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoTable;  ///< outcome
@@ -248,6 +255,9 @@ struct PlanResult {
   /// Candidates dropped because they collide (collision.enabled): those
   /// checked, best first, before top_n collision-free ones were found.
   int grasps_in_collision = 0;
+  /// The frame's object points and containers; set by the planner, unset
+  /// in a plan read back from LCM (gads.plan_t does not carry it).
+  std::optional<SceneSummary> scene;
   /// Best grasp of each of up to alternatives.count other directions: the
   /// best-scoring evaluated directions at least alternatives.min_separation
   /// from the chosen one and from each other, each with a collision-free
