@@ -32,18 +32,26 @@ BENCHMARK(BM_CloudTableNormals)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Scene analysis of a real PrimeSense frame (640x480, from ../shared; the
 // case reports an error and is skipped when the data is absent).
-void BM_CloudTableNormalsRealFrame(benchmark::State& state) {
+// Reads the first real PrimeSense clutter frame from ../shared into `image`
+// and `X_WC`; false (the case skipped with an error) when it is absent.
+bool LoadRealFrame(benchmark::State& state, DepthImage* image, Pose* X_WC) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(GADS_SOURCE_DIR) / ".." / "shared" / "data" / "real-depth" /
                        "clutter-primesense";
   if (!fs::exists(dir / "depth_0.npy")) {
     state.SkipWithError("../shared/data/real-depth absent: real-frame case skipped");
-    return;
+    return false;
   }
+  image->depth = ReadDepthMap((dir / "depth_0.npy").string(), DepthReadOptions{});
+  image->intrinsics = ReadIntrinsics((dir / "primesense.intr").string());
+  *X_WC = ReadPose((dir / "primesense.tf").string());
+  return true;
+}
+
+void BM_CloudTableNormalsRealFrame(benchmark::State& state) {
   DepthImage image;
-  image.depth = ReadDepthMap((dir / "depth_0.npy").string(), DepthReadOptions{});
-  image.intrinsics = ReadIntrinsics((dir / "primesense.intr").string());
-  const Pose X_WC = ReadPose((dir / "primesense.tf").string());
+  Pose X_WC;
+  if (!LoadRealFrame(state, &image, &X_WC)) return;
   SceneScratch scene_scratch;
   for (auto _ : state) {
     const Scene scene = AnalyzeScene(image, &X_WC, SceneConfig{}, &scene_scratch);
@@ -53,28 +61,20 @@ void BM_CloudTableNormalsRealFrame(benchmark::State& state) {
 BENCHMARK(BM_CloudTableNormalsRealFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The container test alone (RemoveContainers) on the real frame's object
-// points: arg 0 the floor rule only (walls_without_floor and thin_rim off),
-// 1 with thin_rim, 2 the defaults (thin_rim and the walls rule: the height
-// map's ridges, their straight runs and the corner test).
+// points: arg 0 the floor rule only (walls_without_floor off), 1 the
+// defaults (the floor rule and the walls rule: the height map's ridges,
+// their straight runs and the corner test), 2 the defaults with thin_rim.
 void BM_ContainerTestRealFrame(benchmark::State& state) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(GADS_SOURCE_DIR) / ".." / "shared" / "data" / "real-depth" /
-                       "clutter-primesense";
-  if (!fs::exists(dir / "depth_0.npy")) {
-    state.SkipWithError("../shared/data/real-depth absent: real-frame case skipped");
-    return;
-  }
   DepthImage image;
-  image.depth = ReadDepthMap((dir / "depth_0.npy").string(), DepthReadOptions{});
-  image.intrinsics = ReadIntrinsics((dir / "primesense.intr").string());
-  const Pose X_WC = ReadPose((dir / "primesense.tf").string());
+  Pose X_WC;
+  if (!LoadRealFrame(state, &image, &X_WC)) return;
   SceneConfig off;
   off.containers.enabled = false;
   SceneScratch scene_scratch;
   const Scene scene = AnalyzeScene(image, &X_WC, off, &scene_scratch, SceneStages::kObjects);
   ContainerConfig config;
-  config.thin_rim = state.range(0) >= 1;
-  config.walls_without_floor = state.range(0) >= 2;
+  config.walls_without_floor = state.range(0) >= 1;
+  config.thin_rim = state.range(0) == 2;
   ContainerScratch scratch;
   for (auto _ : state) {
     std::vector<int> indices = scene.object_indices;

@@ -157,9 +157,20 @@ SyntheticScene FullBin() {
   return s;
 }
 
+// FullBin() in frame `f` under the default config: one container, < 5 % of
+// the wall pixels left as object points, at least `kept` of the boxes'.
+void ExpectOneBinAndItsWallsGone(const SyntheticFrame& f, double kept) {
+  const cv::Mat walls = IdMask(f, 2, 5), objects = IdMask(f, 6, 14);
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  EXPECT_EQ(scene.containers, 1) << scene.message;
+  EXPECT_LT(CountAnd(scene.object_mask, walls), 0.05 * cv::countNonZero(walls)) << "wall pixels left as object points";
+  EXPECT_GT(CountAnd(scene.object_mask, objects), kept * cv::countNonZero(objects));
+}
+
 TEST(Containers, AFullBinIsFoundByItsWallsAlone) {
   const SyntheticFrame f = RenderFrame(FullBin(), StraightDownCamera(kCameraHeight));
-  const cv::Mat walls = IdMask(f, 2, 5), objects = IdMask(f, 6, 14);
+  const cv::Mat walls = IdMask(f, 2, 5);
   ASSERT_GT(cv::countNonZero(walls), 1000);
   SceneConfig floor_only;
   floor_only.containers.walls_without_floor = false;
@@ -168,25 +179,15 @@ TEST(Containers, AFullBinIsFoundByItsWallsAlone) {
   EXPECT_EQ(without.containers, 0) << "the floor rule finds a full bin: " << without.message;
   EXPECT_GT(CountAnd(without.object_mask, walls), 0.8 * cv::countNonZero(walls));
 
-  const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
-  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
-  EXPECT_EQ(scene.containers, 1) << scene.message;
-  EXPECT_LT(CountAnd(scene.object_mask, walls), 0.05 * cv::countNonZero(walls)) << "wall pixels left as object points";
   // The walls' band (max_wall_thickness / 2 either side of their centre
   // lines) takes the outer boxes' last 5 mm.
-  EXPECT_GT(CountAnd(scene.object_mask, objects), 0.85 * cv::countNonZero(objects));
+  ExpectOneBinAndItsWallsGone(f, 0.85);
 }
 
 TEST(Containers, AFullBinSeenFromAnInclinedCamera) {
   // Inclined, the walls' outer faces show (the floor rule takes their L for
   // a floor, with the walls as its rim): either way, no wall is an object.
-  const SyntheticFrame f = RenderFrame(FullBin(), LookAtCamera({-0.3, -0.1, 0.6}, Eigen::Vector3d::Zero()));
-  const cv::Mat walls = IdMask(f, 2, 5), objects = IdMask(f, 6, 14);
-  const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
-  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
-  EXPECT_EQ(scene.containers, 1) << scene.message;
-  EXPECT_LT(CountAnd(scene.object_mask, walls), 0.05 * cv::countNonZero(walls)) << "wall pixels left as object points";
-  EXPECT_GT(CountAnd(scene.object_mask, objects), 0.7 * cv::countNonZero(objects));
+  ExpectOneBinAndItsWallsGone(RenderFrame(FullBin(), LookAtCamera({-0.3, -0.1, 0.6}, Eigen::Vector3d::Zero())), 0.7);
 }
 
 TEST(Containers, OneThinBoardOrALongBoxIsNotAWall) {
