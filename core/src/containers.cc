@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
@@ -199,11 +200,11 @@ std::vector<WallLine> WallLines(const std::vector<WallSegment>& ridges, const Co
 
 // The walls of a bin among `ridges`: when the pieces of two perpendicular
 // lines (+- 10 degrees) at one height (+- depth_jump: a bin's rim is
-// level) each cover min_wall_length, the pieces of those two lines and
-// of every such line parallel or perpendicular to them at that height;
-// none otherwise. (Objects leaning over a wall cut it into pieces, so the
-// two lines need not meet where they show.)
-std::vector<WallSegment> WallsOfACorner(const std::vector<WallSegment>& ridges, const ContainerConfig& config) {
+// level) each cover min_wall_length, those two lines and every such line
+// parallel or perpendicular to them at that height; none otherwise.
+// (Objects leaning over a wall cut it into pieces, so the two lines need
+// not meet where they show.)
+std::vector<WallLine> WallsOfACorner(const std::vector<WallSegment>& ridges, const ContainerConfig& config) {
   const double cos80 = std::cos(80 * M_PI / 180), cos10 = std::cos(10 * M_PI / 180);
   const std::vector<WallLine> lines = WallLines(ridges, config);
   for (std::size_t i = 0; i < lines.size(); ++i) {
@@ -213,15 +214,58 @@ std::vector<WallSegment> WallsOfACorner(const std::vector<WallSegment>& ridges, 
         return std::abs(l.pieces.front().height - first.height) <= config.depth_jump;
       };
       if (AbsCos(first, lines[j].pieces.front()) > cos80 || !level(lines[j])) continue;
-      std::vector<WallSegment> walls;
+      std::vector<WallLine> walls;
       for (const WallLine& l : lines) {
         const double c = AbsCos(l.pieces.front(), first);
-        if ((c < cos80 || c > cos10) && level(l)) walls.insert(walls.end(), l.pieces.begin(), l.pieces.end());
+        if ((c < cos80 || c > cos10) && level(l)) walls.push_back(l);
       }
       return walls;
     }
   }
   return {};
+}
+
+// The segments of a bin's `walls` (from WallsOfACorner) whose points are
+// container points: every piece, and in each of the two directions the
+// outermost lines, the bin's sides, also as one segment across the bin (the
+// extent of every piece's end points along it, at its pieces' mean offset),
+// so the parts that objects leaning over it hide, and its corners, are wall
+// too. The lines between them (dividers, or an object's ridge at the rim's
+// height) are only their pieces.
+std::vector<WallSegment> WallSegments(const std::vector<WallLine>& walls) {
+  const Eigen::Vector2d d0 = (walls.front().pieces.front().b - walls.front().pieces.front().a).normalized();
+  const auto direction = [&](const WallLine& l) {  // +-d0 or its perpendicular, as the line runs
+    const Eigen::Vector2d d = (l.pieces.front().b - l.pieces.front().a).normalized();
+    const Eigen::Vector2d n0(-d0.y(), d0.x());
+    return std::abs(d.dot(d0)) >= std::abs(d.dot(n0)) ? d0 : n0;
+  };
+  const auto offset = [&](const WallLine& l) {  // mean signed distance of its pieces' midpoints
+    const Eigen::Vector2d d = direction(l), n(-d.y(), d.x());
+    double sum = 0.0;
+    for (const WallSegment& p : l.pieces) sum += n.dot((p.a + p.b) / 2);
+    return sum / l.pieces.size();
+  };
+  std::vector<WallSegment> segments;
+  for (const WallLine& l : walls) {
+    const Eigen::Vector2d d = direction(l), n(-d.y(), d.x());
+    double low = offset(l), high = low;  // the extreme offsets of the lines parallel to l
+    for (const WallLine& m : walls) {
+      if (direction(m) != d) continue;
+      low = std::min(low, offset(m));
+      high = std::max(high, offset(m));
+    }
+    segments.insert(segments.end(), l.pieces.begin(), l.pieces.end());
+    if (offset(l) != low && offset(l) != high) continue;
+    double begin = std::numeric_limits<double>::infinity(), end = -begin;
+    for (const WallLine& m : walls) {
+      for (const WallSegment& p : m.pieces) {
+        begin = std::min({begin, d.dot(p.a), d.dot(p.b)});
+        end = std::max({end, d.dot(p.a), d.dot(p.b)});
+      }
+    }
+    segments.push_back({offset(l) * n + begin * d, offset(l) * n + end * d, l.pieces.front().height});
+  }
+  return segments;
 }
 
 // Distance from `p` to segment `s` [m].
@@ -232,11 +276,13 @@ double DistanceToSegment(const Eigen::Vector2d& p, const WallSegment& s) {
 }
 
 // Walls without a floor (containers.h): marks in `remove` the object points
-// within max_wall_thickness / 2 of the walls of a bin; true when it found one.
+// within max_wall_thickness / 2 of the WallSegments of a bin; true when it
+// found one.
 bool FindWallsWithoutFloor(const std::vector<std::vector<int>>& surfaces, const std::vector<PlanarPoints>& planar,
                            const RidgeMap& ridges, const ContainerConfig& config, std::vector<char>* remove) {
-  const std::vector<WallSegment> walls = WallsOfACorner(FindThinStraightRidges(ridges), config);
-  if (walls.empty()) return false;
+  const std::vector<WallLine> lines = WallsOfACorner(FindThinStraightRidges(ridges), config);
+  if (lines.empty()) return false;
+  const std::vector<WallSegment> walls = WallSegments(lines);
   const double reach = config.max_wall_thickness / 2;
   for (std::size_t s = 0; s < surfaces.size(); ++s) {
     for (std::size_t k = 0; k < planar[s].xy.size(); ++k) {

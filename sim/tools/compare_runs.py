@@ -7,7 +7,16 @@ physics (`gads-bench --scenes-from A ... --out B`):
 For each method x variant x condition in both runs: A's and B's success rate
 with 95 % Wilson intervals, and A - B with a 95 % paired percentile bootstrap
 interval over scenes (2000 resamples, seed 0), as a Markdown table. Also the
-failure kinds of both. Needs only the Python standard library."""
+failure kinds of both. Needs only the Python standard library.
+
+With `--in-bin HX,HY` (a run with `sim.world.bin`: the bin's outer half-sizes
+[m], 0.18,0.18 by default) a success counts only when the grasp's position lies
+over the bin (|x_W| <= HX, |y_W| <= HY): objects that the scene's drop spilled
+onto the table around the bin are then not counted as picked from it.
+
+With `--methods A,B` the cells compared are method A of the first run and
+method B of the second, per variant and condition: e.g. gads against top-down
+in one run (`compare_runs.py RUN RUN --methods gads,top-down`)."""
 import argparse
 import collections
 import json
@@ -26,13 +35,20 @@ def wilson(k, n, z=1.959963984540054):
     return (max(0.0, c - h), min(1.0, c + h))
 
 
-def per_scene(run):
-    """{(method, variant, condition): {scene: (successes, attempts)}}"""
+def over_bin(attempt, half):
+    """True when the attempt's grasp position lies within half = (HX, HY) of W's origin."""
+    g = attempt.get("grasp")
+    return g is not None and abs(g["position"][0]) <= half[0] and abs(g["position"][1]) <= half[1]
+
+
+def per_scene(run, in_bin=None):
+    """{(method, variant, condition): {scene: (successes, attempts)}}; with
+    in_bin = (HX, HY) only the successes over the bin count."""
     out = collections.defaultdict(lambda: collections.defaultdict(lambda: [0, 0]))
     for a in run["attempts"]:
         key = (a["method"], a["variant"], a["condition"])
         cell = out[key][a["scene"]]
-        cell[0] += a["outcome"] == "success"
+        cell[0] += a["outcome"] == "success" and (in_bin is None or over_bin(a, in_bin))
         cell[1] += 1
     return out
 
@@ -56,7 +72,23 @@ def main():
     ap.add_argument("run_b")
     ap.add_argument("--label-a", default="A")
     ap.add_argument("--label-b", default="B")
+    ap.add_argument("--in-bin", metavar="HX,HY", help="count only successes over the bin "
+                    "(|x_W| <= HX, |y_W| <= HY [m]; the default bin: 0.18,0.18)")
+    ap.add_argument("--methods", metavar="A,B", help="compare method A of run_a with method B of run_b")
     args = ap.parse_args()
+    pair = None
+    if args.methods is not None:
+        pair = args.methods.split(",")
+        if len(pair) != 2 or not all(pair):
+            sys.exit(f"--methods {args.methods}: must be two method names A,B")
+    in_bin = None
+    if args.in_bin is not None:
+        try:
+            in_bin = tuple(float(v) for v in args.in_bin.split(","))
+        except ValueError:
+            in_bin = ()
+        if len(in_bin) != 2 or min(in_bin) <= 0:
+            sys.exit(f"--in-bin {args.in_bin}: must be two positive half-sizes HX,HY in metres")
     runs = [json.load(open(f"{d}/results.json")) for d in (args.run_a, args.run_b)]
     for r, d in zip(runs, (args.run_a, args.run_b)):
         if r["attempts"] and "scene" not in r["attempts"][0]:
@@ -64,8 +96,15 @@ def main():
     if (runs[0]["protocol"], runs[0]["seed"], runs[0]["scenes"]) != (
             runs[1]["protocol"], runs[1]["seed"], runs[1]["scenes"]):
         sys.exit("the runs differ in protocol, seed or scene count: not the same scenes")
-    pa, pb = per_scene(runs[0]), per_scene(runs[1])
+    pa, pb = per_scene(runs[0], in_bin), per_scene(runs[1], in_bin)
+    if pair is not None:  # key both by (A/B, variant, condition)
+        pa = {(f"{pair[0]} / {pair[1]}",) + k[1:]: v for k, v in pa.items() if k[0] == pair[0]}
+        pb = {(f"{pair[0]} / {pair[1]}",) + k[1:]: v for k, v in pb.items() if k[0] == pair[1]}
+        if not pa or not pb:
+            sys.exit(f"--methods {args.methods}: run_a has no {pair[0]} or run_b no {pair[1]} attempts")
     la, lb = args.label_a, args.label_b
+    if in_bin is not None:
+        print(f"Successes over the bin only (|x_W| <= {in_bin[0]}, |y_W| <= {in_bin[1]} m).\n")
     print(f"| method | variant | condition | {la} | {lb} | {la} − {lb} [95 % paired bootstrap] |")
     print("|---|---|---|---|---|---|")
     for key in sorted(set(pa) & set(pb), key=lambda k: (k[2] != "light", k[0], k[1])):

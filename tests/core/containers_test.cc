@@ -190,6 +190,27 @@ TEST(Containers, AFullBinSeenFromAnInclinedCamera) {
   ExpectOneBinAndItsWallsGone(RenderFrame(FullBin(), LookAtCamera({-0.3, -0.1, 0.6}, Eigen::Vector3d::Zero())), 0.7);
 }
 
+TEST(Containers, AWallHiddenInPlacesIsWallAlongTheWholeBin) {
+  // FullBin() with a box 2 cm taller than the walls standing across its +x
+  // wall (object 4) at y = 0.05-0.13: beside it the wall touches a taller
+  // object (no ridge there), and the piece between it and the corner is too
+  // short a run. The bin's sides span it from corner to corner, so none of
+  // that is a grasp target (with the wall pieces alone, 51 pixels were).
+  SyntheticScene world = FullBin();
+  world.objects.push_back(MakeBox({0.05, 0.08, 0.10}, 0.155, 0.09));
+  const SyntheticFrame f = RenderFrame(world, StraightDownCamera(kCameraHeight));
+  const cv::Mat wall = IdMask(f, 4, 4), tall = IdMask(f, 15, 15);
+  ASSERT_GT(cv::countNonZero(wall), 1000);
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, SceneConfig{});
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  EXPECT_EQ(scene.containers, 1) << scene.message;
+  EXPECT_LT(CountAnd(scene.object_mask, wall), 0.01 * cv::countNonZero(wall))
+      << CountAnd(scene.object_mask, wall) << " of the wall's " << cv::countNonZero(wall)
+      << " pixels left as object points";
+  // The tall box loses the strip over the wall (2 of its 5 cm), no more.
+  EXPECT_GT(CountAnd(scene.object_mask, tall), 0.55 * cv::countNonZero(tall));
+}
+
 TEST(Containers, OneThinBoardOrALongBoxIsNotAWall) {
   // One board standing on its edge (a straight thin ridge but no corner),
   // and a long narrow box beside a block (thick, so no ridge).
@@ -351,6 +372,34 @@ TEST(PlannerContainers, ASecondSightNearTheWallGraspsTheObjectsNotTheWall) {
     const int on = ObjectAt(world, p_W);
     EXPECT_GE(on, 5) << "grasp at " << p_W.transpose() << " is not on an object in the bin (object " << on << ")";
   }
+}
+
+TEST(PlannerContainers, ABinAtAKnownPoseIsAWorkspaceBoxInTheWorld) {
+  // The container test off; the bin's inside (1 cm in from its walls, above
+  // its floor) is the workspace box in W. In the close view over the +x wall
+  // the planner then grasps only the objects in the bin; without the box it
+  // grasps the bin too.
+  PlannerConfig config = TwoWorkersTopFive();
+  config.scene.containers.enabled = false;
+  const SyntheticScene world = BinWithObjects();
+  const SyntheticFrame close = CloseViewOfTheWall();
+  const auto walls_grasped = [&](const PlannerConfig& c) {
+    const PlanResult r = Planner(c).Plan(close.image, &close.X_WC, PlanOptions{});
+    EXPECT_EQ(r.status, PlanStatus::kOk) << r.message;
+    int on_bin = 0;
+    for (const Grasp6& g : r.grasps) on_bin += ObjectAt(world, g.X_WG.translation()) < 5;
+    return std::make_pair(on_bin, static_cast<int>(r.grasps.size()));
+  };
+  const auto [unbounded, unbounded_grasps] = walls_grasped(config);
+  EXPECT_GT(unbounded, 0) << "without the box no grasp of " << unbounded_grasps << " is on the bin";
+  WorkspaceBox inside;
+  inside.frame = WorkspaceFrame::kWorld;
+  inside.min_B = {-0.14, -0.14, 0.015};
+  inside.max_B = {0.14, 0.14, 1.0};
+  config.scene.table.workspace = inside;
+  const auto [bounded, bounded_grasps] = walls_grasped(config);
+  EXPECT_GT(bounded_grasps, 0);
+  EXPECT_EQ(bounded, 0) << bounded << " of " << bounded_grasps << " grasps on the bin";
 }
 
 }  // namespace

@@ -73,3 +73,7 @@ endif()
 add_test(NAME sim.learn_unit
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/sim/learn/test_learn.py)
 set_tests_properties(sim.learn_unit PROPERTIES TIMEOUT 120)
+# sim/tools/compare_runs.py on hand-made runs (--in-bin, --methods, errors).
+add_test(NAME sim.compare_runs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_compare_runs.py)
+set_tests_properties(sim.compare_runs PROPERTIES TIMEOUT 60)

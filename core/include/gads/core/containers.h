@@ -48,7 +48,10 @@
 /// bin's rim is level) perpendicular within 10 degrees make a container,
 /// with every wall at that height parallel or perpendicular to them: every
 /// object point (at any height) within max_wall_thickness / 2 of a wall's
-/// runs is a container point. A lone straight ridge is not a container.
+/// runs is a container point, and so is every one within that distance of
+/// the bin's sides: the outermost walls of each direction, each spanning
+/// the extent of all the bin's runs (from corner to corner, across the parts
+/// objects leaning over it hide). A lone straight ridge is not a container.
 ///
 /// Limits: an object that leans on a wall without a depth step to it joins
 /// the wall; a tray or large bowl is a container; flat objects filling a
