@@ -9,10 +9,11 @@ with 95 % Wilson intervals, and A - B with a 95 % paired percentile bootstrap
 interval over scenes (2000 resamples, seed 0), as a Markdown table. Also the
 failure kinds of both. Needs only the Python standard library.
 
-With `--in-bin HX,HY` (a run with `sim.world.bin`: the bin's outer half-sizes
-[m], 0.18,0.18 by default) a success counts only when the grasp's position lies
-over the bin (|x_W| <= HX, |y_W| <= HY): objects that the scene's drop spilled
-onto the table around the bin are then not counted as picked from it.
+With `--in-bin HX,HY` (runs with `sim.world.bin`: the bin's outer half-sizes
+[m], 0.18,0.18 for the simulator's default bin) a success counts only when the
+grasp's position lies over the bin (|x_W| <= HX, |y_W| <= HY): objects lying on
+the table around the bin (bounced out by the drop, or pushed out) are then not
+counted as picked from it.
 
 With `--methods A,B` the cells compared are method A of the first run and
 method B of the second, per variant and condition: e.g. gads against top-down
