@@ -62,9 +62,9 @@ BENCHMARK(BM_CloudTableNormalsRealFrame)->Unit(benchmark::kMillisecond)->UseReal
 
 // The container test alone (RemoveContainers) on the real frame's object
 // points: arg 0 the floor rule only (walls_without_floor and thin_rim off),
-// 1 the floor rule and the walls rule (the height map's ridges, their
-// straight runs and the corner test) without thin_rim, 2 the defaults (both
-// rules, thin_rim on).
+// 1 the defaults: the floor rule and the walls rule (the height map's
+// ridges, their straight runs and the corner test), 2 the defaults with
+// thin_rim.
 void BM_ContainerTestRealFrame(benchmark::State& state) {
   DepthImage image;
   Pose X_WC;
@@ -75,7 +75,7 @@ void BM_ContainerTestRealFrame(benchmark::State& state) {
   const Scene scene = AnalyzeScene(image, &X_WC, off, &scene_scratch, SceneStages::kObjects);
   ContainerConfig config;
   config.walls_without_floor = state.range(0) >= 1;
-  config.thin_rim = state.range(0) == 2;  // the default since session 12
+  config.thin_rim = state.range(0) == 2;
   ContainerScratch scratch;
   for (auto _ : state) {
     std::vector<int> indices = scene.object_indices;
