@@ -14,13 +14,19 @@ cd "$(dirname "$0")/.."
 stages=${GADS_TEST_STAGES:-release asan tsan fuzz}
 summary=()
 
+# The free space on this checkout's file system: a full sanitizer build takes
+# gigabytes, and a build that fills the disk fails in the linker.
+free_disk() {
+  df -Ph . | awk 'NR == 2 {print $4 " free"}'
+}
+
 run_stage() {
   local name=$1; shift
   local t0=$SECONDS
-  echo "== test-all: stage ${name} =="
+  echo "== test-all: stage ${name} ($(free_disk)) =="
   "$@"
   summary+=("${name}: $((SECONDS - t0)) s")
-  echo "== test-all: stage ${name} passed in $((SECONDS - t0)) s =="
+  echo "== test-all: stage ${name} passed in $((SECONDS - t0)) s ($(free_disk)) =="
 }
 
 preset_stage() {
@@ -41,3 +47,4 @@ for s in $stages; do
   esac
 done
 printf 'test-all: all stages passed: %s\n' "$(IFS=';'; echo "${summary[*]}")"
+printf 'test-all: build trees: %s\n' "$(du -sh build build-asan build-tsan build-fuzz 2>/dev/null | awk '{printf "%s %s; ", $2, $1}')"

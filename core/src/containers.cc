@@ -102,17 +102,50 @@ class RidgeMap {
  private:
   // `mask` without its 8-connected pieces that span fewer than `cells` in
   // both directions: the opening also leaves an object's corners standing.
+  // A sequential flood fill, not cv::connectedComponentsWithStats: OpenCV
+  // labels on its TBB threads, whose hand-overs ThreadSanitizer cannot see
+  // (docs/reliability.md).
   static cv::Mat WithoutShortPieces(const cv::Mat& mask, double cells) {
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-    std::vector<uchar> keep(static_cast<std::size_t>(n), 0);
-    for (int i = 1; i < n; ++i)
-      keep[i] = std::max(stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT)) >= cells;
     cv::Mat out = mask.clone();
-    for (int r = 0; r < out.rows; ++r)
-      for (int c = 0; c < out.cols; ++c)
-        if (!keep[static_cast<std::size_t>(labels.at<int>(r, c))]) out.at<uchar>(r, c) = 0;
+    cv::Mat seen(mask.size(), CV_8UC1, cv::Scalar(0));
+    std::vector<cv::Point> piece, todo;
+    for (int r = 0; r < mask.rows; ++r) {
+      for (int c = 0; c < mask.cols; ++c) {
+        if (!mask.at<uchar>(r, c) || seen.at<uchar>(r, c)) continue;
+        const cv::Rect box = FloodPiece(mask, {c, r}, &seen, &piece, &todo);
+        if (std::max(box.width, box.height) >= cells) continue;
+        for (const cv::Point& q : piece) out.at<uchar>(q) = 0;
+      }
+    }
     return out;
+  }
+
+  // Marks in `seen` the 8-connected piece of `mask` through `start`, lists its
+  // cells in `piece` and returns its bounding box. `todo` is scratch; the
+  // caller owns all three.
+  static cv::Rect FloodPiece(const cv::Mat& mask, cv::Point start, cv::Mat* seen, std::vector<cv::Point>* piece,
+                             std::vector<cv::Point>* todo) {
+    piece->clear();
+    todo->assign(1, start);
+    seen->at<uchar>(start) = 1;
+    cv::Point lo = start, hi = start;
+    while (!todo->empty()) {
+      const cv::Point p = todo->back();
+      todo->pop_back();
+      piece->push_back(p);
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          const cv::Point q(p.x + dc, p.y + dr);
+          if (q.x < 0 || q.y < 0 || q.x >= mask.cols || q.y >= mask.rows) continue;
+          if (!mask.at<uchar>(q) || seen->at<uchar>(q)) continue;
+          seen->at<uchar>(q) = 1;
+          todo->push_back(q);
+        }
+      }
+    }
+    return {lo, hi + cv::Point(1, 1)};
   }
 
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();

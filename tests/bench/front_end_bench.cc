@@ -62,9 +62,9 @@ BENCHMARK(BM_CloudTableNormalsRealFrame)->Unit(benchmark::kMillisecond)->UseReal
 
 // The container test alone (RemoveContainers) on the real frame's object
 // points: arg 0 the floor rule only (walls_without_floor and thin_rim off),
-// 1 the defaults: the floor rule and the walls rule (the height map's
-// ridges, their straight runs and the corner test), 2 the defaults with
-// thin_rim.
+// 1 the floor rule and the walls rule (the height map's ridges, their
+// straight runs and the corner test) without thin_rim, 2 the defaults (both
+// rules, thin_rim on).
 void BM_ContainerTestRealFrame(benchmark::State& state) {
   DepthImage image;
   Pose X_WC;

@@ -40,6 +40,13 @@ class GadsCli : public ::testing::Test {
     const CliRun r = Gads("synth --out " + *dir_ + " --num-objects 6 --seed 4");
     ASSERT_EQ(r.code, 0) << r.out;
   }
+  // The scene folder goes with the process: one per ctest case would pile up
+  // in the temp directory (2.6 MB each).
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*dir_);
+    delete dir_;
+    dir_ = nullptr;
+  }
   static std::string In() {
     return "--depth " + *dir_ + "/depth.npy --intrinsics " + *dir_ + "/intrinsics.json";
   }

@@ -227,7 +227,7 @@ TEST(Containers, OneThinBoardOrALongBoxIsNotAWall) {
 
 TEST(Containers, WithThinRimObjectsStandingAroundAFlatTopAreNoRim) {
   // A large flat box (a "floor" of 0.075 m^2) with 12 taller blocks around
-  // its edges: thick, so no ridge. Without thin_rim (the default) they make
+  // its edges: thick, so no ridge. Without thin_rim (the old default) they make
   // a rim.
   SyntheticScene world{{MakeBox({0.30, 0.25, 0.03})}};
   for (int i = 0; i < 12; ++i) {

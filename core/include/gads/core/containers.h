@@ -28,7 +28,7 @@
 ///     `min_wall_height` above the floor's median height and, with
 ///     `thin_rim`, on a ridge at least 4 cm long or next to one, in at
 ///     least `min_rim_coverage` of 36 angular sectors around the hull's
-///     centre. Without thin_rim (the default) objects standing around a
+///     centre. With thin_rim off (it is on by default) objects standing around a
 ///     flat top (a lying box, several joined at one height) can make a rim
 ///     on an open table. With it, a full bin whose visible floor lies well
 ///     inside its walls is found only by the walls rule (docs/configuration.md).
@@ -80,7 +80,7 @@ struct ContainerConfig {
   double min_rim_coverage = 0.6; ///< fraction of the 36 sectors around the floor with rim points, (0, 1]
   int min_points = 200;          ///< surfaces with fewer points are not tested, >= 1
   bool walls_without_floor = true;  ///< also find a bin by its walls alone (its floor hidden)
-  bool thin_rim = false;            ///< only rim points on thin ridges count (walls, not objects around a flat top)
+  bool thin_rim = true;             ///< only rim points on thin ridges count (walls, not objects around a flat top)
   double max_wall_thickness = 0.02; ///< a wall's width in the table plane at most [m], > 0
   double min_wall_length = 0.10;    ///< a wall's straight run at least [m], > max_wall_thickness
 

@@ -25,6 +25,6 @@ planner:
       min_rim_coverage: 0.6
       min_points: 200
       walls_without_floor: true
-      thin_rim: false
+      thin_rim: true
       max_wall_thickness: 0.02
       min_wall_length: 0.1
