@@ -1,6 +1,7 @@
 #include "gads/core/containers.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -266,37 +267,41 @@ std::vector<WallLine> WallsOfACorner(const std::vector<WallSegment>& ridges, con
 // too. The lines between them (dividers, or an object's ridge at the rim's
 // height) are only their pieces.
 std::vector<WallSegment> WallSegments(const std::vector<WallLine>& walls) {
-  const Eigen::Vector2d d0 = (walls.front().pieces.front().b - walls.front().pieces.front().a).normalized();
-  const auto direction = [&](const WallLine& l) {  // +-d0 or its perpendicular, as the line runs
-    const Eigen::Vector2d d = (l.pieces.front().b - l.pieces.front().a).normalized();
-    const Eigen::Vector2d n0(-d0.y(), d0.x());
-    return std::abs(d.dot(d0)) >= std::abs(d.dot(n0)) ? d0 : n0;
-  };
-  const auto offset = [&](const WallLine& l) {  // mean signed distance of its pieces' midpoints
-    const Eigen::Vector2d d = direction(l), n(-d.y(), d.x());
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const auto normal = [](const Eigen::Vector2d& d) { return Eigen::Vector2d(-d.y(), d.x()); };
+  const WallSegment& first = walls.front().pieces.front();
+  const Eigen::Vector2d d0 = (first.b - first.a).normalized();
+  const std::array<Eigen::Vector2d, 2> axis = {d0, normal(d0)};  // the bin's two directions
+  std::vector<int> along(walls.size());      // each line's axis, as it runs
+  std::vector<double> offset(walls.size());  // each line's pieces' mean signed offset from the origin
+  std::array<double, 2> low = {kInf, kInf}, high = {-kInf, -kInf};    // the extreme offsets per axis
+  std::array<double, 2> begin = {kInf, kInf}, end = {-kInf, -kInf};  // every piece's extent along each axis
+  for (std::size_t i = 0; i < walls.size(); ++i) {
+    const WallSegment& f = walls[i].pieces.front();
+    const Eigen::Vector2d d = (f.b - f.a).normalized();
+    const int a = std::abs(d.dot(axis[0])) >= std::abs(d.dot(axis[1])) ? 0 : 1;
+    const Eigen::Vector2d n = normal(axis[a]);
     double sum = 0.0;
-    for (const WallSegment& p : l.pieces) sum += n.dot((p.a + p.b) / 2);
-    return sum / l.pieces.size();
-  };
-  std::vector<WallSegment> segments;
-  for (const WallLine& l : walls) {
-    const Eigen::Vector2d d = direction(l), n(-d.y(), d.x());
-    double low = offset(l), high = low;  // the extreme offsets of the lines parallel to l
-    for (const WallLine& m : walls) {
-      if (direction(m) != d) continue;
-      low = std::min(low, offset(m));
-      high = std::max(high, offset(m));
-    }
-    segments.insert(segments.end(), l.pieces.begin(), l.pieces.end());
-    if (offset(l) != low && offset(l) != high) continue;
-    double begin = std::numeric_limits<double>::infinity(), end = -begin;
-    for (const WallLine& m : walls) {
-      for (const WallSegment& p : m.pieces) {
-        begin = std::min({begin, d.dot(p.a), d.dot(p.b)});
-        end = std::max({end, d.dot(p.a), d.dot(p.b)});
+    for (const WallSegment& p : walls[i].pieces) {
+      sum += n.dot((p.a + p.b) / 2);
+      for (int k = 0; k < 2; ++k) {
+        begin[k] = std::min({begin[k], axis[k].dot(p.a), axis[k].dot(p.b)});
+        end[k] = std::max({end[k], axis[k].dot(p.a), axis[k].dot(p.b)});
       }
     }
-    segments.push_back({offset(l) * n + begin * d, offset(l) * n + end * d, l.pieces.front().height});
+    along[i] = a;
+    offset[i] = sum / walls[i].pieces.size();
+    low[a] = std::min(low[a], offset[i]);
+    high[a] = std::max(high[a], offset[i]);
+  }
+  std::vector<WallSegment> segments;
+  for (std::size_t i = 0; i < walls.size(); ++i) {
+    segments.insert(segments.end(), walls[i].pieces.begin(), walls[i].pieces.end());
+    const int a = along[i];
+    if (offset[i] != low[a] && offset[i] != high[a]) continue;
+    const Eigen::Vector2d n = normal(axis[a]);
+    segments.push_back({offset[i] * n + begin[a] * axis[a], offset[i] * n + end[a] * axis[a],
+                        walls[i].pieces.front().height});
   }
   return segments;
 }
