@@ -3,7 +3,9 @@
 add_library(gads_core
   src/check.cc
   src/camera.cc
+  src/camera_preset.cc
   src/depth_image.cc
+  src/depth_filter.cc
   src/colormap.cc
   src/pose.cc
   src/depth_io.cc

@@ -14,6 +14,7 @@
 #include "command.h"
 #include "gads/config/cli_flags.h"
 #include "gads/config/file_config.h"
+#include "gads/core/camera_preset.h"
 #include "gads/core/check.h"
 #include "gads/core/depth_io.h"
 #include "gads/core/hemisphere.h"
@@ -34,12 +35,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// "primesense, kinect-v1, ...": the camera presets' names.
+std::string CameraPresetNames() {
+  std::string names;
+  for (const CameraPreset& p : CameraPresets()) names += (names.empty() ? "" : ", ") + p.name;
+  return names;
+}
+
 /// Input flags shared by view, seeds and plan.
 struct InputFlags {
   std::string depth;
   std::string intrinsics;
   std::string camera_pose;
   std::string config;
+  std::string camera;
   double png_scale = 0.001;
   double depth_scale = 0.0;  // 0: each format's default
 
@@ -55,6 +64,9 @@ struct InputFlags {
                     "viewpoint), {matrix} or Berkeley .tf");
     app->add_option("--config", config,
                     "GADS config file (uses planner:, checks daemon: and sim:; gads config --print-config)");
+    app->add_option("--camera", camera,
+                    "camera preset: its depth range and noise (scene.camera; replaces the config "
+                    "file's): " + CameraPresetNames());
     app->add_option("--png-scale", png_scale, "metres per unit of a 16-bit PNG")
         ->capture_default_str();
     app->add_option("--depth-scale", depth_scale,
@@ -64,7 +76,8 @@ struct InputFlags {
   }
 
   PlannerConfig LoadConfig() const {
-    return config.empty() ? PlannerConfig{} : config::ReadConfigFile(config).planner;
+    if (config.empty()) return config::ConfigFromNode(YAML::Node(), "--camera", camera).planner;
+    return config::ReadConfigFile(config, camera).planner;
   }
 
   DepthImage LoadImage(const PlannerConfig& planner) const {
@@ -349,7 +362,11 @@ Command AddPlan(CLI::App* app) {
             // Both outputs or neither: the figure is drawn before anything
             // is written, and the JSON removed again if the PNG fails.
             cv::Mat figure;
-            if (!vis->empty()) figure = RenderPlanFigure(result, image, result.X_WC, config);
+            if (!vis->empty()) {
+              // The scene analysis once more, for the figure's overlay of what it found.
+              const Scene scene = AnalyzeScene(image, X_WC ? &*X_WC : nullptr, config.scene);
+              figure = RenderPlanFigure(result, image, result.X_WC, config, &scene);
+            }
             if (!json->empty()) WriteJson(PlanResultToJson(result), *json);
             if (*json != "-") {
               std::printf("%s\nmethod: %s, k=%d, seed=%llu, %zu directions evaluated\n",

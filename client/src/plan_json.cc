@@ -73,6 +73,26 @@ ojson AlternativeToJson(const AlternativeGrasp& a) {
   return j;
 }
 
+ojson SceneToJson(const SceneSummary& s) {
+  ojson objects = ojson::array();
+  for (const SceneObject& o : s.objects) {
+    objects.push_back({{"points", o.points}, {"centroid_world", Vector3ToJson(o.centroid_W)}, {"height", o.height}});
+  }
+  ojson j = {{"object_points", s.object_points},
+             {"containers", s.containers},
+             {"container_points", s.container_points},
+             {"objects", objects},
+             {"excluded_points", {{"self", s.excluded.self},
+                                  {"table_surface", s.excluded.table_surface},
+                                  {"outside_table", s.excluded.outside_table},
+                                  {"small_clusters", s.excluded.small_clusters}}},
+             {"filtered_pixels", {{"mixed", s.filtered.mixed_pixels},
+                                  {"speckles", s.filtered.speckle_pixels}}},
+             {"binning", s.binning}};
+  ShortenFloats(&j);
+  return j;
+}
+
 ojson PlanResultToJson(const PlanResult& r, const std::string& stage) {
   ojson j;
   j["status"] = ToString(r.status);
@@ -86,10 +106,7 @@ ojson PlanResultToJson(const PlanResult& r, const std::string& stage) {
   j["viewpoint"] = PoseToJson(r.X_WV);
   j["table_frame"] = PoseToJson(r.X_WT);
   j["grasps_in_collision"] = r.grasps_in_collision;
-  j["scene"] = r.scene ? ojson{{"object_points", r.scene->object_points},
-                                {"containers", r.scene->containers},
-                                {"container_points", r.scene->container_points}}
-                       : ojson();
+  j["scene"] = r.scene ? SceneToJson(*r.scene) : ojson();
   j["grasps"] = ojson::array();
   for (const auto& g : r.grasps) j["grasps"].push_back(GraspToJson(g));
   j["alternatives"] = ojson::array();

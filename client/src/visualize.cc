@@ -136,11 +136,65 @@ void DrawGrasp(const CameraIntrinsics& k, const Pose& X_CG, double width, const 
   }
 }
 
+std::vector<std::string> DrawSceneOverlay(const Scene& scene, cv::Mat* image) {
+  struct Kind {
+    cv::Scalar colour;
+    const char* name;
+    int count = 0;
+  };
+  Kind kinds[] = {{cv::Scalar(60, 220, 60), "green: objects"},
+                  {cv::Scalar(220, 60, 220), "magenta: self mask"},
+                  {cv::Scalar(220, 200, 60), "cyan: table surface (gentle slope)"},
+                  {cv::Scalar(140, 140, 140), "grey: beyond the table's extent"},
+                  {cv::Scalar(60, 220, 220), "yellow: clusters too small"},
+                  {cv::Scalar(40, 140, 255), "orange: containers"}};
+  const int b = scene.binning;
+  const int width = scene.cloud.width;
+  std::vector<std::uint8_t> kind(static_cast<size_t>(width) * scene.cloud.height, 255);
+  for (int i : scene.object_indices) kind[i] = 0;
+  if (!scene.exclusion.empty()) {
+    for (size_t i = 0; i < kind.size(); ++i) {
+      if (scene.exclusion.data[i] != kNotExcluded) kind[i] = scene.exclusion.data[i];
+    }
+  }
+  for (int i : scene.container_indices) kind[i] = 5;
+  for (size_t i = 0; i < kind.size(); ++i) {
+    if (kind[i] == 255) continue;
+    Kind& k = kinds[kind[i]];
+    ++k.count;
+    const int u = static_cast<int>(i) % width, v = static_cast<int>(i) / width;
+    const cv::Rect block(u * b, v * b, b, b);
+    cv::Mat roi = (*image)(block & cv::Rect(0, 0, image->cols, image->rows));
+    cv::addWeighted(roi, 0.4, cv::Mat(roi.size(), roi.type(), k.colour), 0.6, 0, roi);
+  }
+  std::vector<std::string> legend;
+  for (const Kind& k : kinds) {
+    if (k.count > 0) legend.push_back(std::string(k.name) + " (" + std::to_string(k.count) + " points)");
+  }
+  // The table's extent, its hull in the table plane, seen through the input camera.
+  std::vector<cv::Point> outline;
+  for (const Eigen::Vector2d& p_T : scene.table_extent_T) {
+    const Eigen::Vector3d p_C = scene.X_CT * Eigen::Vector3d(p_T.x(), p_T.y(), 0.0);
+    cv::Point2f px;
+    if (!ProjectPoint(scene.intrinsics, p_C, &px)) continue;
+    outline.emplace_back(static_cast<int>(std::lround((px.x + 0.5) * b - 0.5)),
+                         static_cast<int>(std::lround((px.y + 0.5) * b - 0.5)));
+  }
+  if (outline.size() >= 3) {
+    cv::polylines(*image, outline, true, kWhite, 2, cv::LINE_AA);
+    legend.emplace_back("white outline: the table's observed extent (z_T = 0)");
+  }
+  return legend;
+}
+
 cv::Mat RenderPlanFigure(const PlanResult& result, const DepthImage& input, const Pose& X_WC,
-                         const PlannerConfig& config) {
+                         const PlannerConfig& config, const Scene* scene) {
   const int height = 480;
   cv::Mat left = ColorizeDepth(input.depth);
   char text[160];
+  const std::vector<std::string> overlay =
+      scene != nullptr && scene->status != SceneStatus::kNoTable ? DrawSceneOverlay(*scene, &left)
+                                                                  : std::vector<std::string>{};
   if (result.grasp) {
     DrawGrasp(input.intrinsics, X_WC.inverse() * result.grasp->X_WG, result.grasp->width, config.gripper,
               kGreen, &left);
@@ -149,10 +203,14 @@ cv::Mat RenderPlanFigure(const PlanResult& result, const DepthImage& input, cons
   std::snprintf(text, sizeof(text), "input depth  method=%s  status=%s", ToString(result.method),
                 ToString(result.status));
   Label(&left, text);
+  int row = 1;
   if (result.grasp) {
-    std::snprintf(text, sizeof(text), "grasp q=%.2f width=%.3f m", result.grasp->quality, result.grasp->width);
-    Label(&left, text, 1);
+    std::snprintf(text, sizeof(text), "green gripper: best grasp q=%.2f width=%.3f m", result.grasp->quality,
+                  result.grasp->width);
+    Label(&left, text, row++);
+    Label(&left, "yellow arrow: approach, the last 10 cm to the grasp", row++);
   }
+  for (const std::string& line : overlay) Label(&left, line, row++);
 
   cv::Mat middle;
   if (!result.view_depth.empty()) {
@@ -234,12 +292,15 @@ std::vector<std::string> PlanViewLegend(const PlanResult& result) {
   std::snprintf(text, sizeof(text), "top-%d quality %.3f (heat: max over angle/depth)", result.k,
                 result.direction_quality);
   lines.emplace_back(text);
-  if (result.grasps.size() > 1) {
+  if (result.grasps.size() > 2) {
     std::snprintf(text, sizeof(text), "green: best grasp, red: grasps 2-%zu", result.grasps.size());
     lines.emplace_back(text);
+  } else if (result.grasps.size() == 2) {
+    lines.emplace_back("green: best grasp, red: grasp 2");
   } else if (result.grasps.size() == 1) {
     lines.emplace_back("green: best grasp");
   }
+  if (!result.grasps.empty()) lines.emplace_back("yellow arrows: approach, the last 10 cm");
   return lines;
 }
 

@@ -38,9 +38,18 @@ std::vector<std::string> SeedsPolarLegend(const std::vector<DirectionSeed>& seed
 
 /// The --vis figure of `gads plan`: input depth with the grasp, the chosen
 /// view with its quality heat-map and grasps, and the polar direction plot.
-/// `X_WC`: pose of the input camera in the plan's world frame.
+/// `X_WC`: pose of the input camera in the plan's world frame. `scene`
+/// (borrowed; null: none): the frame's scene analysis, drawn over the input
+/// depth: the objects, the points above the table that are no objects (by
+/// reason), the containers and the table's extent, each in the legend.
 cv::Mat RenderPlanFigure(const PlanResult& result, const DepthImage& input,
-                         const Pose& X_WC, const PlannerConfig& config);
+                         const Pose& X_WC, const PlannerConfig& config,
+                         const Scene* scene = nullptr);
+
+/// Tints the pixels of `scene`'s objects, exclusions and containers on
+/// `image` (the input's size, BGR) and outlines the table's extent; returns
+/// the legend lines of what it drew.
+std::vector<std::string> DrawSceneOverlay(const Scene& scene, cv::Mat* image);
 
 /// The --vis figure of `gads seeds`: the seeds' source points and their
 /// normals drawn over the depth image, plus the polar plot of directions.

@@ -33,7 +33,8 @@ std::vector<std::string> TopLevelKeys(const YAML::Node& root) {
 }
 
 // A planner-only file: PlannerConfig's keys at the top level.
-FileConfig FromPlannerOnly(const YAML::Node& root, const std::vector<std::string>& keys) {
+FileConfig FromPlannerOnly(const YAML::Node& root, const std::vector<std::string>& keys,
+                           const std::string& camera) {
   const YAML::Node planner_keys = yaml::SaveToNode(PlannerConfig{});
   for (const auto& key : keys) {
     GADS_THROW_UNLESS(planner_keys[key],
@@ -41,7 +42,7 @@ FileConfig FromPlannerOnly(const YAML::Node& root, const std::vector<std::string
                                                 << ", or the planner keys of a planner-only file)");
   }
   FileConfig config;
-  config.planner = yaml::PlannerConfigFromNode(root, "");
+  config.planner = yaml::PlannerConfigFromNode(root, "", camera);
   return config;
 }
 
@@ -57,16 +58,17 @@ bool FileConfig::IsValid(std::string* error) const {
 
 const std::vector<std::string>& SectionNames() { return yaml::ConfigSectionNames(); }
 
-FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path) {
+FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path, const std::string& camera) {
   try {
     GADS_THROW_UNLESS(!root || root.IsNull() || root.IsMap(),
                       "expected a mapping of section names (" << SectionList() << ") to sections");
     FileConfig config;
+    config.planner = yaml::PlannerDefaultsFor(camera);
     if (!root || root.IsNull()) return config;
     const std::vector<std::string> keys = TopLevelKeys(root);
     bool sectioned = false;
     for (const auto& key : keys) sectioned = sectioned || IsSection(key);
-    if (!sectioned && !keys.empty()) return FromPlannerOnly(root, keys);
+    if (!sectioned && !keys.empty()) return FromPlannerOnly(root, keys, camera);
     for (const auto& key : keys) {
       GADS_THROW_UNLESS(IsSection(key), "unknown top-level key '" << key << "' (expected "
                                                                   << SectionList() << ")");
@@ -76,7 +78,10 @@ FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path) {
     if (const YAML::Node daemon = root["daemon"]) yaml::LoadFromNode(daemon, "daemon", &config.daemon);
     if (const YAML::Node sim = root["sim"]) yaml::LoadFromNode(sim, "sim", &config.sim);
     if (const YAML::Node planner = root["planner"]) {
+      const std::string preset = camera.empty() ? yaml::CameraPresetOf(planner) : camera;
+      config.planner = yaml::PlannerDefaultsFor(preset);
       yaml::LoadFromNode(planner, "planner", &config.planner);
+      config.planner.scene.camera = preset;
       std::string error;
       Checker checker(&error);
       checker.Nested("planner.", config.planner);  // "planner.k = 0: must be ..."
@@ -88,8 +93,8 @@ FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path) {
   }
 }
 
-FileConfig ReadConfigFile(const std::string& path) {
-  return ConfigFromNode(yaml::LoadFile(path), path);
+FileConfig ReadConfigFile(const std::string& path, const std::string& camera) {
+  return ConfigFromNode(yaml::LoadFile(path), path, camera);
 }
 
 std::string DumpConfig(const FileConfig& config) {

@@ -122,8 +122,11 @@ constexpr double kMaxPlausibleMedianDepth = 20.0;  // [m], LooksLikeMillimetres
 // Throws InputError when the depths read from `name` look like millimetres.
 void CheckDepthUnits(const cv::Mat& depth_m, const DepthReadOptions& options,
                      const std::string& name) {
-  if (const std::optional<double> median = LooksLikeMillimetres(depth_m, options.range)) {
-    GADS_THROW(name << ": " << MillimetreHint(*median, options.millimetre_fix));
+  // A median ten times too far (5 to 30 m) may be a far scene: AnalyzeScene's no_table message
+  // carries that hint; the clearer mistakes are refused here.
+  const std::optional<DepthUnitMistake> mistake = GuessDepthUnitMistake(depth_m, options.range);
+  if (mistake && mistake->factor != 0.1) {
+    GADS_THROW(name << ": " << DepthUnitHint(*mistake, options.millimetre_fix));
   }
 }
 
@@ -726,6 +729,59 @@ std::optional<double> LooksLikeMillimetres(const cv::Mat& depth_m, const DepthRa
   const double median = *mid;
   if (median > std::max(kMaxPlausibleMedianDepth, range.z_max)) return median;
   return std::nullopt;
+}
+
+namespace {
+
+// The median of the finite positive values of an evenly spaced subsample of 16k to 32k pixels.
+std::optional<double> MedianDepth(const cv::Mat& depth_m) {
+  if (depth_m.empty() || depth_m.type() != CV_32FC1) return std::nullopt;
+  const std::size_t total = depth_m.total();
+  const std::size_t stride = std::max<std::size_t>(1, total / 16384);
+  std::vector<float> values;
+  values.reserve(total / stride + 1);
+  const std::size_t cols = static_cast<std::size_t>(depth_m.cols);
+  for (std::size_t i = 0; i < total; i += stride) {
+    const float z = depth_m.ptr<float>(static_cast<int>(i / cols))[i % cols];
+    if (std::isfinite(z) && z > 0.0f) values.push_back(z);
+  }
+  if (values.empty()) return std::nullopt;
+  auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
+}  // namespace
+
+std::optional<DepthUnitMistake> GuessDepthUnitMistake(const cv::Mat& depth_m, const DepthRange& range) {
+  const std::optional<double> median = MedianDepth(depth_m);
+  if (!median || (*median >= range.z_min && *median <= range.z_max)) return std::nullopt;
+  auto at_a_table = [&](double z) { return z >= std::max(0.2, range.z_min) && z <= std::min(3.0, range.z_max); };
+  if (*median > std::max(kMaxPlausibleMedianDepth, range.z_max) && at_a_table(*median * 0.001)) {
+    return DepthUnitMistake{*median, 0.001, "millimetres"};
+  }
+  struct Candidate {
+    double factor;
+    const char* unit;
+  };
+  const Candidate candidates[] = {{0.0001, "0.1 mm units"}, {0.01, "centimetres"}, {0.1, "0.1 mm units read as millimetres"},
+                                  {0.001, "millimetres"}, {1000.0, "metres read as millimetres"}};
+  for (const Candidate& c : candidates) {
+    if (at_a_table(*median * c.factor)) return DepthUnitMistake{*median, c.factor, c.unit};
+  }
+  return std::nullopt;
+}
+
+std::string DepthUnitHint(const DepthUnitMistake& mistake, const std::string& millimetre_fix) {
+  if (mistake.unit == "millimetres" && mistake.factor == 0.001 && mistake.median > kMaxPlausibleMedianDepth) {
+    return MillimetreHint(mistake.median, millimetre_fix);
+  }
+  std::ostringstream s;
+  s << "depth looks like " << mistake.unit << " (median " << std::fixed << std::setprecision(mistake.median < 0.1 ? 4 : 1)
+    << mistake.median << " 'm', outside the valid range): multiply the depth scale (metres per depth unit) by "
+    << std::defaultfloat << mistake.factor << ", which puts the median at " << std::setprecision(3)
+    << mistake.median * mistake.factor << " m";
+  return s.str();
 }
 
 std::string MillimetreHint(double median, const std::string& fix) {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "gads/core/check.h"
+#include "gads/core/depth_filter.h"
 #include "gads/core/grasp_collision.h"
 #include "gads/core/learned_quality_model.h"
 #include "gads/core/limits.h"
@@ -447,7 +448,41 @@ Scene AnalyzeFrame(const DepthImage& image, const Pose* X_WC, const SceneConfig&
 
 // The counts of `scene` a PlanResult reports.
 SceneSummary SummaryOf(const Scene& scene) {
-  return {static_cast<int>(scene.object_indices.size()), scene.containers, scene.container_points};
+  return {static_cast<int>(scene.object_indices.size()), scene.containers, scene.container_points,
+          scene.binning, scene.filtered, scene.excluded, scene.objects};
+}
+
+// True when some observed points above the table are no grasp targets (a target mask, a
+// container's walls, the robot itself, points beyond the table): the views are then labelled,
+// and a grasp centre must show an object point.
+bool NeedsLabelledViews(const Scene& scene, bool targeted) {
+  return targeted || scene.containers > 0 || scene.excluded.total() > 0;
+}
+
+// A pixel of the working resolution (binned by `binning`) in the input image's pixels.
+Eigen::Vector2d InputPixel(const Eigen::Vector2d& working, int binning) {
+  return binning * working + Eigen::Vector2d::Constant(0.5 * (binning - 1));
+}
+
+// The plan's input pixels in the input image's resolution (they were computed at the working
+// resolution of the scene).
+void ToInputResolution(int binning, PlanResult* result) {
+  if (binning == 1) return;
+  for (Grasp6& g : result->grasps) g.input_pixel = InputPixel(g.input_pixel, binning);
+  if (result->grasp) result->grasp->input_pixel = InputPixel(result->grasp->input_pixel, binning);
+  for (AlternativeGrasp& a : result->alternatives) a.grasp.input_pixel = InputPixel(a.grasp.input_pixel, binning);
+}
+
+// The target mask binned to the scene's working resolution.
+cv::Mat WorkingMask(const cv::Mat& target, const Scene& scene) {
+  if (target.empty() || scene.binning == 1) return target;
+  GADS_THROW_UNLESS(target.type() == CV_8UC1 && target.cols / scene.binning == scene.cloud.width &&
+                        target.rows / scene.binning == scene.cloud.height,
+                    "target_mask must be an 8-bit single-channel image of the input's "
+                        << scene.cloud.width * scene.binning << " x " << scene.cloud.height * scene.binning
+                        << " pixels (got " << target.cols << " x " << target.rows << ", "
+                        << target.channels() << " channel(s), depth code " << target.depth() << ")");
+  return BinMask(target, scene.binning);
 }
 
 // Per-call working memory for concurrent Plan() calls (a const Planner is
@@ -1032,15 +1067,13 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC, const PlanOp
   result.scene = SummaryOf(scene);
   const bool targeted = !options.target_mask.empty();
   if (MarkUnusableScene(scene, "", &result) ||
-      (targeted && !RestrictToTarget(options.target_mask, config_.scene.table.min_object_points,
-                                     &scene, &result))) {
+      (targeted && !RestrictToTarget(WorkingMask(options.target_mask, scene),
+                                     config_.scene.table.min_object_points, &scene, &result))) {
     result.timing_ms.total = MillisecondsSince(start);
     return result;
   }
   const Hemisphere hemisphere(scene.X_TC(), config_.hemisphere);
-  // Labelled views (centres must show an object point) when some observed
-  // points are not grasp targets: a target mask or a container's walls.
-  const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted || scene.containers > 0);
+  const Reprojector reprojector(scene, config_.reprojection, nullptr, NeedsLabelledViews(scene, targeted));
   const std::optional<Reprojector> small_views = SelectionReprojector(scene, reprojector, config_);
   // Full-size selection views are kept (one per worker), so the chosen one is not evaluated twice.
   const LeasePool<KeptViews>::Lease kept = impl_->kept_views.Borrow();
@@ -1055,6 +1088,7 @@ PlanResult Planner::Plan(const DepthImage& image, const Pose* X_WC, const PlanOp
                          &result);
   if (unscored) result.directions.front().quality = result.direction_quality;
   impl_->AddAlternatives(scene, reprojector, hemisphere, keep ? kept.get() : nullptr, &result);
+  ToInputResolution(scene.binning, &result);
   result.timing_ms.total = MillisecondsSince(start);
   return result;
 }
@@ -1104,8 +1138,8 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   result.scene = SummaryOf(scene);
   const bool targeted = !options.target_mask.empty();
   if (MarkUnusableScene(scene, kSecondSight, &result) ||
-      (targeted && !RestrictToTarget(options.target_mask, config_.scene.table.min_object_points,
-                                     &scene, &result))) {
+      (targeted && !RestrictToTarget(WorkingMask(options.target_mask, scene),
+                                     config_.scene.table.min_object_points, &scene, &result))) {
     result.timing_ms.total = MillisecondsSince(start);
     return result;
   }
@@ -1115,12 +1149,11 @@ PlanResult Planner::PlanSecondSight(const DepthImage& image, const Pose& X_WV,
   if (fuse) {
     for (const Scene& s : earlier_scenes) earlier.push_back(&s);
   }
-  // Labelled views (centres must show an object point) when some observed
-  // points are not grasp targets: a target mask or a container's walls.
-  const Reprojector reprojector(scene, config_.reprojection, nullptr, targeted || scene.containers > 0);
+  const Reprojector reprojector(scene, config_.reprojection, nullptr, NeedsLabelledViews(scene, targeted));
   const ViewScore score = impl_->AddGraspsOfView(scene, reprojector, scene.X_TC(), direction, kSecondSight,
                                                  nullptr, &result, earlier);
   result.directions.push_back({direction, score.quality, 0});
+  ToInputResolution(scene.binning, &result);
   result.timing_ms.total = MillisecondsSince(start);
   return result;
 }

@@ -11,7 +11,10 @@
 #include <utility>
 #include <vector>
 
+#include <iomanip>
+
 #include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
 // The three PCL templates used here (integral-image normals, RANSAC, the plane model) are
 // instantiated in this file from PCL's headers rather than taken from libpcl_features and
 // libpcl_sample_consensus: loading those two libraries (hundreds of thousands of relocations)
@@ -25,6 +28,7 @@
 #include <pcl/sample_consensus/ransac.h>
 #include <pcl/sample_consensus/sac_model_plane.h>
 
+#include "gads/core/camera_preset.h"
 #include "gads/core/check.h"
 #include "gads/core/depth_io.h"
 #include "gads/core/validate.h"
@@ -189,6 +193,11 @@ bool TableConfig::IsValid(std::string* error) const {
   }
   c.Require(height_ok, "max_object_height", max_object_height, height_what.c_str());
   c.Require(min_object_points >= 1, "min_object_points", min_object_points, "must be >= 1");
+  c.Require(surface_slope >= 0 && surface_slope < M_PI / 2, "surface_slope", surface_slope,
+            "must lie in [0, pi/2) (0: off)");
+  c.Require(min_cluster_points >= 1, "min_cluster_points", min_cluster_points, "must be >= 1");
+  c.Require(max_world_tilt > 0 && max_world_tilt <= M_PI, "max_world_tilt", max_world_tilt,
+            "must lie in (0, pi]");
   if (workspace) {
     c.Nested("workspace: ", workspace->frame == WorkspaceFrame::kTable || workspace->frame == WorkspaceFrame::kWorld,
              "frame must be table or world");
@@ -216,10 +225,34 @@ bool NormalConfig::IsValid(std::string* error) const {
 
 bool SceneConfig::IsValid(std::string* error) const {
   Checker c(error);
+  if (!camera.empty()) {
+    std::string why;
+    try {
+      FindCameraPreset(camera);
+    } catch (const InputError& e) {
+      why = e.what();
+    }
+    c.Nested("camera: ", why.empty(), why);
+  }
   c.Nested("range.", range);
+  c.Require(working_pixels >= 1000, "working_pixels", working_pixels, "must be >= 1000");
+  c.Nested("filter.", filter);
   c.Nested("table.", table);
   c.Nested("normals.", normals);
   c.Nested("containers.", containers);
+  if (self_mask) {
+    c.Nested("self_mask: ", self_mask->min_C.allFinite() && self_mask->max_C.allFinite(),
+             "min and max must be finite");
+    const bool ordered = (self_mask->min_C.array() < self_mask->max_C.array()).all();
+    std::string order_why;
+    if (!ordered) {
+      std::ostringstream s;
+      s << "min = (" << self_mask->min_C.transpose() << ") must be < max = ("
+        << self_mask->max_C.transpose() << ") in every axis (metres in the camera frame C)";
+      order_why = s.str();
+    }
+    c.Nested("self_mask: ", ordered, order_why);
+  }
   return c.ok();
 }
 
@@ -291,12 +324,20 @@ void ValidateInputs(const DepthImage& image, const Pose* X_WC, const SceneConfig
   }
 }
 
-// A scene with the sanitized depth and its organized cloud; NaN normals, empty mask, no table.
-Scene SanitizedScene(const DepthImage& image, const Pose* X_WC, const DepthRange& range) {
+// A scene with the depth at the working resolution, sanitized and filtered, and its organized
+// cloud; NaN normals, empty mask, no table.
+Scene SanitizedScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config) {
   Scene scene;
-  scene.intrinsics = image.intrinsics;
-  scene.depth = image.depth.clone();
-  scene.valid_points = SanitizeDepth(range, &scene.depth);
+  scene.binning = WorkingResolutionFactor(image.depth.cols, image.depth.rows, config.working_pixels);
+  const DepthImage working = BinDepthImage(image, scene.binning);
+  scene.intrinsics = working.intrinsics;
+  scene.depth = scene.binning == 1 ? working.depth.clone() : working.depth;
+  scene.valid_points = SanitizeDepth(config.range, &scene.depth);
+  const auto filter_start = std::chrono::steady_clock::now();
+  scene.filtered = FilterDepth(config.filter, scene.intrinsics, &scene.depth);
+  scene.timing_ms.filter =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - filter_start).count();
+  scene.valid_points -= scene.filtered.mixed_pixels + scene.filtered.speckle_pixels;
   scene.cloud = DepthToOrganizedCloud(scene.depth, scene.intrinsics);
   scene.normals_C.assign(scene.cloud.points_C.size(), Eigen::Vector3f(kNaN, kNaN, kNaN));
   scene.object_mask = cv::Mat::zeros(scene.cloud.height, scene.cloud.width, CV_8UC1);
@@ -670,8 +711,14 @@ bool EnoughValidPixels(size_t num_valid, int min_inliers, const cv::Mat& raw_dep
   if (static_cast<int>(num_valid) >= min_inliers) return true;
   std::string message = "no table: only " + std::to_string(num_valid) +
                         " valid depth pixels (need at least " + std::to_string(min_inliers) + ")";
-  if (const std::optional<double> median = LooksLikeMillimetres(raw_depth, range)) {
-    message += "; " + MillimetreHint(*median, "set the depth scale to 0.001 m per unit or send metres");
+  const DepthFilterStats& f = scene->filtered;
+  if (f.mixed_pixels + f.speckle_pixels > 0) {
+    message += "; the depth filter dropped " + std::to_string(f.mixed_pixels) + " mixed pixels and " +
+               std::to_string(f.speckle_pixels) + " in " + std::to_string(f.speckles) +
+               " speckles (scene.filter)";
+  }
+  if (const std::optional<DepthUnitMistake> mistake = GuessDepthUnitMistake(raw_depth, range)) {
+    message += "; " + DepthUnitHint(*mistake, "set the depth scale to 0.001 m per unit or send metres");
   }
   SetOutcome(SceneStatus::kNoTable, message, scene);
   return false;
@@ -700,6 +747,207 @@ std::string OkMessage(int table_inliers, size_t num_valid, size_t num_objects) {
   msg << "ok: table with " << table_inliers << " of " << num_valid << " valid points, "
       << num_objects << " object points";
   return msg.str();
+}
+
+// Removes from the object points (and `mask`) those for which `drop(i)` holds, marking them
+// with `code` in `exclusion`; returns how many.
+template <typename Drop>
+int RemoveObjectPoints(std::vector<int>* object_indices, cv::Mat* mask, cv::Mat* exclusion,
+                       ExclusionCode code, Drop drop) {
+  const size_t before = object_indices->size();
+  object_indices->erase(std::remove_if(object_indices->begin(), object_indices->end(),
+                                       [&](int i) {
+                                         if (!drop(i)) return false;
+                                         mask->data[i] = 0;
+                                         exclusion->data[i] = code;
+                                         return true;
+                                       }),
+                        object_indices->end());
+  return static_cast<int>(before - object_indices->size());
+}
+
+// Object points inside the self mask (the robot's own parts in C) are no object points.
+int ExcludeSelf(const std::optional<SelfMask>& self, const std::vector<Eigen::Vector3f>& points,
+                std::vector<int>* object_indices, cv::Mat* mask, cv::Mat* exclusion) {
+  if (!self) return 0;
+  return RemoveObjectPoints(object_indices, mask, exclusion, kExcludedSelf,
+                            [&](int i) { return self->Contains(points[i].cast<double>()); });
+}
+
+// The pixel distance over which ExcludeTableSurface measures a surface's slope: long enough
+// that a sensor's depth quantization (a millimetre at 0.7 m) does not look like a slope.
+constexpr int kSlopeBaseline = 3;
+
+// True when the surface at pixel i rises (or falls) by less than `tan_slope` times the distance
+// along the table plane (normal n) to each of the pixels kSlopeBaseline away along u and v;
+// false when one of them is missing or outside the image (a depth edge, a hole, the border:
+// not known to be gentle).
+bool GentlePixel(const std::vector<Eigen::Vector3f>& points, int width, int i,
+                 const Eigen::Vector3f& n, float tan_slope) {
+  const int size = static_cast<int>(points.size());
+  const int u = i % width;
+  const int offsets[4] = {-kSlopeBaseline, kSlopeBaseline, -kSlopeBaseline * width, kSlopeBaseline * width};
+  for (int k = 0; k < 4; ++k) {
+    const int j = i + offsets[k];
+    if (j < 0 || j >= size || (k < 2 && (u + offsets[k] < 0 || u + offsets[k] >= width))) return false;
+    if (!std::isfinite(points[j].z())) return false;
+    const Eigen::Vector3f d = points[j] - points[i];
+    const float dh = n.dot(d);
+    const float along = std::sqrt(std::max(0.0f, d.squaredNorm() - dh * dh));
+    if (std::abs(dh) > tan_slope * along) return false;
+  }
+  return true;
+}
+
+// The table's surface beyond its plane: object points whose own slope is below surface_slope
+// (GentlePixel), reached from a table inlier through 4-neighbours that are such points too (a
+// warped top, the far edge bending up). They are no object points. Each point's own slope
+// counts, not the steps of the path, which could climb any slope sideways.
+int ExcludeTableSurface(const std::vector<Eigen::Vector3f>& points, int width, const Plane& table,
+                        const TableConfig& tc, std::vector<int>* object_indices, cv::Mat* mask,
+                        cv::Mat* exclusion) {
+  if (tc.surface_slope <= 0.0 || object_indices->empty()) return 0;
+  const int size = static_cast<int>(points.size());
+  const Eigen::Vector3f n = table.n.cast<float>();
+  const float tan_slope = static_cast<float>(std::tan(tc.surface_slope));
+  auto is_table = [&](int j) {
+    return std::isfinite(points[j].z()) && std::abs(table.Distance(points[j])) <= tc.ransac_distance;
+  };
+  auto neighbours = [&](int i, auto visit) {
+    const int u = i % width;
+    if (u > 0) visit(i - 1);
+    if (u + 1 < width) visit(i + 1);
+    if (i >= width) visit(i - width);
+    if (i + width < size) visit(i + width);
+  };
+  // 0: not judged yet, 1: steep or not an object point, 2: on the table's surface, 3: gentle,
+  // not reached yet.
+  std::vector<std::uint8_t> state(points.size(), 0);
+  auto joins = [&](int j) {
+    if (state[j] == 0) {
+      state[j] = mask->data[j] != 0 && GentlePixel(points, width, j, n, tan_slope) ? 3 : 1;
+    }
+    return state[j] == 3;  // gentle and not yet on the surface
+  };
+  std::vector<int> stack;
+  for (int i : *object_indices) {
+    bool touches_table = false;
+    neighbours(i, [&](int j) { touches_table = touches_table || is_table(j); });
+    if (touches_table && joins(i)) {
+      state[i] = 2;
+      stack.push_back(i);
+    }
+  }
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    neighbours(i, [&](int j) {
+      if (!joins(j)) return;
+      state[j] = 2;
+      stack.push_back(j);
+    });
+  }
+  return RemoveObjectPoints(object_indices, mask, exclusion, kExcludedTableSurface,
+                            [&](int i) { return state[i] == 2; });
+}
+
+// The table's observed extent: the convex hull, in T's x-y plane, of its inliers (every
+// stride-th, at most about 20000).
+std::vector<cv::Point2f> TableExtent(const std::vector<Eigen::Vector3f>& points,
+                                     const std::vector<int>& valid, const Plane& table,
+                                     double threshold, const Pose& X_TC) {
+  const Eigen::Matrix3f R_TC = X_TC.linear().cast<float>();
+  const Eigen::Vector3f p_TC = X_TC.translation().cast<float>();
+  const size_t stride = std::max<size_t>(1, valid.size() / 20000);
+  std::vector<cv::Point2f> inliers;
+  for (size_t k = 0; k < valid.size(); k += stride) {
+    const Eigen::Vector3f& p = points[valid[k]];
+    if (std::abs(table.Distance(p)) > threshold) continue;
+    const Eigen::Vector3f p_T = R_TC * p + p_TC;
+    inliers.emplace_back(p_T.x(), p_T.y());
+  }
+  std::vector<cv::Point2f> hull;
+  if (inliers.size() >= 3) cv::convexHull(inliers, hull);
+  return hull;
+}
+
+// Object points whose foot in the table plane lies outside the table's extent are no object
+// points.
+int ExcludeOutsideTable(const std::vector<cv::Point2f>& hull, const std::vector<Eigen::Vector3f>& points,
+                        const Pose& X_TC, std::vector<int>* object_indices, cv::Mat* mask, cv::Mat* exclusion) {
+  if (hull.size() < 3) return 0;
+  const Eigen::Matrix3f R_TC = X_TC.linear().cast<float>();
+  const Eigen::Vector3f p_TC = X_TC.translation().cast<float>();
+  return RemoveObjectPoints(object_indices, mask, exclusion, kExcludedOutsideTable, [&](int i) {
+    const Eigen::Vector3f p_T = R_TC * points[i] + p_TC;
+    return cv::pointPolygonTest(hull, cv::Point2f(p_T.x(), p_T.y()), false) < 0;
+  });
+}
+
+// Clusters the object points (8-connected pixels whose depths differ by less than the
+// filter's one-pixel MaxDepthStep); drops the clusters under min_cluster_points (returns how
+// many points) and lists the others in `objects`, largest first.
+int ClusterObjects(const std::vector<Eigen::Vector3f>& points, int width, const Plane& table,
+                   const Pose& X_WC, const SceneConfig& config, double focal,
+                   std::vector<int>* object_indices, cv::Mat* mask, cv::Mat* exclusion,
+                   std::vector<SceneObject>* objects) {
+  objects->clear();
+  const int size = static_cast<int>(points.size());
+  std::vector<std::uint8_t> seen(points.size(), 0), small(points.size(), 0);
+  std::vector<int> stack, piece;
+  for (int start : *object_indices) {
+    if (seen[start] != 0) continue;
+    piece.clear();
+    stack.assign(1, start);
+    seen[start] = 1;
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      piece.push_back(i);
+      const float limit = static_cast<float>(MaxDepthStep(config.filter, focal, points[i].z(), 1.0));
+      const int u = i % width;
+      for (int dv = -1; dv <= 1; ++dv) {
+        for (int du = -1; du <= 1; ++du) {
+          const int j = i + dv * width + du;
+          if (j < 0 || j >= size || u + du < 0 || u + du >= width) continue;
+          if (seen[j] != 0 || mask->data[j] == 0 || std::abs(points[j].z() - points[i].z()) > limit) continue;
+          seen[j] = 1;
+          stack.push_back(j);
+        }
+      }
+    }
+    if (static_cast<int>(piece.size()) < config.table.min_cluster_points) {
+      for (int i : piece) small[i] = 1;
+      continue;
+    }
+    SceneObject object;
+    object.points = static_cast<int>(piece.size());
+    object.pixel = *std::min_element(piece.begin(), piece.end());
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int i : piece) {
+      sum += points[i].cast<double>();
+      object.height = std::max(object.height, table.Distance(points[i]));
+    }
+    object.centroid_W = X_WC * (sum / static_cast<double>(piece.size()));
+    objects->push_back(object);
+  }
+  std::stable_sort(objects->begin(), objects->end(),
+                   [](const SceneObject& a, const SceneObject& b) { return a.points > b.points; });
+  return RemoveObjectPoints(object_indices, mask, exclusion, kExcludedSmallCluster,
+                            [&](int i) { return small[i] != 0; });
+}
+
+// The angle [rad] between the table's normal z_T (of X_CT) seen through a camera rotation R_WC
+// and +z_W.
+double WorldTilt(const Eigen::Matrix3d& R_WC, const Pose& X_CT) {
+  const Eigen::Vector3d n_W = R_WC * X_CT.linear().col(2);
+  return std::acos(std::clamp(n_W.z(), -1.0, 1.0));
+}
+
+std::string Degrees(double rad) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(1) << rad * 180.0 / M_PI << " deg";
+  return s.str();
 }
 
 }  // namespace
@@ -743,6 +991,59 @@ int RemoveEarlierContainerPoints(const Scene& earlier, double depth_jump, Scene*
   return removed;
 }
 
+void CheckTableUpInWorld(const Pose& X_WC, const Pose& X_CT, const TableConfig& config) {
+  if (!config.world_z_up) return;
+  const double tilt = WorldTilt(X_WC.linear(), X_CT);
+  if (tilt <= config.max_world_tilt) return;
+  const Eigen::Vector3d n_W = X_WC.linear() * X_CT.linear().col(2);
+  auto shown2 = [](double v) { return std::abs(v) < 0.005 ? 0.0 : v; };  // no "-0.00"
+  std::ostringstream why;
+  why << std::fixed << std::setprecision(2) << "camera pose X_WC: the table's normal is (" << shown2(n_W.x())
+      << ", " << shown2(n_W.y()) << ", " << shown2(n_W.z()) << ") in W, " << Degrees(tilt)
+      << " from +z_W (scene.table.max_world_tilt = " << Degrees(config.max_world_tilt)
+      << "; W must have z up): ";
+  Eigen::Quaterniond q(X_WC.linear());
+  q.normalize();
+  // The same four numbers [w, x, y, z] read as [x, y, z, w] (ROS order).
+  const Eigen::Quaterniond as_xyzw(q.z(), q.w(), q.x(), q.y());
+  const double tilt_xyzw = WorldTilt(as_xyzw.normalized().toRotationMatrix(), X_CT);
+  const double tilt_inverse = WorldTilt(X_WC.linear().transpose(), X_CT);
+  if (tilt_xyzw <= config.max_world_tilt) {
+    const double sign = q.z() < 0 ? -1.0 : 1.0;  // the one with w >= 0
+    auto shown = [&](double v) { return std::abs(v) < 5e-7 ? 0.0 : sign * v; };  // no "-0"
+    why << std::defaultfloat << std::setprecision(6)
+        << "its quaternion_wxyz looks like x,y,z,w (ROS order): write [w, x, y, z] = [" << shown(q.z())
+        << ", " << shown(q.w()) << ", " << shown(q.x()) << ", " << shown(q.y()) << "] (read so, the table is "
+        << Degrees(tilt_xyzw) << " from +z_W)";
+  } else if (tilt_inverse <= config.max_world_tilt) {
+    why << "it looks like X_CW (the world in the camera): its inverse puts the table "
+        << Degrees(tilt_inverse) << " from +z_W; give X_WC, the camera in the world";
+  } else {
+    why << "give X_WC of the camera's optical frame (x right, y down, z forward) in a world frame with "
+           "z up (docs/frames.md), or set scene.table.world_z_up: false for a world frame that is not "
+           "gravity-aligned";
+  }
+  GADS_THROW(why.str());
+}
+
+double DistanceInFrontOfSurface(const Scene& scene, const Eigen::Vector3d& p_C, double radius) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!(p_C.z() > 0.0) || scene.cloud.width == 0) return nan;
+  const CameraIntrinsics& k = scene.intrinsics;
+  const Eigen::Vector2d uv = k.Project(p_C);
+  const int u0 = static_cast<int>(std::lround(uv.x())), v0 = static_cast<int>(std::lround(uv.y()));
+  if (u0 < 0 || v0 < 0 || u0 >= scene.cloud.width || v0 >= scene.cloud.height) return nan;
+  const int r = std::max(0, static_cast<int>(std::ceil(radius * std::max(k.fx, k.fy) / p_C.z())));
+  float nearest = std::numeric_limits<float>::infinity();
+  for (int v = std::max(0, v0 - r); v <= std::min(scene.cloud.height - 1, v0 + r); ++v) {
+    for (int u = std::max(0, u0 - r); u <= std::min(scene.cloud.width - 1, u0 + r); ++u) {
+      const float z = scene.cloud.points_C[static_cast<size_t>(v) * scene.cloud.width + u].z();
+      if (std::isfinite(z)) nearest = std::min(nearest, z);
+    }
+  }
+  return std::isfinite(nearest) ? nearest - p_C.z() : nan;
+}
+
 Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config) {
   SceneScratch scratch;
   return AnalyzeScene(image, X_WC, config, &scratch);
@@ -761,13 +1062,13 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
   // one unless the program called QuietPclConsole() in main().
   StageClock clock;
   ValidateInputs(image, X_WC, config);
-  Scene scene = SanitizedScene(image, X_WC, config.range);
+  Scene scene = SanitizedScene(image, X_WC, config);
   const std::vector<Eigen::Vector3f>& points = scene.cloud.points_C;
   SceneScratch::Buffers& scratch = *scene_scratch->buffers_;
   const std::vector<int>& valid = scratch.valid;
   const TableConfig& tc = config.table;
   CollectValidPixels(points, &scratch.valid);
-  scene.timing_ms.sanitize = clock.Lap();
+  scene.timing_ms.sanitize = clock.Lap() - scene.timing_ms.filter;
   const int min_inliers = MinTableInliers(tc.min_table_fraction, valid.size());
   if (!EnoughValidPixels(valid.size(), min_inliers, image.depth, config.range, &scene)) {
     return clock.Finish(&scene);
@@ -784,6 +1085,7 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
     return clock.Finish(&scene);
   }
   SetTable(*table, X_WC, &scene);
+  if (X_WC != nullptr) CheckTableUpInWorld(*X_WC, scene.X_CT, tc);
   if (stages == SceneStages::kTable) {
     SetOutcome(SceneStatus::kOk,
                OkMessage(table->counts.inliers, valid.size(), 0) + " (objects not analysed)",
@@ -793,12 +1095,30 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC, const SceneConfig&
 
   SelectObjectPoints(points, valid, table->plane, scene.X_TC(), tc, scene.X_WT(), &scene.object_indices,
                      &scene.object_mask);
+  const int width = scene.cloud.width;
+  ExcludedPoints& excluded = scene.excluded;
+  scene.exclusion = cv::Mat::zeros(scene.cloud.height, width, CV_8UC1);
+  excluded.self =
+      ExcludeSelf(config.self_mask, points, &scene.object_indices, &scene.object_mask, &scene.exclusion);
+  excluded.table_surface = ExcludeTableSurface(points, width, table->plane, tc, &scene.object_indices,
+                                               &scene.object_mask, &scene.exclusion);
   const ContainerResult containers =
-      RemoveContainers(points, image.depth.cols, image.depth.rows, scene.X_TC(), config.containers,
+      RemoveContainers(points, width, scene.cloud.height, scene.X_TC(), config.containers,
                        &scene.object_indices, &scene.object_mask, &scratch.containers,
                        &scene.container_indices);
   scene.containers = containers.containers;
   scene.container_points = containers.container_points;
+  if (tc.within_extent) {
+    const std::vector<cv::Point2f> hull =
+        TableExtent(points, valid, table->plane, tc.ransac_distance, scene.X_TC());
+    for (const cv::Point2f& p : hull) scene.table_extent_T.emplace_back(p.x, p.y);
+    excluded.outside_table = ExcludeOutsideTable(hull, points, scene.X_TC(), &scene.object_indices,
+                                                 &scene.object_mask, &scene.exclusion);
+  }
+  excluded.small_clusters =
+      ClusterObjects(points, width, table->plane, scene.X_WC, config,
+                     std::sqrt(scene.intrinsics.fx * scene.intrinsics.fy), &scene.object_indices,
+                     &scene.object_mask, &scene.exclusion, &scene.objects);
   scene.timing_ms.objects = clock.Lap();
   if (!EnoughObjectPoints(tc.min_object_points, &scene)) return clock.Finish(&scene);
   if (stages == SceneStages::kObjects) {

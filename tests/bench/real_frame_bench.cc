@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <opencv2/imgproc.hpp>
 
 #include "gads/core/depth_io.h"
 #include "gads/core/hemisphere.h"
@@ -81,7 +82,7 @@ void BM_RealScene(benchmark::State& state) {
   const RealSet& set = Set(static_cast<int>(state.range(0)));
   if (!Usable(set, state)) return;
   SceneScratch scratch;
-  Samples total, table, objects, normals, sanitize;
+  Samples total, table, objects, normals, sanitize, filter;
   size_t i = 0;
   for (auto _ : state) {
     const Scene scene = AnalyzeScene(set.frames[i++ % set.frames.size()], &set.X_WC,
@@ -89,12 +90,14 @@ void BM_RealScene(benchmark::State& state) {
     benchmark::DoNotOptimize(scene.object_indices.data());
     total.Add(scene.timing_ms.total);
     sanitize.Add(scene.timing_ms.sanitize);
+    filter.Add(scene.timing_ms.filter);
     table.Add(scene.timing_ms.table);
     objects.Add(scene.timing_ms.objects);
     normals.Add(scene.timing_ms.normals);
   }
   total.Report(state);
   state.counters["sanitize_p50_ms"] = sanitize.Percentile(0.5);
+  state.counters["filter_p50_ms"] = filter.Percentile(0.5);
   state.counters["table_p50_ms"] = table.Percentile(0.5);
   state.counters["objects_p50_ms"] = objects.Percentile(0.5);
   state.counters["normals_p50_ms"] = normals.Percentile(0.5);
@@ -247,6 +250,56 @@ BENCHMARK(BM_RealPlan)
     ->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The shared 640 x 480 frame as a 1280 x 720 camera would see it (each pixel repeated 2 x 2,
+// the middle 720 rows): the native resolution of the most common RealSense mode.
+DepthImage As1280x720(const DepthImage& vga) {
+  DepthImage out;
+  cv::Mat doubled;
+  cv::resize(vga.depth, doubled, cv::Size(), 2.0, 2.0, cv::INTER_NEAREST);
+  const int top = (doubled.rows - 720) / 2;
+  out.depth = doubled.rowRange(top, top + 720).clone();
+  out.intrinsics = vga.intrinsics;
+  out.intrinsics.width = 1280;
+  out.intrinsics.height = 720;
+  out.intrinsics.fx *= 2;
+  out.intrinsics.fy *= 2;
+  out.intrinsics.cx = 2 * vga.intrinsics.cx + 0.5;
+  out.intrinsics.cy = 2 * vga.intrinsics.cy + 0.5 - top;
+  return out;
+}
+
+// A warm plan with the default config, no workspace box and no self mask (what a new user
+// runs), on the clutter frames at their own 640 x 480 (arg 0) and as 1280 x 720 frames
+// (arg 1): total p50/p95 and the stage p50s of the scene analysis.
+void BM_RealPlanDefaultConfig(benchmark::State& state) {
+  const RealSet& set = Set(0);
+  if (!Usable(set, state)) return;
+  static const Planner* planner = new Planner(PlannerConfig{});
+  std::vector<DepthImage> frames;
+  for (const DepthImage& f : set.frames) frames.push_back(state.range(0) == 1 ? As1280x720(f) : f);
+  Samples total, scene, selection, grasps, filter, objects;
+  size_t i = 0;
+  for (auto _ : state) {
+    const PlanResult r = planner->Plan(frames[i++ % frames.size()], &set.X_WC);
+    benchmark::DoNotOptimize(r.direction_quality);
+    total.Add(r.timing_ms.total);
+    scene.Add(r.timing_ms.scene);
+    selection.Add(r.timing_ms.selection);
+    grasps.Add(r.timing_ms.grasps);
+    filter.Add(r.timing_ms.scene_stages.filter);
+    objects.Add(r.timing_ms.scene_stages.objects);
+  }
+  total.Report(state);
+  state.counters["scene_p50_ms"] = scene.Percentile(0.5);
+  state.counters["scene_p95_ms"] = scene.Percentile(0.95);
+  state.counters["filter_p50_ms"] = filter.Percentile(0.5);
+  state.counters["objects_p50_ms"] = objects.Percentile(0.5);
+  state.counters["selection_p50_ms"] = selection.Percentile(0.5);
+  state.counters["grasps_p50_ms"] = grasps.Percentile(0.5);
+  state.SetLabel(state.range(0) == 1 ? "clutter 1280x720" : "clutter 640x480");
+}
+BENCHMARK(BM_RealPlanDefaultConfig)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The second sight: planning on the frame seen from the chosen viewpoint (here the
 // overview plan's own virtual view of it, as a 256 x 256 depth image).

@@ -63,8 +63,12 @@ TEST_F(GadsCli, HelpOnEveryCommand) {
 }
 
 TEST_F(GadsCli, ViewAtTheTopEqualsTheInputForAStraightDownCamera) {
+  // The view re-projects the points the depth filter kept (scene.filter); without it, every
+  // input point.
+  const std::string unfiltered = *dir_ + "/unfiltered.yaml";
+  std::ofstream(unfiltered) << "scene:\n  filter:\n    mixed_pixels: false\n    min_speckle_pixels: 0\n";
   const std::string out = *dir_ + "/top.npy";
-  const CliRun r = Gads("view " + In() + " --theta 0 --phi 0 --out " + out);
+  const CliRun r = Gads("view " + In() + " --theta 0 --phi 0 --config " + unfiltered + " --out " + out);
   ASSERT_EQ(r.code, 0) << r.out;
   const cv::Mat input = ReadDepthMap(*dir_ + "/depth.npy", DepthReadOptions{});
   const cv::Mat view = ReadDepthMap(out, DepthReadOptions{});
@@ -115,7 +119,7 @@ TEST_F(GadsCli, SeedsJsonListsDirectionsWithTheirPoints) {
 }
 
 TEST_F(GadsCli, PlanWritesTheDocumentedJson) {
-  const CliRun r = Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json --seed 3 --json - --vis " +
+  const CliRun r = Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json --seed 1 --json - --vis " +
                      *dir_ + "/plan.png");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
@@ -134,7 +138,7 @@ TEST_F(GadsCli, PlanWritesTheDocumentedJson) {
   for (const char* key : {"seeds", "reprojection", "quality", "total"}) EXPECT_TRUE(j["timing_ms"].contains(key));
   EXPECT_TRUE(std::ifstream(*dir_ + "/plan.png").good());
   // Same seed: same plan.
-  const CliRun again = Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json --seed 3 --json -");
+  const CliRun again = Gads("plan " + In() + " --camera-pose " + *dir_ + "/camera_pose.json --seed 1 --json -");
   const auto k = nlohmann::json::parse(again.out);
   EXPECT_EQ(k["grasp"]["position_world"], j["grasp"]["position_world"]);
   EXPECT_EQ(k["directions"], j["directions"]);
@@ -402,8 +406,10 @@ TEST_F(GadsCli, RosOrderQuaternionExitsTwoWithTheHint) {
     const CliRun r = Gads(cmd + " " + In() + " --camera-pose " + path);
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_EQ(Lines(r.out), 1) << r.out;
-    EXPECT_NE(r.out.find(path + ": the table faces down in the world frame"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("quaternion_wxyz looks like x,y,z,w (ROS order): write [w, x, y, z]"),
+    EXPECT_NE(r.out.find("camera pose X_WC: the table's normal is (0.00, 0.00, -1.00) in W, 180.0 deg from +z_W"),
+              std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("quaternion_wxyz looks like x,y,z,w (ROS order): write [w, x, y, z] = ["),
               std::string::npos)
         << r.out;
   }

@@ -50,11 +50,32 @@ TEST(PlanJson, SceneIsItsCountsOrNullWhenUnknown) {
   PlanResult r = OkResult();
   EXPECT_TRUE(PlanResultToJson(r)["scene"].is_null()) << "a plan read back from LCM carries no scene";
   r.scene = SceneSummary{1200, 1, 345};
+  r.scene->binning = 2;
+  r.scene->filtered.mixed_pixels = 17;
+  r.scene->filtered.speckle_pixels = 40;
+  r.scene->excluded.self = 5;
+  r.scene->excluded.table_surface = 6;
+  r.scene->excluded.outside_table = 7;
+  r.scene->excluded.small_clusters = 8;
+  SceneObject bottle;
+  bottle.points = 900;
+  bottle.centroid_W = {0.4, -0.1, 0.08};
+  bottle.height = 0.2;
+  r.scene->objects = {bottle};
   const nlohmann::ordered_json scene = PlanResultToJson(r)["scene"];
-  EXPECT_EQ(Keys(scene), (std::vector<std::string>{"object_points", "containers", "container_points"}));
+  EXPECT_EQ(Keys(scene), (std::vector<std::string>{"object_points", "containers", "container_points", "objects",
+                                                   "excluded_points", "filtered_pixels", "binning"}));
   EXPECT_EQ(scene["object_points"], 1200);
   EXPECT_EQ(scene["containers"], 1);
   EXPECT_EQ(scene["container_points"], 345);
+  ASSERT_EQ(scene["objects"].size(), 1u);
+  EXPECT_EQ(scene["objects"][0]["points"], 900);
+  EXPECT_EQ(scene["objects"][0]["centroid_world"], nlohmann::ordered_json({0.4, -0.1, 0.08}));
+  EXPECT_EQ(scene["objects"][0]["height"], 0.2);
+  EXPECT_EQ(scene["excluded_points"], nlohmann::ordered_json({{"self", 5}, {"table_surface", 6}, {"outside_table", 7},
+                                                      {"small_clusters", 8}}));
+  EXPECT_EQ(scene["filtered_pixels"], nlohmann::ordered_json({{"mixed", 17}, {"speckles", 40}}));
+  EXPECT_EQ(scene["binning"], 2);
 }
 
 TEST(PlanJson, FloatsPrintAsTheirShortestFormAndDoublesRoundTrip) {

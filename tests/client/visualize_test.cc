@@ -8,6 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include "gads/core/synthetic_scene.h"
+#include "test_util.h"
+
 namespace gads::cli {
 namespace {
 
@@ -50,10 +53,36 @@ TEST(Legends, PlanViewLegendNamesGraspsTwoToN) {
   PlanResult r;
   r.grasps.resize(4);
   EXPECT_TRUE(Has(PlanViewLegend(r), "green: best grasp, red: grasps 2-4"));
+  r.grasps.resize(2);
+  EXPECT_TRUE(Has(PlanViewLegend(r), "green: best grasp, red: grasp 2"));
+  EXPECT_FALSE(Has(PlanViewLegend(r), "2-2"));
   r.grasps.resize(1);
   const auto one = PlanViewLegend(r);
   EXPECT_TRUE(Has(one, "green: best grasp"));
+  EXPECT_TRUE(Has(one, "yellow arrows: approach"));
   EXPECT_FALSE(Has(one, "red"));
+}
+
+// The input panel's overlay names every kind of point it tints, with its count, and the
+// table's extent.
+TEST(Legends, SceneOverlayNamesWhatItDraws) {
+  const testing::SyntheticFrame f = testing::RenderFrame(
+      SyntheticScene{{testing::MakeBox({0.06, 0.08, 0.05})}}, StraightDownCamera(0.7));
+  SceneConfig config;
+  SelfMask self;
+  self.min_C = {-1.0, 0.0, 0.0};
+  self.max_C = {1.0, 1.0, 1.0};  // the box's lower half in the image
+  config.self_mask = self;
+  const Scene scene = AnalyzeScene(f.image, &f.X_WC, config);
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  ASSERT_GT(scene.excluded.self, 0);
+  cv::Mat image(f.image.depth.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  const std::vector<std::string> legend = DrawSceneOverlay(scene, &image);
+  EXPECT_TRUE(Has(legend, "green: objects (" + std::to_string(scene.object_indices.size()) + " points)"));
+  EXPECT_TRUE(Has(legend, "magenta: self mask (" + std::to_string(scene.excluded.self) + " points)"));
+  EXPECT_TRUE(Has(legend, "white outline: the table's observed extent"));
+  EXPECT_FALSE(Has(legend, "orange"));
+  EXPECT_GT(cv::countNonZero(image.reshape(1)), 0);
 }
 
 TEST(DepthPreview, IsEightBitColourWithTheMetreRangeAndAtLeast320Wide) {

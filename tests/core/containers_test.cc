@@ -246,7 +246,9 @@ TEST(Containers, WithThinRimObjectsStandingAroundAFlatTopAreNoRim) {
   const Scene scene = AnalyzeScene(f.image, &f.X_WC, thin);
   ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
   EXPECT_EQ(scene.containers, 0) << scene.message;
-  EXPECT_EQ(cv::countNonZero(scene.object_mask), cv::countNonZero(old_rule.object_mask) + old_rule.container_points);
+  // (Object points in clusters under min_cluster_points are dropped after the containers.)
+  EXPECT_EQ(cv::countNonZero(scene.object_mask) + scene.excluded.small_clusters,
+            cv::countNonZero(old_rule.object_mask) + old_rule.container_points + old_rule.excluded.small_clusters);
 }
 
 TEST(Containers, ConfigValidationNamesTheField) {

@@ -921,6 +921,47 @@ TEST(DepthIoUnitsTest, TheMillimetreRuleUsesTheMedianAndTheRange) {
   EXPECT_EQ(MillimetreHint(812.0, "fix it"), "depth looks like millimetres (median 812.0 'm'): fix it");
 }
 
+// Every unit mistake seen in practice names the unit and the factor for the scale.
+TEST(DepthIoUnitsTest, OtherUnitsAreNamedWithTheFactor) {
+  const std::string dir = testing::TempDir();
+  struct Case {
+    float value;          // as written to a float .npy, read at scale 1 (or 0.001 below)
+    const char* expected;
+  };
+  for (const Case& c : {Case{80.0f, "depth looks like centimetres (median 80.0 'm', outside the valid range): "
+                                    "multiply the depth scale (metres per depth unit) by 0.01"},
+                        Case{7000.0f, "depth looks like 0.1 mm units (median 7000.0 'm'"}}) {
+    SCOPED_TRACE(c.expected);
+    WriteDepthMap(dir + "/u.npy", cv::Mat(6, 8, CV_32FC1, cv::Scalar(c.value)));
+    ExpectInputError([&] { ReadDepthMap(dir + "/u.npy", {}); }, {"u.npy", c.expected});
+  }
+  // Metres read as millimetres (scale 0.001 on a file in metres): 1000 times too near.
+  WriteDepthMap(dir + "/m.npy", cv::Mat(6, 8, CV_32FC1, cv::Scalar(0.8f)));
+  DepthReadOptions milli;
+  milli.float_scale = 0.001;
+  ExpectInputError([&] { ReadDepthMap(dir + "/m.npy", milli); },
+                   {"depth looks like metres read as millimetres (median 0.0008 'm'", "by 1000"});
+  // A 16-bit PNG in 0.1 mm read as millimetres lands at 7 m: too far, but a far scene might
+  // be so too, so it is read, and the scene's no_table message gives the hint.
+  ASSERT_TRUE(cv::imwrite(dir + "/tenth.png", cv::Mat(48, 64, CV_16UC1, cv::Scalar(7000))));
+  DepthImage image;
+  image.depth = ReadDepthMap(dir + "/tenth.png", {});
+  image.intrinsics.fx = image.intrinsics.fy = 50.0;
+  image.intrinsics.width = 64;
+  image.intrinsics.height = 48;
+  image.intrinsics.cx = 31.5;
+  image.intrinsics.cy = 23.5;
+  const std::optional<DepthUnitMistake> raw =
+      GuessDepthUnitMistake(cv::Mat(48, 64, CV_32FC1, cv::Scalar(7.0f)), DepthRange{});
+  ASSERT_TRUE(raw.has_value());
+  EXPECT_EQ(raw->factor, 0.1);
+  EXPECT_EQ(raw->unit, "0.1 mm units read as millimetres");
+  // Plausible depths and a few far pixels are no mistake.
+  cv::Mat fine(10, 10, CV_32FC1, cv::Scalar(0.8f));
+  fine.rowRange(0, 3).setTo(9.0f);
+  EXPECT_FALSE(GuessDepthUnitMistake(fine, DepthRange{}).has_value());
+}
+
 // ------------------------------------------------------- intrinsics forms --
 
 // The primesense-like intrinsics of the forms below.

@@ -264,7 +264,12 @@ TEST(AnalyzeSceneTest, StraightDownTableAndFrame) {
   EXPECT_LT((scene.X_WT().linear() - Eigen::Matrix3d::Identity()).norm(), 2e-3);
   EXPECT_TRUE(scene.has_world_pose);
   EXPECT_TRUE(scene.X_WC.isApprox(frame.X_WC));
-  EXPECT_EQ(scene.valid_points, frame.image.depth.rows * frame.image.depth.cols);
+  // An ideal camera: the depth filter drops at most a few one-pixel strips of box side
+  // between the top and the table, no speckles.
+  const int pixels = frame.image.depth.rows * frame.image.depth.cols;
+  EXPECT_EQ(scene.valid_points + scene.filtered.mixed_pixels, pixels);
+  EXPECT_LT(scene.filtered.mixed_pixels, pixels / 1000);
+  EXPECT_EQ(scene.filtered.speckle_pixels, 0);
   EXPECT_GT(scene.table_inliers, scene.valid_points / 2);
   EXPECT_EQ(scene.intrinsics, frame.image.intrinsics);
   EXPECT_FALSE(scene.message.empty());
@@ -291,6 +296,21 @@ TEST(AnalyzeSceneTest, MillimetreDepthGetsAUnitHint) {
   EXPECT_EQ(near.message.find("millimetres"), std::string::npos) << near.message;
 }
 
+// A 16-bit PNG in 0.1 mm read as millimetres: every depth 10 times too far, no table, and the
+// message says which scale to use.
+TEST(AnalyzeSceneTest, DepthTenTimesTooFarGetsAUnitHint) {
+  SyntheticFrame frame =
+      RenderFrame(SyntheticScene{{MakeBox({0.06, 0.08, 0.05}, 0.05, -0.03)}}, StraightDownCamera(0.7));
+  frame.image.depth *= 10.0;
+  const Scene scene = Analyze(frame);
+  EXPECT_EQ(scene.status, SceneStatus::kNoTable);
+  EXPECT_NE(scene.message.find("depth looks like 0.1 mm units read as millimetres (median 7.0 'm'"),
+            std::string::npos)
+      << scene.message;
+  EXPECT_NE(scene.message.find("multiply the depth scale (metres per depth unit) by 0.1"), std::string::npos)
+      << scene.message;
+}
+
 class TiltedCameraTest : public ::testing::TestWithParam<Eigen::Vector3d> {};
 
 TEST_P(TiltedCameraTest, TableFrameAndObjectMask) {
@@ -309,7 +329,11 @@ TEST_P(TiltedCameraTest, TableFrameAndObjectMask) {
   // of each object (points lower than object_margin) and its outline.
   const cv::Mat truth = TruthMask(frame);
   const Overlap o = Compare(scene.object_mask, truth);
-  EXPECT_GT(o.IoU(), 0.95) << "ours " << o.a << " truth " << o.b;
+  EXPECT_GT(o.IoU(), 0.95) << "ours " << o.a << " truth " << o.b << "; filtered: "
+                           << scene.filtered.mixed_pixels << " mixed, " << scene.filtered.speckle_pixels
+                           << " in speckles; excluded: " << scene.excluded.table_surface << " table surface, "
+                           << scene.excluded.outside_table << " outside, " << scene.excluded.small_clusters
+                           << " in small clusters";
   const Overlap outside = Compare(scene.object_mask, Dilate(truth, 1));
   EXPECT_EQ(outside.intersection, outside.a) << "object pixels away from every object";
   // object_indices and object_mask agree.
@@ -424,10 +448,21 @@ TEST(AnalyzeSceneTest, GarbageDepthIsNoTable) {
   image.depth.at<float>(0, 0) = NAN;
   image.depth.at<float>(0, 1) = INFINITY;
   image.depth.at<float>(0, 2) = -1.0f;
+  // The depth filter takes uniform noise for speckles, every pixel of it, and says so.
   const Scene scene = AnalyzeScene(image, nullptr, {});
   EXPECT_EQ(scene.status, SceneStatus::kNoTable) << scene.message;
-  EXPECT_NE(scene.message.find("min_table_fraction"), std::string::npos) << scene.message;
-  EXPECT_EQ(scene.valid_points, image.intrinsics.width * image.intrinsics.height - 3);
+  EXPECT_EQ(scene.valid_points, 0);
+  EXPECT_EQ(scene.filtered.mixed_pixels + scene.filtered.speckle_pixels,
+            image.intrinsics.width * image.intrinsics.height - 3);
+  EXPECT_NE(scene.message.find("the depth filter dropped"), std::string::npos) << scene.message;
+  // Without the filter, RANSAC finds no plane big enough.
+  SceneConfig unfiltered;
+  unfiltered.filter.mixed_pixels = false;
+  unfiltered.filter.min_speckle_pixels = 0;
+  const Scene raw = AnalyzeScene(image, nullptr, unfiltered);
+  EXPECT_EQ(raw.status, SceneStatus::kNoTable) << raw.message;
+  EXPECT_NE(raw.message.find("min_table_fraction"), std::string::npos) << raw.message;
+  EXPECT_EQ(raw.valid_points, image.intrinsics.width * image.intrinsics.height - 3);
 }
 
 TEST(AnalyzeSceneTest, GrazingPlaneIsNoTable) {

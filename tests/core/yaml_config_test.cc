@@ -165,8 +165,10 @@ namespace {
 
 TEST(PlannerYaml, ShippedDeployConfigsAreValid) {
   const auto config = yaml::ReadPlannerConfigFile(std::string(GADS_SOURCE_DIR) + "/deploy/primesense.yaml");
-  ASSERT_TRUE(config.scene.table.workspace.has_value());
-  EXPECT_LT(config.scene.table.workspace->min_B.y(), 0.0);
+  // The fingers' self mask in C, no workspace box.
+  ASSERT_TRUE(config.scene.self_mask.has_value());
+  EXPECT_GT(config.scene.self_mask->min_C.y(), 0.1);
+  EXPECT_FALSE(config.scene.table.workspace.has_value());
 }
 
 }  // namespace

@@ -109,7 +109,7 @@ TEST(DaemonConfig, AcceptsTheSimSectionAndPlannerOnlyFiles) {
       Write("with_sim.yaml", "daemon:\n  max_robots: 2\nsim:\n  camera: {z_far: 3.5}\n"));
   EXPECT_EQ(c.daemon.max_robots, 2);
   const GadsdConfig flat = ReadGadsd(std::string(GADS_SOURCE_DIR) + "/deploy/primesense.yaml");
-  EXPECT_TRUE(flat.planner.scene.table.workspace.has_value());
+  EXPECT_TRUE(flat.planner.scene.self_mask.has_value());
   EXPECT_EQ(ReadGadsd(Write("flat.yaml", "k: 3\n")).planner.k, 3);
 }
 

@@ -257,9 +257,9 @@ TEST_F(DaemonMemq, TwoPhaseSecondSightAtTheViewpoint) {
 }
 
 // The camera's quaternion written x,y,z,w into X_WC.quaternion_wxyz (the ROS
-// order): the table faces down in W, and the numbers read as x,y,z,w would
-// make it face up, so the frame is answered invalid with the hint (the
-// warning-only case is CheckCameraPoseAgainstTable's, tests/core).
+// order): the table's normal lies far from +z_W, and the numbers read as
+// x,y,z,w would put it there, so the frame is answered invalid with the hint
+// (CheckTableUpInWorld, tests/core/scene_test.cc).
 TEST_F(DaemonMemq, AQuaternionInRosOrderIsAnsweredInvalidWithTheHint) {
   Start();
   depth_frame_t f = Frame(11);
@@ -269,10 +269,10 @@ TEST_F(DaemonMemq, AQuaternionInRosOrderIsAnsweredInvalidWithTheHint) {
   Publish(f);
   const plan_t p = Answer(11);
   EXPECT_EQ(p.status, plan_t::STATUS_INVALID_FRAME) << p.message;
-  EXPECT_NE(p.message.find("X_WC.quaternion_wxyz looks like x,y,z,w (ROS order): write [w, x, y, z]"),
+  EXPECT_NE(p.message.find("camera pose X_WC: the table's normal is"), std::string::npos) << p.message;
+  EXPECT_NE(p.message.find("quaternion_wxyz looks like x,y,z,w (ROS order): write [w, x, y, z] = ["),
             std::string::npos)
       << p.message;
-  EXPECT_NE(p.message.find("frame of 'r1'"), std::string::npos) << p.message;
   EXPECT_EQ(daemon_->Status().rejected_invalid, 1);
   // The rejected overview keeps no session: its second sight is unknown.
   plans_->Clear();

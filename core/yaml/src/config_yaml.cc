@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "gads/core/camera_preset.h"
 #include "gads/core/validate.h"
 
 namespace gads {
@@ -118,9 +119,26 @@ std::string Dump(const YAML::Node& node) {
   return std::string(out.c_str()) + "\n";
 }
 
-PlannerConfig PlannerConfigFromNode(const YAML::Node& node, const std::string& path) {
+std::string CameraPresetOf(const YAML::Node& planner_node) {
+  if (!planner_node || !planner_node.IsMap()) return "";
+  const YAML::Node scene = planner_node["scene"];
+  if (!scene || !scene.IsMap()) return "";
+  const YAML::Node camera = scene["camera"];
+  return camera && camera.IsScalar() ? camera.as<std::string>() : "";
+}
+
+PlannerConfig PlannerDefaultsFor(const std::string& camera) {
   PlannerConfig config;
+  if (!camera.empty()) ApplyCameraPreset(FindCameraPreset(camera), &config.scene);
+  return config;
+}
+
+PlannerConfig PlannerConfigFromNode(const YAML::Node& node, const std::string& path,
+                                    const std::string& camera) {
+  const std::string preset = camera.empty() ? CameraPresetOf(node) : camera;
+  PlannerConfig config = PlannerDefaultsFor(preset);
   LoadFromNode(node, path, &config);
+  config.scene.camera = preset;
   ThrowIfInvalid(config, path.empty() ? "planner config" : path);
   return config;
 }

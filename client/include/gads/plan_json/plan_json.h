@@ -31,6 +31,12 @@ nlohmann::ordered_json GraspToJson(const Grasp6& grasp);
 /// plus direction_quality and viewpoint (the view's pose X_WV).
 nlohmann::ordered_json AlternativeToJson(const AlternativeGrasp& alternative);
 
+/// JSON of what the scene analysis found: object_points, containers,
+/// container_points, objects [{points, centroid_world, height}], largest
+/// first, excluded_points {self, table_surface, outside_table,
+/// small_clusters}, filtered_pixels {mixed, speckles} and binning.
+nlohmann::ordered_json SceneToJson(const SceneSummary& scene);
+
 /// JSON of a whole plan result, in this order: status, message, stage,
 /// method, k, seed, grasp, approach, viewpoint, table_frame,
 /// grasps_in_collision, grasps, alternatives, directions, timing_ms. Floats

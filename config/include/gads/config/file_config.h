@@ -48,11 +48,14 @@ const std::vector<std::string>& SectionNames();
 /// every section checked, `planner` validated (PlannerConfig bounds). Errors
 /// are InputErrors prefixed with `path`, e.g. "c.yaml: unknown key
 /// 'daemon.heartbeat_perod'" or "c.yaml: unknown top-level key 'deamon'
-/// (expected planner, daemon, sim)".
-FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path);
+/// (expected planner, daemon, sim)". `camera`: a camera preset that
+/// replaces the file's scene.camera ("" = the file's own; the program's
+/// --camera flag); the preset is applied before the file's planner keys.
+FileConfig ConfigFromNode(const YAML::Node& root, const std::string& path,
+                          const std::string& camera = "");
 
 /// Parses and reads a config file (ConfigFromNode).
-FileConfig ReadConfigFile(const std::string& path);
+FileConfig ReadConfigFile(const std::string& path, const std::string& camera = "");
 
 /// The whole config (all sections) as YAML text: what `--print-config`
 /// prints, readable again by ReadConfigFile.

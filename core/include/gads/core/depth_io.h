@@ -36,8 +36,9 @@ struct DepthReadOptions {
 /// (32-bit float, scaled by float_scale) or .npy (float32/float64 scaled by
 /// float_scale, or uint16 scaled by npy_uint16_scale; H x W, H x W x 1 or
 /// 1 x H x W; little-endian; C order). Returns CV_32FC1 metres with invalid
-/// pixels set to 0. Throws InputError with the hint of MillimetreHint when
-/// the depths look like millimetres (LooksLikeMillimetres).
+/// pixels set to 0. Throws InputError with the hint of DepthUnitHint when
+/// the depths look like another unit (GuessDepthUnitMistake; a median just
+/// ten times too far is left to the scene's no_table message).
 cv::Mat ReadDepthMap(const std::string& path, const DepthReadOptions& options);
 
 /// Depth-unit check: the median of the finite positive values of `depth_m`
@@ -49,6 +50,28 @@ std::optional<double> LooksLikeMillimetres(const cv::Mat& depth_m, const DepthRa
 
 /// "depth looks like millimetres (median 812.0 'm'): <fix>".
 std::string MillimetreHint(double median, const std::string& fix);
+
+/// A depth map whose values look like another unit read as metres.
+struct DepthUnitMistake {
+  double median = 0.0;  ///< median of the finite positive values as read [m]
+  double factor = 1.0;  ///< what to multiply them by: 0.001, 0.0001, 0.01 or 1000
+  std::string unit;     ///< the unit they look like: "millimetres", "0.1 mm", ...
+};
+
+/// Depth-unit check for every unit mistake seen in practice: the median of
+/// the finite positive values of `depth_m` lies outside `range` and
+/// multiplying by one factor puts it at a table's distance (0.2 to 3 m and
+/// inside `range`): millimetres (0.001; the median exceeds max(20 m,
+/// z_max), as LooksLikeMillimetres), 0.1 mm (0.0001, a 16-bit image in
+/// tenths of millimetres read as millimetres or metres), centimetres
+/// (0.01), 0.1 mm read as millimetres (0.1: a median of 5 to 30 m), or
+/// metres read as millimetres (1000). nullopt otherwise.
+std::optional<DepthUnitMistake> GuessDepthUnitMistake(const cv::Mat& depth_m, const DepthRange& range);
+
+/// "depth looks like <unit> (median 7.0 'm'): <fix>", with the factor for
+/// every unit but millimetres (whose fix names its scale itself):
+/// "... multiply the depth scale by 0.1 ...".
+std::string DepthUnitHint(const DepthUnitMistake& mistake, const std::string& millimetre_fix);
 
 /// Parses an in-memory .npy file (same rules as ReadDepthMap); `name` is used
 /// in error messages. Returns the raw values as CV_32FC1 in the file's units

@@ -234,6 +234,10 @@ struct SceneSummary {
   int object_points = 0;     ///< object points, containers excluded (before a target mask)
   int containers = 0;        ///< containers found (a second sight: also those of earlier frames)
   int container_points = 0;  ///< their points: obstacles, never grasp targets
+  int binning = 1;           ///< input pixels per working pixel along each axis (Scene::binning)
+  DepthFilterStats filtered;  ///< what the depth filter removed
+  ExcludedPoints excluded;    ///< points above the table that are no object points, by reason
+  std::vector<SceneObject> objects;  ///< the objects found, largest first
 };
 
 /// Everything a plan produced (a Ceres Summary-like result).

@@ -16,6 +16,7 @@
 
 #include "gads/core/camera.h"
 #include "gads/core/containers.h"
+#include "gads/core/depth_filter.h"
 #include "gads/core/depth_image.h"
 #include "gads/core/pose.h"
 
@@ -64,6 +65,29 @@ struct TableConfig {
   int min_object_points = 30;       ///< fewer object points = kNoObjects, >= 1
   std::optional<WorkspaceBox> workspace;  ///< optional crop in T
   std::uint64_t seed = 1;           ///< RANSAC random seed
+  /// The table's surface grows from its plane's inliers over neighbouring
+  /// points that rise from it by less than this slope [rad], in [0, pi/2)
+  /// (0: off): a warped or curved tabletop, a cloth's fold, the table's far
+  /// edge bending up are table, not objects. Objects meet the table at a
+  /// step or a wall much steeper than this.
+  double surface_slope = 0.35;
+  /// Object points lie over the table's observed extent only: the convex
+  /// hull of its surface in the table plane (the tabletop prism, as PCL's
+  /// ExtractPolygonalPrismData). Points above the plane beyond it (a wall,
+  /// the next table, a person) are obstacles, never targets.
+  bool within_extent = true;
+  /// Object points form clusters (8-connected pixels whose depths differ by
+  /// less than the filter's MaxDepthStep); clusters with fewer points than
+  /// this are obstacles, never targets, >= 1 (1: every cluster counts).
+  int min_cluster_points = 30;
+  /// The world frame W of a camera pose has z up (gravity-aligned): the
+  /// table's normal in W must lie within max_world_tilt of +z_W, else the
+  /// frame is refused (InputError naming the likely mistake: a quaternion in
+  /// x,y,z,w order, the inverse pose X_CW). false: W may be any frame.
+  bool world_z_up = true;
+  /// The largest angle between the table's normal and +z_W [rad] in (0, pi]
+  /// while world_z_up (0.5236: 30 deg).
+  double max_world_tilt = 0.5236;
 
   /// Checks every bound above; names the violated field.
   bool IsValid(std::string* error) const;
@@ -82,9 +106,36 @@ struct NormalConfig {
   bool IsValid(std::string* error) const;
 };
 
+/// The robot's own parts seen by its camera (a wrist camera's fingers):
+/// a box in the camera frame C. Points inside it are obstacles, never
+/// grasp targets (docs/real-cameras.md).
+struct SelfMask {
+  Eigen::Vector3d min_C{0.0, 0.0, 0.0};  ///< lower corner in C [m]
+  Eigen::Vector3d max_C{0.0, 0.0, 0.0};  ///< upper corner in C [m]
+
+  /// True when p_C lies inside the box, bounds included.
+  bool Contains(const Eigen::Vector3d& p_C) const {
+    return (p_C.array() >= min_C.array()).all() && (p_C.array() <= max_C.array()).all();
+  }
+};
+
 /// All front-end parameters for one frame.
 struct SceneConfig {
+  /// The depth camera's preset (camera_preset.h; "" = none): reading a
+  /// config applies its range and filter noise before the file's own keys,
+  /// which override them.
+  std::string camera;
   DepthRange range;     ///< valid depth range
+  /// Frames with more pixels are binned by an integer factor to about this
+  /// many before anything else (WorkingResolutionFactor: 1280 x 720 and
+  /// 1920 x 1080 become 640 x 360; 640 x 480, 848 x 480 and smaller stay as
+  /// they are), so that a frame's cost does not grow with the sensor's
+  /// resolution, >= 1000.
+  int working_pixels = 307200;
+  /// Sensor artefacts (mixed pixels, speckles) removed from every frame.
+  DepthFilterConfig filter;
+  /// The robot's own parts in view (none by default).
+  std::optional<SelfMask> self_mask;
   TableConfig table;    ///< table plane and object extraction
   NormalConfig normals; ///< normal estimation
   /// Bins and trays among the object points: obstacles, not targets
@@ -122,9 +173,37 @@ struct OrganizedCloud {
 OrganizedCloud DepthToOrganizedCloud(const cv::Mat& depth,
                                      const CameraIntrinsics& intrinsics);
 
+/// One object found on the table: a cluster of object points.
+struct SceneObject {
+  int points = 0;                                    ///< its object points
+  Eigen::Vector3d centroid_W = Eigen::Vector3d::Zero();  ///< mean point in W [m]
+  double height = 0.0;                               ///< highest point above the table [m]
+  int pixel = 0;                                     ///< index of its first pixel (row-major)
+};
+
+/// The codes of Scene::exclusion.
+enum ExclusionCode : std::uint8_t {
+  kNotExcluded = 0,
+  kExcludedSelf = 1,          ///< inside the self mask
+  kExcludedTableSurface = 2,  ///< the table's surface rising
+  kExcludedOutsideTable = 3,  ///< beyond the table's observed extent
+  kExcludedSmallCluster = 4,  ///< in a cluster under min_cluster_points
+};
+
+/// Points above the table that are not object points, by reason.
+struct ExcludedPoints {
+  int self = 0;            ///< inside the self mask
+  int table_surface = 0;   ///< the table's surface rising (TableConfig::surface_slope)
+  int outside_table = 0;   ///< beyond the table's observed extent
+  int small_clusters = 0;  ///< in clusters under min_cluster_points
+  /// Their sum.
+  int total() const { return self + table_surface + outside_table + small_clusters; }
+};
+
 /// Wall-clock time of each front-end stage of one AnalyzeScene call [ms].
 struct SceneTiming {
-  double sanitize = 0.0;  ///< input checks, sanitized depth, organized cloud
+  double filter = 0.0;    ///< the depth filter (FilterDepth)
+  double sanitize = 0.0;  ///< input checks, binning, sanitized depth, organized cloud (filter aside)
   double table = 0.0;     ///< RANSAC on the subsample, refinement, table frame
   double objects = 0.0;   ///< object points and mask (workspace box)
   double normals = 0.0;   ///< normals on the object points' bounding box
@@ -152,6 +231,20 @@ struct Scene {
   int containers = 0;                ///< containers found (their points are not object points)
   int container_points = 0;          ///< points of those containers
   std::vector<int> container_indices;  ///< pixel indices of those points (not object points)
+  /// The input frame's pixels per pixel of this scene along each axis
+  /// (WorkingResolutionFactor; 1: the input's own resolution). Every pixel
+  /// index and the intrinsics here are at the working resolution.
+  int binning = 1;
+  DepthFilterStats filtered;         ///< what the depth filter removed
+  ExcludedPoints excluded;           ///< points above the table that are no object points
+  /// CV_8UC1, per pixel why a point above the table is no object point:
+  /// ExclusionCode (0 elsewhere; containers are container_indices).
+  cv::Mat exclusion;
+  /// The table's observed extent: the convex hull of its inliers in T's x-y
+  /// plane [m], in order around it (empty when within_extent is off or the
+  /// table was not analysed that far).
+  std::vector<Eigen::Vector2d> table_extent_T;
+  std::vector<SceneObject> objects;  ///< the clusters of object points, largest first
   SceneTiming timing_ms;             ///< where the call's time went
 
   /// Pose of T in the world.
@@ -225,6 +318,23 @@ Scene AnalyzeScene(const DepthImage& image, const Pose* X_WC,
 /// any; returns how many it removed. Nothing when `earlier` has no
 /// container points.
 int RemoveEarlierContainerPoints(const Scene& earlier, double depth_jump, Scene* scene);
+
+/// Throws InputError when `config` says W has z up (world_z_up) and the
+/// table's normal, z_T of X_CT seen through X_WC, lies more than
+/// max_world_tilt from +z_W. The message gives the angle and the likely
+/// mistake: the quaternion written in x,y,z,w order (and the numbers to
+/// write instead) or the inverse pose X_CW, when either would put the
+/// normal within the limit.
+void CheckTableUpInWorld(const Pose& X_WC, const Pose& X_CT, const TableConfig& config);
+
+/// How far the point p_C (in the scene's camera frame C) lies in front of
+/// the observed surface around its pixel [m]: the nearest valid depth
+/// within `radius` metres of its pixel (at p_C's depth) minus p_C's depth.
+/// Positive: the point floats in free space between the camera and
+/// everything seen there (a grasp centre there is a bug); NaN when the
+/// point is behind the camera, outside the image or nothing is seen around
+/// it.
+double DistanceInFrontOfSurface(const Scene& scene, const Eigen::Vector3d& p_C, double radius);
 
 /// AnalyzeScene() with a scratch of its own for this one call (its buffers,
 /// about 15 MB for VGA, are allocated and freed each call: for one-shot

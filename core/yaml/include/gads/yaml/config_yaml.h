@@ -37,6 +37,21 @@ template <class A> void Serialize(A* a, TableConfig* c) {
   a->Visit("min_object_points", &c->min_object_points);
   a->Visit("workspace", &c->workspace);
   a->Visit("seed", &c->seed);
+  a->Visit("surface_slope", &c->surface_slope);
+  a->Visit("within_extent", &c->within_extent);
+  a->Visit("min_cluster_points", &c->min_cluster_points);
+  a->Visit("world_z_up", &c->world_z_up);
+  a->Visit("max_world_tilt", &c->max_world_tilt);
+}
+template <class A> void Serialize(A* a, DepthFilterConfig* c) {
+  a->Visit("mixed_pixels", &c->mixed_pixels);
+  a->Visit("max_incidence", &c->max_incidence);
+  a->Visit("noise_at_1m", &c->noise_at_1m);
+  a->Visit("min_speckle_pixels", &c->min_speckle_pixels);
+}
+template <class A> void Serialize(A* a, SelfMask* c) {
+  a->Visit("min", &c->min_C);
+  a->Visit("max", &c->max_C);
 }
 template <class A> void Serialize(A* a, NormalConfig* c) {
   a->Visit("max_depth_change_factor", &c->max_depth_change_factor);
@@ -56,7 +71,11 @@ template <class A> void Serialize(A* a, ContainerConfig* c) {
   a->Visit("min_wall_length", &c->min_wall_length);
 }
 template <class A> void Serialize(A* a, SceneConfig* c) {
+  a->Visit("camera", &c->camera);
   a->Visit("range", &c->range);
+  a->Visit("working_pixels", &c->working_pixels);
+  a->Visit("filter", &c->filter);
+  a->Visit("self_mask", &c->self_mask);
   a->Visit("table", &c->table);
   a->Visit("normals", &c->normals);
   a->Visit("containers", &c->containers);
@@ -207,8 +226,19 @@ const std::vector<std::string>& ConfigSectionNames();
 /// (config/include/gads/config/file_config.h), which core cannot depend on.
 PlannerConfig ReadPlannerConfigFile(const std::string& path);
 
-/// Reads a planner config from a node (starting from defaults) and validates.
-PlannerConfig PlannerConfigFromNode(const YAML::Node& node, const std::string& path);
+/// The camera preset a planner node names (its scene.camera; "" when none).
+std::string CameraPresetOf(const YAML::Node& planner_node);
+
+/// The planner defaults with the camera preset `camera` applied ("" = the
+/// plain defaults; an unknown name throws InputError listing the presets):
+/// what a planner node is read onto.
+PlannerConfig PlannerDefaultsFor(const std::string& camera);
+
+/// Reads a planner config from a node, starting from the defaults with its
+/// camera preset applied (`camera` when not empty, else the node's own
+/// scene.camera; the node's other keys override the preset), and validates.
+PlannerConfig PlannerConfigFromNode(const YAML::Node& node, const std::string& path,
+                                    const std::string& camera = "");
 
 /// The config as YAML text (the planner part of what `gads config --print-config` prints).
 std::string DumpPlannerConfig(const PlannerConfig& config);
