@@ -90,16 +90,20 @@ void DropSpeckles(const DepthFilterConfig& config, double focal, cv::Mat* depth,
   const float noise_factor = static_cast<float>(3.0 * config.noise_at_1m);
   const float inv_focal = static_cast<float>(1.0 / focal);
   std::vector<std::uint8_t> seen(static_cast<size_t>(w) * h, 0);
+  // A piece's pixels are kept only while it may still be a speckle: the table's piece is
+  // walked, not stored.
   std::vector<int> piece, stack;
+  piece.reserve(static_cast<size_t>(config.min_speckle_pixels));
   for (int start = 0; start < w * h; ++start) {
     if (seen[start] != 0 || !(z[start] > 0.0f)) continue;
     piece.clear();
+    int size = 0;
     stack.assign(1, start);
     seen[start] = 1;
     while (!stack.empty()) {
       const int i = stack.back();
       stack.pop_back();
-      piece.push_back(i);
+      if (++size < config.min_speckle_pixels) piece.push_back(i);
       const int u = i % w, v = i / w;
       const float limit = z[i] * inv_focal * tan_incidence + noise_factor * z[i] * z[i];
       for (int dv = -1; dv <= 1; ++dv) {
@@ -113,7 +117,7 @@ void DropSpeckles(const DepthFilterConfig& config, double focal, cv::Mat* depth,
         }
       }
     }
-    if (static_cast<int>(piece.size()) >= config.min_speckle_pixels) continue;
+    if (size >= config.min_speckle_pixels) continue;
     for (int i : piece) z[i] = 0.0f;
     stats->speckle_pixels += static_cast<int>(piece.size());
     ++stats->speckles;

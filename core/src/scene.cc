@@ -871,16 +871,54 @@ std::vector<cv::Point2f> TableExtent(const std::vector<Eigen::Vector3f>& points,
   return hull;
 }
 
+// The cells of the table plane (x-y of T) inside the table's extent, kExtentCell on a side:
+// a point's foot is looked up instead of tested against every edge of the hull.
+constexpr float kExtentCell = 0.004f;  // [m]
+
+class ExtentRaster {
+ public:
+  explicit ExtentRaster(const std::vector<cv::Point2f>& hull) {
+    float x0 = hull[0].x, y0 = hull[0].y, x1 = x0, y1 = y0;
+    for (const cv::Point2f& p : hull) {
+      x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+    }
+    const cv::Rect2f box(x0, y0, x1 - x0, y1 - y0);
+    origin_ = box.tl();
+    // Cells of at least kExtentCell, at most 1024 per side (a huge extent gets coarser cells).
+    cell_ = std::max({kExtentCell, box.width / 1024.0f, box.height / 1024.0f});
+    cells_ = cv::Mat::zeros(static_cast<int>(box.height / cell_) + 2, static_cast<int>(box.width / cell_) + 2,
+                            CV_8UC1);
+    std::vector<cv::Point> polygon;
+    for (const cv::Point2f& p : hull) {
+      polygon.emplace_back(static_cast<int>(std::lround((p.x - origin_.x) / cell_)),
+                           static_cast<int>(std::lround((p.y - origin_.y) / cell_)));
+    }
+    cv::fillConvexPoly(cells_, polygon, cv::Scalar(255));
+  }
+  // True when (x, y) in T lies over the extent.
+  bool Contains(float x, float y) const {
+    const int c = static_cast<int>(std::lround((x - origin_.x) / cell_));
+    const int r = static_cast<int>(std::lround((y - origin_.y) / cell_));
+    return r >= 0 && c >= 0 && r < cells_.rows && c < cells_.cols && cells_.at<uchar>(r, c) != 0;
+  }
+
+ private:
+  cv::Point2f origin_;
+  float cell_ = kExtentCell;
+  cv::Mat cells_;
+};
+
 // Object points whose foot in the table plane lies outside the table's extent are no object
 // points.
 int ExcludeOutsideTable(const std::vector<cv::Point2f>& hull, const std::vector<Eigen::Vector3f>& points,
                         const Pose& X_TC, std::vector<int>* object_indices, cv::Mat* mask, cv::Mat* exclusion) {
   if (hull.size() < 3) return 0;
+  const ExtentRaster extent(hull);
   const Eigen::Matrix3f R_TC = X_TC.linear().cast<float>();
   const Eigen::Vector3f p_TC = X_TC.translation().cast<float>();
   return RemoveObjectPoints(object_indices, mask, exclusion, kExcludedOutsideTable, [&](int i) {
     const Eigen::Vector3f p_T = R_TC * points[i] + p_TC;
-    return cv::pointPolygonTest(hull, cv::Point2f(p_T.x(), p_T.y()), false) < 0;
+    return !extent.Contains(p_T.x(), p_T.y());
   });
 }
 

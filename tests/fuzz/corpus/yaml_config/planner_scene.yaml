@@ -1,8 +1,16 @@
 planner:
   scene:
+    camera: ""
     range:
       z_min: 0.1
       z_max: 5
+    working_pixels: 307200
+    filter:
+      mixed_pixels: true
+      max_incidence: 1.48
+      noise_at_1m: 0.0015
+      min_speckle_pixels: 40
+    self_mask: ~
     table:
       ransac_distance: 0.006
       ransac_iterations: 500
@@ -13,6 +21,11 @@ planner:
       min_object_points: 30
       workspace: ~
       seed: 1
+      surface_slope: 0.35
+      within_extent: true
+      min_cluster_points: 30
+      world_z_up: true
+      max_world_tilt: 0.5236
     normals:
       max_depth_change_factor: 0.005
       smoothing_size: 10

@@ -1,11 +1,12 @@
-# Planner config for the PrimeSense frames in shared/data/real-depth: a
-# workspace box in the table frame T (x along the image's x, y toward the top
-# of the image, z up) that keeps the robot's own gripper fingers (bottom of
-# the image, 14 cm above the table) and the table's far edge out of the
-# object points. They are still re-projected into every view, so grasps avoid
-# them. Use: gads plan --config deploy/primesense.yaml ...
+# Planner config for the PrimeSense frames in shared/data/real-depth. The
+# robot's own gripper fingers stand in the bottom of those images, 14 cm above
+# the table, 0.54-0.70 m from the camera: a self mask (a box in the camera
+# frame C: x right, y down, z forward) keeps them out of the object points.
+# They are still re-projected into every view, so grasps avoid them. The
+# table's extent, its warped far edge and the sensor's mixed pixels need no
+# configuration (docs/real-cameras.md).
+# Use: gads plan --config deploy/primesense.yaml ...
 scene:
-  table:
-    workspace:
-      min: [-0.24, -0.145, -0.01]
-      max: [0.24, 0.22, 0.30]
+  self_mask:
+    min: [-1.0, 0.15, 0.0]
+    max: [1.0, 1.0, 0.70]
