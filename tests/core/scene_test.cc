@@ -311,6 +311,38 @@ TEST(AnalyzeSceneTest, DepthTenTimesTooFarGetsAUnitHint) {
       << scene.message;
 }
 
+// A camera pose whose table normal lies far from +z_W is refused, naming the likely mistake;
+// a world frame that is not gravity-aligned may say so.
+TEST(CheckTableUpInWorld, NamesTheQuaternionOrderTheInversePoseOrNeither) {
+  const Pose X_WC = LookAtCamera({0.2, -0.3, 0.6}, {0.0, 0.0, 0.0});
+  const SyntheticFrame frame = RenderFrame(SyntheticScene{{MakeBox({0.06, 0.08, 0.05})}}, X_WC);
+  const Scene scene = Analyze(frame);
+  ASSERT_EQ(scene.status, SceneStatus::kOk);
+  const TableConfig config;
+  CheckTableUpInWorld(X_WC, scene.X_CT, config);  // the right pose passes
+  // The same four numbers read as [x, y, z, w].
+  Eigen::Quaterniond q(X_WC.linear());
+  Pose ros = X_WC;
+  ros.linear() = Eigen::Quaterniond(q.x(), q.y(), q.z(), q.w()).normalized().toRotationMatrix();
+  const std::string order = testing::ErrorOf([&] { CheckTableUpInWorld(ros, scene.X_CT, config); });
+  EXPECT_NE(order.find("quaternion_wxyz looks like x,y,z,w (ROS order)"), std::string::npos) << order;
+  EXPECT_NE(order.find("scene.table.max_world_tilt = 30.0 deg"), std::string::npos) << order;
+  // X_CW given for X_WC.
+  const std::string inverse =
+      testing::ErrorOf([&] { CheckTableUpInWorld(X_WC.inverse(), scene.X_CT, config); });
+  EXPECT_NE(inverse.find("looks like X_CW"), std::string::npos) << inverse;
+  // Tilted 50 deg about the optical axis' normal plane: neither reading explains it.
+  Pose tilted = X_WC;
+  tilted.linear() = Eigen::AngleAxisd(0.87, Eigen::Vector3d::UnitX()).toRotationMatrix() * X_WC.linear();
+  const std::string neither = testing::ErrorOf([&] { CheckTableUpInWorld(tilted, scene.X_CT, config); });
+  EXPECT_NE(neither.find("world_z_up: false"), std::string::npos) << neither;
+  TableConfig any_world;
+  any_world.world_z_up = false;
+  CheckTableUpInWorld(tilted, scene.X_CT, any_world);
+  // A whole frame with the ROS-order pose is an InputError from AnalyzeScene.
+  EXPECT_THROW(AnalyzeScene(frame.image, &ros, SceneConfig{}), InputError);
+}
+
 class TiltedCameraTest : public ::testing::TestWithParam<Eigen::Vector3d> {};
 
 TEST_P(TiltedCameraTest, TableFrameAndObjectMask) {

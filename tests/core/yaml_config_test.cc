@@ -40,6 +40,29 @@ TEST(PlannerYaml, ReadsNestedValuesOverDefaults) {
   EXPECT_DOUBLE_EQ(config.scene.table.workspace->max_B.z(), 0.4);
 }
 
+// A camera preset sets the range and the filter's noise before the file's own keys.
+TEST(PlannerYaml, ACameraPresetComesBeforeTheFilesKeys) {
+  const auto config = yaml::ReadPlannerConfigFile(
+      WriteFile("cam.yaml", "scene:\n  camera: realsense-d435\n  range: {z_max: 2.0}\n"));
+  EXPECT_EQ(config.scene.camera, "realsense-d435");
+  EXPECT_DOUBLE_EQ(config.scene.range.z_min, 0.2);  // the preset's
+  EXPECT_DOUBLE_EQ(config.scene.range.z_max, 2.0);  // the file's
+  EXPECT_DOUBLE_EQ(config.scene.filter.noise_at_1m, 0.0024);
+  // The key order in the file does not matter.
+  const auto later = yaml::ReadPlannerConfigFile(
+      WriteFile("cam2.yaml", "planner:\n  scene:\n    range: {z_max: 2.0}\n    camera: phoxi-m\n"));
+  EXPECT_DOUBLE_EQ(later.scene.range.z_min, 0.45);
+  EXPECT_DOUBLE_EQ(later.scene.range.z_max, 2.0);
+  // An explicit camera replaces the file's.
+  const YAML::Node node = YAML::Load("scene: {camera: phoxi-m}");
+  EXPECT_DOUBLE_EQ(yaml::PlannerConfigFromNode(node, "", "primesense").scene.range.z_min, 0.5);
+  const std::string unknown = ErrorOf("scene: {camera: kinect-v9}\n");
+  EXPECT_NE(unknown.find("camera preset 'kinect-v9' is unknown; expected one of: primesense, kinect-v1, "
+                         "realsense-d435"),
+            std::string::npos)
+      << unknown;
+}
+
 TEST(PlannerYaml, AcceptsAPlannerSection) {
   const auto config = yaml::ReadPlannerConfigFile(WriteFile("s.yaml", "planner:\n  k: 7\n"));
   EXPECT_EQ(config.k, 7);
