@@ -136,6 +136,51 @@ void DrawGrasp(const CameraIntrinsics& k, const Pose& X_CG, double width, const 
   }
 }
 
+// The valid depths' range [m] of a depth map (0, 0 when none).
+std::pair<double, double> DepthRangeOf(const cv::Mat& depth) {
+  double lo = 0, hi = 0;
+  bool any = false;
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* row = depth.ptr<float>(v);
+    for (int u = 0; u < depth.cols; ++u) {
+      if (!(row[u] > 0.0f) || !std::isfinite(row[u])) continue;
+      lo = any ? std::min(lo, static_cast<double>(row[u])) : row[u];
+      hi = any ? std::max(hi, static_cast<double>(row[u])) : row[u];
+      any = true;
+    }
+  }
+  return {lo, hi};
+}
+
+// A colour bar along the bottom of `panel`: `ramp` (CV_8UC3, one row, left to right) stretched
+// over the middle of the panel's width, `left` and `right` written at its ends.
+void DrawColourBar(const cv::Mat& ramp, const std::string& left, const std::string& right, cv::Mat* panel) {
+  const int height = 12, margin = 8, y = panel->rows - height - margin;
+  const int x0 = panel->cols / 4, x1 = panel->cols - panel->cols / 4;
+  cv::rectangle(*panel, cv::Rect(0, y - 18, panel->cols, height + margin + 18), cv::Scalar(0, 0, 0), cv::FILLED);
+  cv::Mat bar;
+  cv::resize(ramp, bar, cv::Size(x1 - x0, height), 0, 0, cv::INTER_LINEAR);
+  bar.copyTo((*panel)(cv::Rect(x0, y, x1 - x0, height)));
+  const int baseline_y = y + height - 1;
+  int base = 0;
+  const cv::Size left_size = cv::getTextSize(left, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base);
+  cv::putText(*panel, left, cv::Point(std::max(2, x0 - left_size.width - 6), baseline_y), cv::FONT_HERSHEY_SIMPLEX,
+              0.45, kWhite, 1, cv::LINE_AA);
+  cv::putText(*panel, right, cv::Point(x1 + 6, baseline_y), cv::FONT_HERSHEY_SIMPLEX, 0.45, kWhite, 1, cv::LINE_AA);
+}
+
+// The depth colour bar of a panel coloured by ColorizeDepth: far (dark) to near (bright).
+void DrawDepthBar(const cv::Mat& depth, const char* what, cv::Mat* panel) {
+  const auto [near_m, far_m] = DepthRangeOf(depth);
+  if (!(far_m > near_m)) return;
+  cv::Mat ramp(1, 256, CV_32FC1);
+  for (int i = 0; i < 256; ++i) ramp.at<float>(0, i) = static_cast<float>(far_m + (near_m - far_m) * i / 255.0);
+  char left[64], right[64];
+  std::snprintf(left, sizeof(left), "%s far %.2f m", what, far_m);
+  std::snprintf(right, sizeof(right), "near %.2f m", near_m);
+  DrawColourBar(ColorizeDepth(ramp), left, right, panel);
+}
+
 std::vector<std::string> DrawSceneOverlay(const Scene& scene, cv::Mat* image) {
   struct Kind {
     cv::Scalar colour;
@@ -200,6 +245,7 @@ cv::Mat RenderPlanFigure(const PlanResult& result, const DepthImage& input, cons
               kGreen, &left);
   }
   left = ResizeToHeight(left, height);
+  DrawDepthBar(input.depth, "depth:", &left);
   std::snprintf(text, sizeof(text), "input depth  method=%s  status=%s", ToString(result.method),
                 ToString(result.status));
   Label(&left, text);
@@ -231,6 +277,15 @@ cv::Mat RenderPlanFigure(const PlanResult& result, const DepthImage& input, cons
                 &middle);
     }
     middle = ResizeToHeight(middle, height);
+    if (!result.view_quality.empty()) {
+      // The heat's colours, quality 0 to 1 (centres under 0.05 show the depth only).
+      cv::Mat q(1, 256, CV_8UC1), heat;
+      for (int i = 0; i < 256; ++i) q.at<uchar>(0, i) = static_cast<uchar>(i);
+      cv::applyColorMap(q, heat, cv::COLORMAP_JET);
+      DrawColourBar(heat, "grasp quality 0", "1", &middle);
+    } else {
+      DrawDepthBar(result.view_depth, "view depth:", &middle);
+    }
     const std::vector<std::string> legend = PlanViewLegend(result);
     for (size_t i = 0; i < legend.size(); ++i) Label(&middle, legend[i], static_cast<int>(i));
   } else {
