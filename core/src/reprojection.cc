@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "gads/core/check.h"
@@ -126,11 +127,57 @@ void Reprojector::RenderInto(const Pose& X_TV, ReprojectionScratch* scratch, cv:
     zlabels = scratch->labels.ptr<std::uint8_t>(0);
   }
   const Pose X_VT = X_TV.inverse();
-  ZBuffer(X_VT, scratch->depth.ptr<float>(0), zlabels);
+  if (zlabels == nullptr) {
+    ZBuffer(X_VT, scratch->depth.ptr<float>(0), nullptr);
+  } else {
+    scratch->keys.create(h, w, CV_32SC1);
+    LabelledZBuffer(X_VT, reinterpret_cast<std::uint32_t*>(scratch->keys.ptr<std::int32_t>(0)),
+                    scratch->depth.ptr<float>(0), zlabels);
+  }
   Fill(X_VT, scratch->depth.ptr<float>(0), zlabels, out, labels);
 }
 
+namespace {
+
+// A positive float's bits order like the float (IEEE 754), so the nearest point of a pixel is
+// the smallest key; its lowest mantissa bit (a relative 6e-8 of the depth) carries the label.
+std::uint32_t FloatBits(float z) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &z, sizeof bits);
+  return bits;
+}
+
+float BitsFloat(std::uint32_t bits) {
+  float z;
+  std::memcpy(&z, &bits, sizeof z);
+  return z;
+}
+
+}  // namespace
+
+void Reprojector::LabelledZBuffer(const Pose& X_VT, std::uint32_t* keys, float* zbuf,
+                                  std::uint8_t* labels) const {
+  const int w = intrinsics_.width, h = intrinsics_.height;
+  const size_t cells = static_cast<size_t>(w) * h;
+  const std::uint32_t empty = FloatBits(std::numeric_limits<float>::infinity());
+  std::fill(keys, keys + cells, empty);
+  ForEachProjectedPoint(X_VT, [&](size_t i, int cell, float z) {
+    const std::uint32_t key = (FloatBits(z) & ~1u) | (labels_[i] != 0 ? 1u : 0u);
+    keys[cell] = std::min(keys[cell], key);
+  });
+  for (size_t c = 0; c < cells; ++c) {
+    zbuf[c] = keys[c] == empty ? std::numeric_limits<float>::infinity() : BitsFloat(keys[c] & ~1u);
+    labels[c] = keys[c] != empty && (keys[c] & 1u) != 0 ? 255 : 0;
+  }
+}
+
 void Reprojector::ZBuffer(const Pose& X_VT, float* zbuf, std::uint8_t* labels) const {
+  GADS_INVARIANT(labels == nullptr, "ZBuffer: labelled renders use LabelledZBuffer");
+  ForEachProjectedPoint(X_VT, [&](size_t, int cell, float z) { zbuf[cell] = std::min(zbuf[cell], z); });
+}
+
+template <typename Visit>
+void Reprojector::ForEachProjectedPoint(const Pose& X_VT, Visit visit) const {
   const int w = intrinsics_.width, h = intrinsics_.height;
   // Projection folded into one 3x4 matrix P = K [R | t]: (U, V, Z) = P (p, 1),
   // pixel = (U / Z, V / Z). Rows of P as floats for the hot loop.
@@ -154,12 +201,7 @@ void Reprojector::ZBuffer(const Pose& X_VT, float* zbuf, std::uint8_t* labels) c
     // Round to the nearest pixel centre; u in [-0.5, w - 0.5) lands inside.
     if (!(u >= -0.5f && u < max_u && v >= -0.5f && v < max_v)) continue;
     const int cell = static_cast<int>(v + 0.5f) * w + static_cast<int>(u + 0.5f);
-    if (labels == nullptr) {
-      zbuf[cell] = std::min(zbuf[cell], z);
-    } else if (z < zbuf[cell]) {
-      zbuf[cell] = z;
-      labels[cell] = labels_[i];
-    }
+    visit(i, cell, z);
   }
 }
 

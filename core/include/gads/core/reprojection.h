@@ -47,6 +47,9 @@ struct ReprojectionConfig {
 struct ReprojectionScratch {
   cv::Mat depth;     ///< CV_32FC1 z-buffer [m], +inf = empty (work buffer only)
   cv::Mat labels;    ///< CV_8UC1 label of each z-buffer pixel's point (labelled renders only)
+  /// CV_32SC1 labelled z-buffer: each pixel's nearest depth with its label in the lowest bit
+  /// (labelled renders only; work buffer).
+  cv::Mat keys;
 };
 
 /// Renders virtual depth maps of one scene.
@@ -100,6 +103,13 @@ class Reprojector {
   // The z-buffer of Render; with `labels` (labelled renders) each pixel also
   // takes the label of its nearest point.
   void ZBuffer(const Pose& X_VT, float* zbuf, std::uint8_t* labels) const;
+  // The labelled z-buffer: each pixel's nearest depth and its point's label, by a branch-free
+  // min over keys (the depth's bits with the label in the lowest one), into zbuf and labels.
+  void LabelledZBuffer(const Pose& X_VT, std::uint32_t* keys, float* zbuf, std::uint8_t* labels) const;
+  // Calls visit(point index, pixel index, depth in V) for every point that projects into the
+  // view (in front of it, inside the image).
+  template <typename Visit>
+  void ForEachProjectedPoint(const Pose& X_VT, Visit visit) const;
   // Hole filling and table fill from the z-buffer into `out` (and labels).
   void Fill(const Pose& X_VT, const float* zbuf, const std::uint8_t* zlabels, cv::Mat* out,
             cv::Mat* labels) const;
