@@ -5,8 +5,8 @@ Runs `gads plan --json` (a fresh process per plan: start-up, reading the
 frame, a cold planner, writing the JSON) --repeats times on every frame of
 ../shared/data/real-depth/clutter-primesense with deploy/primesense.yaml,
 and reports the p50/p95 process wall time and the plan's own total. With
---bench it also runs the warm benchmark (BM_RealPlan/0/0 of
-gads_bench_real_frames) and prints one-shot p50 / warm p50 (issue 11's
+--bench it also runs the warm benchmark (BM_RealPlan/0/0/1 of
+gads_bench_real_frames) and prints one-shot p50 / warm p50 (the
 target: <= 1.5).
 
   python3 tests/bench/oneshot_plan_bench.py --gads build/client/gads \
@@ -59,10 +59,10 @@ def main():
                                                   percentile(wall, 0.95), percentile(total, 0.5),
                                                   percentile(total, 0.95)))
     if args.bench:
-        r = subprocess.run([args.bench, "--benchmark_filter=BM_RealPlan/0/0/real_time",
+        r = subprocess.run([args.bench, "--benchmark_filter=BM_RealPlan/0/0/1/real_time",
                             "--benchmark_format=json"], check=True, capture_output=True, text=True)
         warm = json.loads(r.stdout)["benchmarks"][0]["p50_ms"]
-        print("warm plan p50 %.1f ms (BM_RealPlan/0/0); one-shot wall p50 / warm p50 = %.2f" %
+        print("warm plan p50 %.1f ms (BM_RealPlan/0/0/1); one-shot wall p50 / warm p50 = %.2f" %
               (warm, percentile(wall, 0.5) / warm))
     return 0
 
