@@ -711,29 +711,22 @@ bool DepthReadOptions::IsValid(std::string* error) const {
 
 // ------------------------------------------------------------------ depth --
 
+namespace {
+std::optional<double> MedianDepth(const cv::Mat& depth_m);
+}  // namespace
+
 std::optional<double> LooksLikeMillimetres(const cv::Mat& depth_m, const DepthRange& range) {
-  if (depth_m.empty() || depth_m.type() != CV_32FC1) return std::nullopt;
-  // An evenly spaced subsample of 16k to 32k pixels is enough for a median.
-  const std::size_t total = depth_m.total();
-  const std::size_t stride = std::max<std::size_t>(1, total / 16384);
-  std::vector<float> values;
-  values.reserve(total / stride + 1);
-  const std::size_t cols = static_cast<std::size_t>(depth_m.cols);
-  for (std::size_t i = 0; i < total; i += stride) {
-    const float z = depth_m.ptr<float>(static_cast<int>(i / cols))[i % cols];
-    if (std::isfinite(z) && z > 0.0f) values.push_back(z);
-  }
-  if (values.empty()) return std::nullopt;
-  auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), mid, values.end());
-  const double median = *mid;
+  const std::optional<double> found = MedianDepth(depth_m);
+  if (!found) return std::nullopt;
+  const double median = *found;
   if (median > std::max(kMaxPlausibleMedianDepth, range.z_max)) return median;
   return std::nullopt;
 }
 
 namespace {
 
-// The median of the finite positive values of an evenly spaced subsample of 16k to 32k pixels.
+// The median of the finite positive values of an evenly spaced subsample of 16k to 32k pixels
+// (enough for a median).
 std::optional<double> MedianDepth(const cv::Mat& depth_m) {
   if (depth_m.empty() || depth_m.type() != CV_32FC1) return std::nullopt;
   const std::size_t total = depth_m.total();

@@ -177,6 +177,24 @@ SceneScratch& SceneScratch::operator=(SceneScratch&&) noexcept = default;
 
 void QuietPclConsole() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
 
+namespace {
+
+// Records in `c` (under `prefix`) unless `lo` < `hi` in every axis, naming both corners.
+void CheckBoxOrder(const char* prefix, const char* lo_name, const Eigen::Vector3d& lo, const char* hi_name,
+                   const Eigen::Vector3d& hi, const char* unit, Checker* c) {
+  const bool ordered = (lo.array() < hi.array()).all();
+  std::string why;  // built only on failure
+  if (!ordered) {
+    std::ostringstream s;
+    s << lo_name << " = (" << lo.transpose() << ") must be < " << hi_name << " = (" << hi.transpose()
+      << ") in every axis" << unit;
+    why = s.str();
+  }
+  c->Nested(prefix, ordered, why);
+}
+
+}  // namespace
+
 bool TableConfig::IsValid(std::string* error) const {
   Checker c(error);
   c.Positive("ransac_distance", ransac_distance);
@@ -203,15 +221,7 @@ bool TableConfig::IsValid(std::string* error) const {
              "frame must be table or world");
     c.Nested("workspace: ", IsFinite(workspace->min_B) && IsFinite(workspace->max_B),
              "min_B and max_B must be finite");
-    const bool ordered = (workspace->min_B.array() < workspace->max_B.array()).all();
-    std::string order_why;
-    if (!ordered) {
-      std::ostringstream s;
-      s << "min_B = (" << workspace->min_B.transpose() << ") must be < max_B = ("
-        << workspace->max_B.transpose() << ") in every axis";
-      order_why = s.str();
-    }
-    c.Nested("workspace: ", ordered, order_why);
+    CheckBoxOrder("workspace: ", "min_B", workspace->min_B, "max_B", workspace->max_B, "", &c);
   }
   return c.ok();
 }
@@ -243,15 +253,8 @@ bool SceneConfig::IsValid(std::string* error) const {
   if (self_mask) {
     c.Nested("self_mask: ", self_mask->min_C.allFinite() && self_mask->max_C.allFinite(),
              "min and max must be finite");
-    const bool ordered = (self_mask->min_C.array() < self_mask->max_C.array()).all();
-    std::string order_why;
-    if (!ordered) {
-      std::ostringstream s;
-      s << "min = (" << self_mask->min_C.transpose() << ") must be < max = ("
-        << self_mask->max_C.transpose() << ") in every axis (metres in the camera frame C)";
-      order_why = s.str();
-    }
-    c.Nested("self_mask: ", ordered, order_why);
+    CheckBoxOrder("self_mask: ", "min", self_mask->min_C, "max", self_mask->max_C,
+                  " (metres in the camera frame C)", &c);
   }
   return c.ok();
 }
