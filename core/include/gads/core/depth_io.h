@@ -54,8 +54,8 @@ std::string MillimetreHint(double median, const std::string& fix);
 /// A depth map whose values look like another unit read as metres.
 struct DepthUnitMistake {
   double median = 0.0;  ///< median of the finite positive values as read [m]
-  double factor = 1.0;  ///< what to multiply them by: 0.001, 0.0001, 0.01 or 1000
-  std::string unit;     ///< the unit they look like: "millimetres", "0.1 mm", ...
+  double factor = 1.0;  ///< what to multiply them by: 0.001, 0.0001, 0.01, 0.1 or 1000
+  std::string unit;     ///< the unit they look like: "millimetres", "0.1 mm units", ...
 };
 
 /// Depth-unit check for every unit mistake seen in practice: the median of
