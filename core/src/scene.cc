@@ -332,7 +332,14 @@ void ValidateInputs(const DepthImage& image, const Pose* X_WC, const SceneConfig
 Scene SanitizedScene(const DepthImage& image, const Pose* X_WC, const SceneConfig& config) {
   Scene scene;
   scene.binning = WorkingResolutionFactor(image.depth.cols, image.depth.rows, config.working_pixels);
-  const DepthImage working = BinDepthImage(image, scene.binning);
+  DepthImage working = BinDepthImage(image, scene.binning);
+  std::string invalid;
+  if (!working.intrinsics.IsValid(&invalid)) {
+    // A principal point within half a bin of the border leaves the binned image: such a frame
+    // keeps its own resolution.
+    scene.binning = 1;
+    working = image;
+  }
   scene.intrinsics = working.intrinsics;
   scene.depth = scene.binning == 1 ? working.depth.clone() : working.depth;
   scene.valid_points = SanitizeDepth(config.range, &scene.depth);

@@ -152,6 +152,28 @@ TEST(WorkingResolution, FactorAndBinning) {
   EXPECT_EQ(cv::countNonZero(m), 1);
 }
 
+// A large frame is analysed at the working resolution, its grasps' pixels given in its own; a
+// principal point at the border, which binning would push out of the image, keeps the frame's
+// own resolution.
+TEST(WorkingResolution, ALargeFramePlansAtTheWorkingResolution) {
+  const CameraIntrinsics big = DefaultSyntheticIntrinsics().Scaled(1280, 960);
+  const testing::SyntheticFrame frame =
+      RenderFrame(MakeClutterScene(6, 0.1, 3), LookAtCamera({0.1, -0.25, 0.55}, {0, 0, 0}), big);
+  const Scene scene = AnalyzeScene(frame.image, &frame.X_WC, SceneConfig{});
+  ASSERT_EQ(scene.status, SceneStatus::kOk) << scene.message;
+  EXPECT_EQ(scene.binning, 2);
+  EXPECT_EQ(scene.cloud.width, 640);
+  const PlanResult plan = Planner(PlannerConfig{}).Plan(frame.image, &frame.X_WC);
+  ASSERT_EQ(plan.status, PlanStatus::kOk) << plan.message;
+  EXPECT_EQ(plan.scene->binning, 2);
+  // The best grasp's centre projects to its input_pixel in the 1280 x 960 image.
+  const Eigen::Vector2d px = big.Project(plan.grasp->X_CG.translation());
+  EXPECT_LT((px - plan.grasp->input_pixel).norm(), 1e-6);
+  DepthImage corner = frame.image;
+  corner.intrinsics.cx = 0.2;
+  EXPECT_EQ(AnalyzeScene(corner, &frame.X_WC, SceneConfig{}).binning, 1);
+}
+
 // Flying pixels as real sensors make them, on a synthetic clutter frame: a random blend of the
 // two sides at half of the pixels beside a depth discontinuity, small floating blobs 5 to 30 cm
 // in front of the surface, isolated outliers.
